@@ -1,0 +1,43 @@
+//! Scenario and guidance defaults of RlvGuidance: the nominal RTLS mission (DESIGN.md §4–§6,
+//! spec/descendo.md §10). Each value has its unit and source; these are the FMU's start values.
+
+/// Launch pad geodetic latitude [deg] (Kourou). spec/plant.md §6b/§7.
+pub const LP_LAT_DEG: f64 = 5.2;
+/// Launch pad longitude [deg]. spec/plant.md §6b/§7.
+pub const LP_LON_DEG: f64 = -52.8;
+/// Launch pad altitude [m]. spec/plant.md §6b.
+pub const LP_ALT_M: f64 = 0.0;
+/// Launch azimuth χ [deg]. Paper §2.1.
+pub const LP_AZIMUTH_DEG: f64 = -0.02;
+/// Recovery guidance start altitude h_s [m]. Paper §3.
+pub const H_S_M: f64 = 25_000.0;
+/// Planned touchdown time t_f [s]. DESIGN.md §6.
+pub const T_F_S: f64 = 390.0;
+/// Guidance rate [Hz]. spec/descendo.md §10 (1 Hz).
+pub const GUI_RATE_HZ: f64 = 1.0;
+/// Discretisation nodes N. spec/descendo.md §10.
+pub const GUI_NODES: i32 = 50;
+/// SOCP 2 passes NP. spec/descendo.md §10.
+pub const GUI_ITERATIONS: i32 = 3;
+/// Altitude below which SOCP 2 is skipped, h_P [m]. spec/descendo.md §10.
+pub const GUI_H_P_M: f64 = 500.0;
+/// Trust-region weight w_eta (scaled). spec/descendo.md §10.
+pub const GUI_TRUST_WEIGHT: f64 = 1.0;
+/// Planned thrust bounds [N]. DESIGN.md §6.
+pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
+pub const GUI_THRUST_MAX_N: f64 = 3.0e5;
+/// Thrust tilt from vertical [deg]. DESIGN.md §6.
+pub const GUI_TILT_MAX_DEG: f64 = 45.0;
+/// Thrust-rate limit [N/s]: assumed 0.5 T_max,plan per second (spec/descendo.md §10, Ṫ_max ≈ 0.5 T_max/s).
+pub const GUI_THRUST_RATE_MAX_N_S: f64 = 1.5e5;
+/// Boostback burn: 600 kN for 30 s at θ = 180°, ψ = 0. Paper §2 / spec/plant.md §8.
+pub const BOOSTBACK_THRUST_N: f64 = 600e3;
+pub const BOOSTBACK_DURATION_S: f64 = 30.0;
+pub const BOOSTBACK_PITCH_DEG: f64 = 180.0;
+pub const BOOSTBACK_YAW_DEG: f64 = 0.0;
+/// Flip rates [deg/s]. spec/plant.md §7 ([OWN]: 15 and 2 deg/s).
+pub const FLIP1_RATE_DEG_S: f64 = 15.0;
+pub const FLIP2_RATE_DEG_S: f64 = 2.0;
+/// MECO and separation times [s]. spec/plant.md §8.
+pub const MECO_TIME_S: f64 = 110.0;
+pub const SEPARATION_TIME_S: f64 = 112.0;
