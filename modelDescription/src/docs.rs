@@ -35,7 +35,7 @@ pub fn index_html(d: &Description) -> String {
     for c in &d.categories {
         h.push_str(&format!("<li><code>{}</code></li>", escape(c)));
     }
-    h.push_str("</ul>\n<p>Errors are logged even when loggingOn is false; every message is passed as the argument of a \"%s\" format.</p>\n");
+    h.push_str("</ul>\n<p>Warnings, discards and errors are logged even when loggingOn is false; every message is passed as the argument of a \"%s\" format.</p>\n");
     let groups = [
         (Causality::Input, "Inputs"),
         (Causality::Output, "Outputs"),

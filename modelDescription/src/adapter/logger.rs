@@ -1,6 +1,6 @@
 //! Logging through the host's callback: the message is always passed as the argument of a `"%s"`
 //! format, so `%` and `#` in text are never re-interpreted (spec/fmi2.md §1.4). Categories are the
-//! declared ones; errors are logged even with loggingOn = false until SetDebugLogging mutes them.
+//! declared ones; warnings, discards and errors are logged even with loggingOn = false until SetDebugLogging mutes them.
 
 use super::ffi::{Fmi2CallbackLogger, Fmi2ComponentEnvironment, Status};
 use std::cell::RefCell;
@@ -36,8 +36,11 @@ impl Logger {
         logging_on: bool,
     ) -> Logger {
         let mut enabled = vec![logging_on; categories.len()];
-        enabled[LOG_STATUS_ERROR] = true;
-        enabled[LOG_STATUS_FATAL] = true;
+        // Status messages (a refused value, a discarded step, an error) are not debug output:
+        // they are on from the start whatever loggingOn says; SetDebugLogging can mute them.
+        for c in [LOG_STATUS_WARNING, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_FATAL] {
+            enabled[c] = true;
+        }
         Logger {
             callback,
             environment,
@@ -79,7 +82,7 @@ impl Logger {
 
     pub fn is_enabled(&self, category: usize) -> bool {
         let en = self.enabled.borrow();
-        en.get(category).copied().unwrap_or(false) || en[LOG_ALL]
+        en.get(category).copied().unwrap_or(false)
     }
 
     /// Log `message` under `category` if that category is enabled.

@@ -124,7 +124,8 @@ impl Model for Oscillator {
             panic!("test hook test.inject_panic");
         }
         let u = io.real(self.vars.u);
-        let n = (h / self.max_dt).ceil().max(1.0) as usize;
+        // The fewest sub-steps of at most max_dt; the 1e-9 guard keeps 0.01/0.001 at 10, not 11.
+        let n = (h / self.max_dt - 1e-9).ceil().max(1.0) as usize;
         let dt = h / n as f64;
         for _ in 0..n {
             let (x, v) = (self.x, self.v);

@@ -1,0 +1,139 @@
+"""A fixed-step FMI 2.0 co-simulation master on fmpy: loads FMUs, applies one scenario to all of
+them, connects outputs to inputs of the same name, and steps them in lock-step (Jacobi: all
+outputs are read at t, then every FMU steps from t to t + h). Used by run_mission.py."""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+
+class MasterError(RuntimeError):
+    pass
+
+
+@dataclass
+class Component:
+    name: str
+    fmu: FMU2Slave
+    variables: dict
+    unzip_dir: str
+
+    def vr(self, name):
+        return self.variables[name].valueReference
+
+    def get(self, names):
+        out = {}
+        for kind in ("Real", "Integer", "Boolean"):
+            ns = [n for n in names if self.variables[n].type == kind]
+            if ns:
+                vals = getattr(self.fmu, f"get{kind}")([self.vr(n) for n in ns])
+                out.update(zip(ns, vals))
+        return out
+
+    def set(self, values: dict):
+        for kind, conv in (("Real", float), ("Integer", int), ("Boolean", bool)):
+            ns = [n for n in values if self.variables[n].type == kind]
+            if ns:
+                getattr(self.fmu, f"set{kind}")([self.vr(n) for n in ns], [conv(values[n]) for n in ns])
+
+
+def load(path: Path, instance_name: str) -> Component:
+    if not Path(path).exists():
+        raise MasterError(f"{path} does not exist: build the FMUs first (cargo run --release -p build_fmu)")
+    md = read_model_description(str(path))
+    d = extract(str(path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=instance_name)
+    return Component(instance_name, fmu, {v.name: v for v in md.modelVariables}, d)
+
+
+@dataclass
+class Connection:
+    src: Component
+    dst: Component
+    names: list = field(default_factory=list)
+
+
+class Master:
+    def __init__(self, components: list[Component]):
+        self.components = components
+        self.connections = []
+        for dst in components:
+            for src in components:
+                if src is dst:
+                    continue
+                names = [n for n, v in dst.variables.items() if v.causality == "input"
+                         and n in src.variables and src.variables[n].causality == "output"]
+                if names:
+                    self.connections.append(Connection(src, dst, names))
+
+    def apply_parameters(self, params: dict):
+        """Each parameter goes to every component that declares it; one no component knows is an error."""
+        unknown = [k for k in params if not any(k in c.variables for c in self.components)]
+        if unknown:
+            raise MasterError(f"scenario parameters no FMU declares: {unknown}")
+        for c in self.components:
+            mine = {k: v for k, v in params.items() if k in c.variables}
+            bad = [k for k in mine if c.variables[k].causality != "parameter"]
+            if bad:
+                raise MasterError(f"{c.name}: {bad} are not parameters")
+            c.set(mine)
+
+    def initialize(self, params: dict, start: float, stop: float):
+        for c in self.components:
+            c.fmu.instantiate(loggingOn=False)
+            c.fmu.setupExperiment(startTime=start, stopTime=stop)
+        self.apply_parameters(params)
+        for c in self.components:
+            c.fmu.enterInitializationMode()
+        for c in self.components:
+            c.fmu.exitInitializationMode()
+        self.exchange()
+
+    def exchange(self):
+        for con in self.connections:
+            con.dst.set(con.src.get(con.names))
+
+    def step(self, t: float, h: float):
+        for c in self.components:
+            c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        self.exchange()
+
+    def terminate(self):
+        for c in self.components:
+            try:
+                c.fmu.terminate()
+            finally:
+                c.fmu.freeInstance()
+
+
+class Progress:
+    """A one-line progress bar on stderr (quiet when stderr is not a terminal, except at the end)."""
+
+    def __init__(self, total: float, label: str):
+        self.total, self.label, self.t0, self.last = total, label, time.perf_counter(), -1
+        self.tty = sys.stderr.isatty()
+
+    def update(self, t: float, note: str = ""):
+        pct = int(100 * min(t / self.total, 1.0)) if self.total > 0 else 100
+        if pct != self.last and (self.tty or pct % 25 == 0):
+            bar = "#" * (pct // 4) + "-" * (25 - pct // 4)
+            end = "\r" if self.tty else "\n"
+            sys.stderr.write(f"{self.label} [{bar}] {pct:3d}% t={t:7.2f} s {note}{end}")
+            sys.stderr.flush()
+            self.last = pct
+
+    def done(self):
+        if self.tty:
+            sys.stderr.write("\n")
+        return time.perf_counter() - self.t0
+
+
+def finite(x) -> bool:
+    return not isinstance(x, float) or math.isfinite(x)

@@ -1,0 +1,141 @@
+#!/usr/bin/env python3
+"""Fly a recovery mission closed-loop: RlvPlant + RlvGuidance through fmpy.
+
+    python examples/run_mission.py examples/scenarios/rtls.json [--out out/rtls] [--step 0.01]
+
+Writes <out>/history.csv (every plant and guidance output at every communication point),
+<out>/report.json and <out>/trajectory.png, and prints the mission report.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+from fmi_master import Master, MasterError, Progress, load
+
+ROOT = Path(__file__).resolve().parent.parent
+FMU_DIR = ROOT / "target" / "fmu"
+
+
+def report(rows: list[dict], wall: float, scenario: dict) -> dict:
+    last = rows[-1]
+    touchdown = next((r for r in rows if r.get("plant.touchdown")), None)
+    r = {
+        "scenario": scenario.get("name"),
+        "communication_step_s": scenario["step_size"],
+        "simulated_time_s": last["time"],
+        "wall_clock_s": round(wall, 3),
+        "max_altitude_m": max(x["plant.altitude"] for x in rows),
+        "max_dynamic_pressure_Pa": max(x["plant.dynamic_pressure"] for x in rows),
+        "max_heat_flux_W_m2": max(x["plant.heat_flux"] for x in rows),
+        "final_mass_kg": last["plant.mass"],
+        "touchdown": None,
+    }
+    if touchdown:
+        r["touchdown"] = {
+            "time_s": touchdown["time"],
+            "miss_m": (touchdown["plant.rp.x"] ** 2 + touchdown["plant.rp.y"] ** 2) ** 0.5,
+            "vz_m_s": touchdown["plant.rp.vz"],
+            "vh_m_s": (touchdown["plant.rp.vx"] ** 2 + touchdown["plant.rp.vy"] ** 2) ** 0.5,
+        }
+    return r
+
+
+def print_report(r: dict):
+    print(f"\n=== Mission report: {r['scenario']} ===")
+    print(f"simulated {r['simulated_time_s']:.2f} s at h = {r['communication_step_s']} s in {r['wall_clock_s']:.2f} s wall clock")
+    print(f"max altitude {r['max_altitude_m'] / 1e3:.2f} km, max Q {r['max_dynamic_pressure_Pa'] / 1e3:.2f} kPa, "
+          f"max heat flux {r['max_heat_flux_W_m2'] / 1e3:.2f} kW/m2, final mass {r['final_mass_kg']:.1f} kg")
+    td = r["touchdown"]
+    if td:
+        print(f"touchdown at {td['time_s']:.2f} s: miss {td['miss_m']:.2f} m, v_z {td['vz_m_s']:.2f} m/s, v_h {td['vh_m_s']:.2f} m/s")
+    else:
+        print("touchdown: not reached")
+
+
+def plot(rows: list[dict], path: Path):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib not installed: no plots written", file=sys.stderr)
+        return False
+    t = [r["time"] for r in rows]
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7))
+    ax[0, 0].plot(t, [r["plant.altitude"] / 1e3 for r in rows]); ax[0, 0].set_ylabel("altitude [km]")
+    ax[0, 1].plot(t, [r["plant.mass"] for r in rows]); ax[0, 1].set_ylabel("mass [kg]")
+    ax[1, 0].plot(t, [r["guidance.thrust_cmd"] / 1e3 for r in rows]); ax[1, 0].set_ylabel("thrust command [kN]")
+    ax[1, 1].plot(t, [r["guidance.phase"] for r in rows]); ax[1, 1].set_ylabel("guidance phase")
+    for a in ax.flat:
+        a.set_xlabel("time [s]"); a.grid(True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return True
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scenario", type=Path)
+    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--step", type=float, default=None, help="communication step [s] (default: the scenario's)")
+    ap.add_argument("--fmu-dir", type=Path, default=FMU_DIR)
+    a = ap.parse_args(argv)
+    scenario = json.loads(a.scenario.read_text())
+    if a.step:
+        scenario["step_size"] = a.step
+    out = a.out or ROOT / "out" / a.scenario.stem
+    out.mkdir(parents=True, exist_ok=True)
+    h, stop = scenario["step_size"], scenario["stop_time"]
+    try:
+        plant = load(a.fmu_dir / "RlvPlant.fmu", "plant")
+        guidance = load(a.fmu_dir / "RlvGuidance.fmu", "guidance")
+        m = Master([plant, guidance])
+        m.initialize(scenario["parameters"], 0.0, stop)
+        p_out = [n for n, v in plant.variables.items() if v.causality == "output"]
+        g_out = [n for n, v in guidance.variables.items() if v.causality == "output"]
+
+        def sample(t):
+            row = {"time": t}
+            row.update({f"plant.{k}": v for k, v in plant.get(p_out).items()})
+            row.update({f"guidance.{k}": v for k, v in guidance.get(g_out).items()})
+            return row
+
+        rows = [sample(0.0)]
+        bar = Progress(stop, scenario.get("name", "mission"))
+        n = round(stop / h)
+        for k in range(n):
+            t = k * h
+            m.step(t, h)
+            rows.append(sample((k + 1) * h))
+            bar.update((k + 1) * h, f"h={rows[-1]['plant.altitude'] / 1e3:6.2f} km")
+            if rows[-1]["plant.touchdown"]:
+                break
+        wall = bar.done()
+        m.terminate()
+    except MasterError as e:
+        print(f"run_mission: {e}", file=sys.stderr)
+        return 2
+    except Exception as e:  # an FMU call failed (fmpy raises on status > Warning)
+        print(f"run_mission: FMU call failed: {e}", file=sys.stderr)
+        return 3
+    with open(out / "history.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    r = report(rows, wall, scenario)
+    (out / "report.json").write_text(json.dumps(r, indent=2))
+    written = [out / "history.csv", out / "report.json"]
+    if plot(rows, out / "trajectory.png"):
+        written.append(out / "trajectory.png")
+    print_report(r)
+    print("\nwrote " + ", ".join(str(p) for p in written))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
