@@ -106,3 +106,12 @@ def test_documentation_lists_every_variable(unpacked, name):
     html = (unpacked[name].root / "documentation" / "index.html").read_text()
     for v in unpacked[name].variables:
         assert f"<code>{v}</code>" in html, v
+
+
+def test_direct_feedthrough_is_declared_truthfully(unpacked):
+    """Oscillator.y_ft = gain * u depends on u at the same communication point; x does not."""
+    md = ET.parse(unpacked["Oscillator"].root / "modelDescription.xml").getroot()
+    names = [v.get("name") for v in md.find("ModelVariables")]
+    deps = {names[int(u.get("index")) - 1]: u.get("dependencies") for u in md.find("ModelStructure/Outputs")}
+    assert deps["y_ft"] == str(names.index("u") + 1)
+    assert deps["x"] == ""

@@ -75,6 +75,29 @@ def test_resource_uri_forms(osc_lib, osc, tmp_path, form):
     osc_lib.FreeInstance(c)
 
 
+def resource_text(inst):
+    s = (C.c_char_p * 1)()
+    assert inst.lib.GetString(inst.c, vrs(inst.vr("resource_text")), 1, s) == OK
+    return s[0].decode()
+
+
+@pytest.mark.parametrize("uri", ["given", "file:/", "null", "empty"])
+def test_resources_are_found_with_or_without_a_uri(osc_lib, osc, uri):
+    """libcosim passes NULL: the adapter then finds resources/ from the binary's own path."""
+    u = {"given": osc.resource_uri, "file:/": "file:" + str(osc.root / "resources"), "null": None, "empty": ""}[uri]
+    inst = Instance(osc_lib, osc, resource_uri=u)
+    inst.init()
+    assert resource_text(inst) == "oscillator resource probe"
+    inst.free()
+
+
+def test_a_wrong_resource_uri_is_not_silently_replaced(osc_lib, osc, tmp_path):
+    inst = Instance(osc_lib, osc, resource_uri=tmp_path.as_uri())
+    inst.init()
+    assert resource_text(inst) == ""
+    inst.free()
+
+
 def test_callbacks_and_name_are_copied(osc_lib, osc):
     log = Log()
     name = C.create_string_buffer(b"original")

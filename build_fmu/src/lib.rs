@@ -50,7 +50,7 @@ pub fn registry() -> Vec<FmuCrate> {
         FmuCrate {
             cdylib_package: "oscillator_cdylib",
             lib_name: "oscillator_fmi",
-            resources: None,
+            resources: Some("tests/oscillator/resources"),
             out_subdir: "test",
             describe: description_of::<fmu_oscillator::Oscillator>,
         },

@@ -26,10 +26,13 @@ pub struct Vars {
     steps: IntegerVar,
     at_rest: BooleanVar,
     label_out: StringVar,
+    resource_text: StringVar,
 }
 
 pub struct Oscillator {
     vars: Vars,
+    /// First line of resources/probe.txt, or "" when the resources folder was not found.
+    resource_text: String,
     x: f64,
     v: f64,
     omega: f64,
@@ -50,6 +53,7 @@ impl Oscillator {
         io.set_boolean(self.vars.at_rest, self.x.abs() < 1e-6 && self.v.abs() < 1e-6);
         let l = io.string(self.vars.label).to_string();
         io.set_string(self.vars.label_out, &l);
+        io.set_string(self.vars.resource_text, &self.resource_text);
         self.calculate_feedthrough(io);
     }
 
@@ -101,11 +105,18 @@ impl Model for Oscillator {
             steps: d.integer_var(d.output("steps").describe("internal RK4 steps taken"))?,
             at_rest: d.boolean_var(d.output("at_rest").describe("|x|, |v| < 1e-6"))?,
             label_out: d.string_var(d.real("label_out", Causality::Output, Variability::Discrete).describe("copy of label"))?,
+            resource_text: d.string_var(d.real("resource_text", Causality::Output, Variability::Discrete).describe("first line of resources/probe.txt (\"\" if not found): shows where the adapter located resources/"))?,
         })
     }
 
-    fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
-        Ok(Oscillator { vars: vars.clone(), x: 0.0, v: 0.0, omega: 0.0, zeta: 0.0, max_dt: 1e-3, steps: 0 })
+    fn instantiate(ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
+        let resource_text = ctx
+            .resource_dir
+            .as_ref()
+            .and_then(|d| std::fs::read_to_string(d.join("probe.txt")).ok())
+            .map(|s| s.lines().next().unwrap_or("").to_string())
+            .unwrap_or_default();
+        Ok(Oscillator { vars: vars.clone(), resource_text, x: 0.0, v: 0.0, omega: 0.0, zeta: 0.0, max_dt: 1e-3, steps: 0 })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
