@@ -154,56 +154,30 @@ impl<M: Model> Instance<M> {
         self.dirty = false;
     }
 
-    /// A checked Real value for `v`: (value to store, status). Non-finite values are refused.
-    fn check_real(&self, f: &str, v: &Variable, x: f64) -> (Option<f64>, Status, Option<String>) {
-        let old = self.store.reals[v.slot];
-        if !x.is_finite() {
-            let m = format!("{f}: value {x} for {} is not finite; refused, it keeps {old}", Self::describe_var(v));
-            return (None, Status::Discard, Some(m));
-        }
+    /// Validate a value for `v` against finiteness and the declared [min, max] and the variable's
+    /// out-of-range policy. Returns the value to store (None: refused, `old` stays), logging why
+    /// and raising `worst` to Warning (saturated) or Discard (refused).
+    fn checked(&self, f: &str, v: &Variable, x: f64, old: f64, worst: &mut Status) -> Option<f64> {
         let lo = v.min.unwrap_or(f64::NEG_INFINITY);
         let hi = v.max.unwrap_or(f64::INFINITY);
-        if x < lo || x > hi {
-            return match v.out_of_range {
+        let (value, status, msg) = if !x.is_finite() {
+            (None, Status::Discard, format!("value {x} for {} is not finite; refused, it keeps {old}", Self::describe_var(v)))
+        } else if x < lo || x > hi {
+            match v.out_of_range {
                 OutOfRange::Saturate => {
                     let c = x.clamp(lo, hi);
-                    let m = format!("{f}: value {x} for {} is outside [{lo}, {hi}]; saturated to {c}", Self::describe_var(v));
-                    (Some(c), Status::Warning, Some(m))
+                    (Some(c), Status::Warning, format!("value {x} for {} is outside [{lo}, {hi}]; saturated to {c}", Self::describe_var(v)))
                 }
                 OutOfRange::Refuse => {
-                    let m = format!("{f}: value {x} for {} is outside [{lo}, {hi}]; refused, it keeps {old}", Self::describe_var(v));
-                    (None, Status::Discard, Some(m))
+                    (None, Status::Discard, format!("value {x} for {} is outside [{lo}, {hi}]; refused, it keeps {old}", Self::describe_var(v)))
                 }
-            };
-        }
-        (Some(x), Status::Ok, None)
-    }
-
-    fn check_integer(&self, f: &str, v: &Variable, x: i32) -> (Option<i32>, Status, Option<String>) {
-        let old = self.store.integers[v.slot];
-        let lo = v.min.map(|m| m as i32).unwrap_or(i32::MIN);
-        let hi = v.max.map(|m| m as i32).unwrap_or(i32::MAX);
-        if x < lo || x > hi {
-            return match v.out_of_range {
-                OutOfRange::Saturate => {
-                    let c = x.clamp(lo, hi);
-                    let m = format!("{f}: value {x} for {} is outside [{lo}, {hi}]; saturated to {c}", Self::describe_var(v));
-                    (Some(c), Status::Warning, Some(m))
-                }
-                OutOfRange::Refuse => {
-                    let m = format!("{f}: value {x} for {} is outside [{lo}, {hi}]; refused, it keeps {old}", Self::describe_var(v));
-                    (None, Status::Discard, Some(m))
-                }
-            };
-        }
-        (Some(x), Status::Ok, None)
-    }
-
-    fn note(&self, worst: &mut Status, s: Status, msg: Option<String>) {
-        if let Some(m) = msg {
-            self.log.status(s, &m);
-        }
-        *worst = (*worst).max(s);
+            }
+        } else {
+            return Some(x);
+        };
+        self.log.status(status, &format!("{f}: {msg}"));
+        *worst = (*worst).max(status);
+        value
     }
 
     // ---- FMU state ------------------------------------------------------------------------
@@ -616,172 +590,173 @@ pub fn reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
     })
 }
 
-macro_rules! getter {
-    ($name:ident, $fname:literal, $ctype:ty, $base:expr, |$i:ident, $v:ident| $read:expr) => {
-        /// # Safety
-        /// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
-        pub unsafe fn $name<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut $ctype) -> Fmi2Status {
-            with_instance::<M>(c, $fname, MASK_GET, |$i| {
-                let (Ok(vrs), Ok(out)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_out(value, nvr) }) else {
-                    $i.log.status(Status::Error, concat!($fname, ": vr or value is NULL with nvr > 0"));
-                    return Status::Error;
-                };
-                let vars = match $i.resolve($fname, vrs, $base, false) {
-                    Ok(v) => v,
-                    Err(e) => {
-                        $i.log.status(Status::Error, &e);
-                        return Status::Error;
-                    }
-                };
-                $i.refresh();
-                for (o, $v) in out.iter_mut().zip(vars) {
-                    *o = $read;
-                }
+/// The common part of every Get*: array checks, vr resolution, lazy refresh; `read` fills `out`.
+unsafe fn get_values<M: Model, T>(
+    c: Fmi2Component,
+    f: &'static str,
+    base: BaseType,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    read: impl FnOnce(&mut Instance<M>, &[&'static Variable], &mut [T]),
+) -> Fmi2Status {
+    with_instance::<M>(c, f, MASK_GET, |i| {
+        let (Ok(vrs), Ok(out)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_out(value, nvr) }) else {
+            i.log.status(Status::Error, &format!("{f}: vr or value is NULL with nvr > 0"));
+            return Status::Error;
+        };
+        match i.resolve(f, vrs, base, false) {
+            Ok(vars) => {
+                i.refresh();
+                read(i, &vars, out);
                 Status::Ok
-            })
+            }
+            Err(e) => {
+                i.log.status(Status::Error, &e);
+                Status::Error
+            }
         }
-    };
+    })
 }
 
-getter!(get_real, "fmi2GetReal", Fmi2Real, BaseType::Real, |i, v| i.store.reals[v.slot]);
-getter!(get_integer, "fmi2GetInteger", Fmi2Integer, BaseType::Integer, |i, v| i.store.integers[v.slot]);
-getter!(get_boolean, "fmi2GetBoolean", Fmi2Boolean, BaseType::Boolean, |i, v| i.store.booleans[v.slot] as Fmi2Boolean);
+/// The common part of every Set*: array checks, vr resolution and settability for the current
+/// state (all before anything is written); `apply` validates and stores each value.
+unsafe fn set_values<M: Model, T>(
+    c: Fmi2Component,
+    f: &'static str,
+    base: BaseType,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const T,
+    apply: impl FnOnce(&mut Instance<M>, &[&'static Variable], &[T]) -> Status,
+) -> Fmi2Status {
+    with_instance::<M>(c, f, MASK_SET, |i| {
+        let (Ok(vrs), Ok(vals)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_arg(value, nvr) }) else {
+            i.log.status(Status::Error, &format!("{f}: vr or value is NULL with nvr > 0"));
+            return Status::Error;
+        };
+        match i.resolve(f, vrs, base, true) {
+            Ok(vars) => {
+                let s = apply(i, &vars, vals);
+                i.dirty = true;
+                s
+            }
+            Err(e) => {
+                i.log.status(Status::Error, &e);
+                Status::Error
+            }
+        }
+    })
+}
+
+/// # Safety
+/// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
+pub unsafe fn get_real<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Real) -> Fmi2Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi2GetReal", BaseType::Real, vr, nvr, value, |i, vars, out| {
+            out.iter_mut().zip(vars).for_each(|(o, v)| *o = i.store.reals[v.slot])
+        })
+    }
+}
+
+/// # Safety
+/// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
+pub unsafe fn get_integer<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Integer) -> Fmi2Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi2GetInteger", BaseType::Integer, vr, nvr, value, |i, vars, out| {
+            out.iter_mut().zip(vars).for_each(|(o, v)| *o = i.store.integers[v.slot])
+        })
+    }
+}
+
+/// # Safety
+/// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
+pub unsafe fn get_boolean<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2Boolean) -> Fmi2Status {
+    unsafe {
+        get_values::<M, _>(c, "fmi2GetBoolean", BaseType::Boolean, vr, nvr, value, |i, vars, out| {
+            out.iter_mut().zip(vars).for_each(|(o, v)| *o = i.store.booleans[v.slot] as Fmi2Boolean)
+        })
+    }
+}
 
 /// # Safety
 /// `vr` and `value` must hold `nvr` elements when `nvr > 0`. The returned strings stay valid
 /// until the next fmi2GetString on this instance.
 pub unsafe fn get_string<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2String) -> Fmi2Status {
-    with_instance::<M>(c, "fmi2GetString", MASK_GET, |i| {
-        let (Ok(vrs), Ok(out)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_out(value, nvr) }) else {
-            i.log.status(Status::Error, "fmi2GetString: vr or value is NULL with nvr > 0");
-            return Status::Error;
-        };
-        let vars = match i.resolve("fmi2GetString", vrs, BaseType::String, false) {
-            Ok(v) => v,
-            Err(e) => {
-                i.log.status(Status::Error, &e);
-                return Status::Error;
-            }
-        };
-        i.refresh();
-        i.string_out = vars.iter().map(|v| CString::new(i.store.strings[v.slot].replace('\0', "")).unwrap_or_default()).collect();
-        for (o, s) in out.iter_mut().zip(&i.string_out) {
-            *o = s.as_ptr();
-        }
-        Status::Ok
-    })
+    unsafe {
+        get_values::<M, _>(c, "fmi2GetString", BaseType::String, vr, nvr, value, |i, vars, out| {
+            i.string_out = vars.iter().map(|v| CString::new(i.store.strings[v.slot].replace('\0', "")).unwrap_or_default()).collect();
+            out.iter_mut().zip(&i.string_out).for_each(|(o, s)| *o = s.as_ptr());
+        })
+    }
 }
 
 /// # Safety
 /// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
 pub unsafe fn set_real<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Real) -> Fmi2Status {
-    with_instance::<M>(c, "fmi2SetReal", MASK_SET, |i| {
-        let (Ok(vrs), Ok(vals)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_arg(value, nvr) }) else {
-            i.log.status(Status::Error, "fmi2SetReal: vr or value is NULL with nvr > 0");
-            return Status::Error;
-        };
-        let vars = match i.resolve("fmi2SetReal", vrs, BaseType::Real, true) {
-            Ok(v) => v,
-            Err(e) => {
-                i.log.status(Status::Error, &e);
-                return Status::Error;
+    unsafe {
+        set_values::<M, _>(c, "fmi2SetReal", BaseType::Real, vr, nvr, value, |i, vars, vals| {
+            let mut worst = Status::Ok;
+            for (v, &x) in vars.iter().zip(vals) {
+                let old = i.store.reals[v.slot];
+                if let Some(x) = i.checked("fmi2SetReal", v, x, old, &mut worst) {
+                    i.store.reals[v.slot] = x;
+                }
             }
-        };
-        let mut worst = Status::Ok;
-        for (v, &x) in vars.into_iter().zip(vals) {
-            let (val, s, msg) = i.check_real("fmi2SetReal", v, x);
-            i.note(&mut worst, s, msg);
-            if let Some(x) = val {
-                i.store.reals[v.slot] = x;
-            }
-        }
-        i.dirty = true;
-        worst
-    })
+            worst
+        })
+    }
 }
 
 /// # Safety
 /// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
 pub unsafe fn set_integer<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Integer) -> Fmi2Status {
-    with_instance::<M>(c, "fmi2SetInteger", MASK_SET, |i| {
-        let (Ok(vrs), Ok(vals)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_arg(value, nvr) }) else {
-            i.log.status(Status::Error, "fmi2SetInteger: vr or value is NULL with nvr > 0");
-            return Status::Error;
-        };
-        let vars = match i.resolve("fmi2SetInteger", vrs, BaseType::Integer, true) {
-            Ok(v) => v,
-            Err(e) => {
-                i.log.status(Status::Error, &e);
-                return Status::Error;
+    unsafe {
+        set_values::<M, _>(c, "fmi2SetInteger", BaseType::Integer, vr, nvr, value, |i, vars, vals| {
+            let mut worst = Status::Ok;
+            for (v, &x) in vars.iter().zip(vals) {
+                let old = i.store.integers[v.slot] as f64;
+                // Integer bounds are whole numbers, so the saturated value is exact.
+                if let Some(x) = i.checked("fmi2SetInteger", v, x as f64, old, &mut worst) {
+                    i.store.integers[v.slot] = x as i32;
+                }
             }
-        };
-        let mut worst = Status::Ok;
-        for (v, &x) in vars.into_iter().zip(vals) {
-            let (val, s, msg) = i.check_integer("fmi2SetInteger", v, x);
-            i.note(&mut worst, s, msg);
-            if let Some(x) = val {
-                i.store.integers[v.slot] = x;
-            }
-        }
-        i.dirty = true;
-        worst
-    })
+            worst
+        })
+    }
 }
 
 /// # Safety
 /// `vr` and `value` must hold `nvr` elements when `nvr > 0`.
 pub unsafe fn set_boolean<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2Boolean) -> Fmi2Status {
-    with_instance::<M>(c, "fmi2SetBoolean", MASK_SET, |i| {
-        let (Ok(vrs), Ok(vals)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_arg(value, nvr) }) else {
-            i.log.status(Status::Error, "fmi2SetBoolean: vr or value is NULL with nvr > 0");
-            return Status::Error;
-        };
-        let vars = match i.resolve("fmi2SetBoolean", vrs, BaseType::Boolean, true) {
-            Ok(v) => v,
-            Err(e) => {
-                i.log.status(Status::Error, &e);
-                return Status::Error;
-            }
-        };
-        for (v, &x) in vars.into_iter().zip(vals) {
-            i.store.booleans[v.slot] = x != FMI2_FALSE; // any non-zero is true
-        }
-        i.dirty = true;
-        Status::Ok
-    })
+    unsafe {
+        set_values::<M, _>(c, "fmi2SetBoolean", BaseType::Boolean, vr, nvr, value, |i, vars, vals| {
+            // Any non-zero fmi2Boolean is true.
+            vars.iter().zip(vals).for_each(|(v, &x)| i.store.booleans[v.slot] = x != FMI2_FALSE);
+            Status::Ok
+        })
+    }
 }
 
 /// # Safety
 /// `vr` and `value` must hold `nvr` elements when `nvr > 0`; strings are copied.
 pub unsafe fn set_string<M: Model>(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2String) -> Fmi2Status {
-    with_instance::<M>(c, "fmi2SetString", MASK_SET, |i| {
-        let (Ok(vrs), Ok(vals)) = (unsafe { slice_arg(vr, nvr) }, unsafe { slice_arg(value, nvr) }) else {
-            i.log.status(Status::Error, "fmi2SetString: vr or value is NULL with nvr > 0");
-            return Status::Error;
-        };
-        let vars = match i.resolve("fmi2SetString", vrs, BaseType::String, true) {
-            Ok(v) => v,
-            Err(e) => {
-                i.log.status(Status::Error, &e);
-                return Status::Error;
-            }
-        };
-        let mut copies = Vec::with_capacity(vals.len());
-        for (v, &p) in vars.iter().zip(vals) {
-            match unsafe { opt_str(p) } {
-                Some(Ok(s)) => copies.push(s.to_string()),
-                _ => {
-                    i.log.status(Status::Error, &format!("fmi2SetString: value for '{}' is NULL or not UTF-8", v.name));
-                    return Status::Error;
+    unsafe {
+        set_values::<M, _>(c, "fmi2SetString", BaseType::String, vr, nvr, value, |i, vars, vals| {
+            let mut copies = Vec::with_capacity(vals.len());
+            for (v, &p) in vars.iter().zip(vals) {
+                match opt_str(p) {
+                    Some(Ok(s)) => copies.push(s.to_string()),
+                    _ => {
+                        i.log.status(Status::Error, &format!("fmi2SetString: value for '{}' is NULL or not UTF-8", v.name));
+                        return Status::Error;
+                    }
                 }
             }
-        }
-        for (v, s) in vars.into_iter().zip(copies) {
-            i.store.strings[v.slot] = s;
-        }
-        i.dirty = true;
-        Status::Ok
-    })
+            vars.iter().zip(copies).for_each(|(v, s)| i.store.strings[v.slot] = s);
+            Status::Ok
+        })
+    }
 }
 
 /// # Safety
