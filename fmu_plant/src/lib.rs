@@ -1,11 +1,16 @@
 //! # fmu_plant: RlvPlant
 //!
-//! The reusable-launcher first stage and its environment (the paper's §2 and Fig. 1). The physics
-//! modules (frames, environment, aerodynamics, propulsion and actuators, mass properties, equations
-//! of motion) arrive with issue #3; this crate already carries the complete FMI interface of
-//! DESIGN.md §4 so packaging, documentation and interface tests are real.
+//! The reusable-launcher first stage and its environment (the paper's §2 and Fig. 1), as plain
+//! Rust models, one module per block, and a thin FMI glue file:
+//!
+//! - [`vehicle`]: the vehicle data (one place, with sources);
+//! - [`mass_properties`]: mass, CG and inertia (eqs. 25–30);
+//! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
+pub mod environment;
 pub mod fmi;
+pub mod mass_properties;
 pub mod scenario;
+pub mod vehicle;
 
 pub use fmi::RlvPlant;
