@@ -7,6 +7,7 @@
 //! - [`mass_properties`]: mass, CG and inertia (eqs. 25–30);
 //! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
+pub mod aerodynamics;
 pub mod environment;
 pub mod fmi;
 pub mod mass_properties;
