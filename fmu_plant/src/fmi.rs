@@ -1,10 +1,17 @@
 //! The FMI glue of RlvPlant: every input, output and parameter of DESIGN.md §4, declared once.
-//! Outputs that no model computes yet are declared `pending` and documented as such.
+//! The model is [`crate::vehicle_model::Plant`]; this file only maps values.
 
+use crate::aerodynamics::tables::AeroData;
+use crate::environment::earth::{Geodetic, PadFrame};
+use crate::environment::gravity::SphericalHarmonics;
+use crate::environment::wind::{MeanWind, Turbulence, WindField};
+use crate::propulsion::actuators::SecondOrder;
 use crate::scenario as sc;
+use crate::vehicle_model::{AttitudeMode, Commands, Gravity, Initial, Observation, Plant, PlantConfig};
+use model_description::adapter::ffi::Status;
 use model_description::*;
+use nalgebra::Vector3;
 
-const NO_PHYSICS: &str = "the 6-DoF plant models land with issue #3";
 
 /// Inputs from the guidance (DESIGN.md §4).
 #[derive(Clone)]
@@ -105,7 +112,7 @@ pub struct Vars {
 
 fn pad_state_outputs(d: &mut Declarations, pad: &str, frame: &str) -> Result<PadState, DeclError> {
     let mut out = |n: &str, unit: &str, what: &str| {
-        d.real_var(d.output(&format!("{pad}.{n}")).unit(unit).describe(&format!("{what} in the {frame} frame (eq. 2)")).pending(NO_PHYSICS))
+        d.real_var(d.output(&format!("{pad}.{n}")).unit(unit).describe(&format!("{what} in the {frame} frame (eq. 2)")))
     };
     Ok(PadState {
         x: out("x", "m", "position x")?,
@@ -149,7 +156,7 @@ fn declare_inputs(d: &mut Declarations) -> Result<Inputs, DeclError> {
 fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
     let rp = pad_state_outputs(d, "rp", "recovery-pad")?;
     let lp = pad_state_outputs(d, "lp", "launch-pad")?;
-    let mut out = |n: &str, unit: &str, what: &str| d.real_var(d.output(n).unit(unit).describe(what).pending(NO_PHYSICS));
+    let mut out = |n: &str, unit: &str, what: &str| d.real_var(d.output(n).unit(unit).describe(what));
     Ok(Outputs {
         rp,
         lp,
@@ -176,7 +183,7 @@ fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
         inertia_axial: out("inertia_axial", "kg.m2", "axial moment of inertia J_A (eq. 28)")?,
         inertia_lateral: out("inertia_lateral", "kg.m2", "lateral moment of inertia J_N (eqs. 29–30)")?,
         aero_moment: out("aero_moment", "N.m", "magnitude of the aerodynamic moment about the CG (eq. 12)")?,
-        touchdown: d.boolean_var(d.real("touchdown", Causality::Output, Variability::Discrete).describe("ground contact; the state freezes").pending(NO_PHYSICS))?,
+        touchdown: d.boolean_var(d.real("touchdown", Causality::Output, Variability::Discrete).describe("ground contact; the state freezes"))?,
     })
 }
 
@@ -220,10 +227,111 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
     })
 }
 
-/// The RlvPlant FMU model.
+/// The RlvPlant FMU model: the FMI adapter's view of [`Plant`].
 pub struct RlvPlant {
-    #[allow(dead_code)]
     vars: Vars,
+    aero: AeroData,
+    egm96: SphericalHarmonics,
+    /// Built from the parameters at exit_initialization (rebuilt after an FMU-state restore).
+    cfg: Option<PlantConfig>,
+    plant: Option<Plant>,
+    thrust_warned: bool,
+}
+
+const EGM96_FILE: &str = "egm96_degree12.gfc";
+
+fn pad(io: &Store, p: &Pad) -> Result<(PadFrame, f64, f64), String> {
+    let site = Geodetic { lat: io.real(p.lat).to_radians(), lon: io.real(p.lon).to_radians(), alt: io.real(p.alt) };
+    Ok((PadFrame::new(site, io.real(p.azimuth).to_radians()), io.real(p.azimuth).to_radians(), site.alt))
+}
+
+impl RlvPlant {
+    fn config(&self, io: &Store) -> Result<PlantConfig, String> {
+        let p = &self.vars.parameters;
+        let (lp, lp_az, lp_alt) = pad(io, &p.lp)?;
+        let (rp, _, rp_alt) = pad(io, &p.rp)?;
+        let (t_min, t_max) = (io.real(p.engine_thrust_min), io.real(p.engine_thrust_max));
+        if t_min > t_max {
+            return Err(format!("engine.thrust_min = {t_min} N exceeds engine.thrust_max = {t_max} N"));
+        }
+        let mean = match io.integer(p.wind_model) {
+            1 => MeanWind::CheckCase8Shear,
+            2 => MeanWind::KourouDesign,
+            _ => MeanWind::None,
+        };
+        let turbulence = match io.integer(p.wind_turbulence) {
+            1 => Turbulence::Light,
+            2 => Turbulence::Moderate,
+            3 => Turbulence::Severe,
+            _ => Turbulence::None,
+        };
+        Ok(PlantConfig {
+            attitude_mode: if io.integer(p.attitude_mode) == 1 { AttitudeMode::Closed } else { AttitudeMode::Perfect },
+            thrust_max: t_max,
+            thrust_min: t_min,
+            isp: io.real(p.engine_isp),
+            gravity: if io.integer(p.gravity_model) == 1 { Gravity::Harmonics(self.egm96.clone()) } else { Gravity::ZonalJ2J4 },
+            wind: WindField::new(mean, turbulence, io.integer(p.wind_seed) as u64),
+            dt: io.real(p.sim_dt),
+            lp,
+            rp,
+            lp_azimuth: lp_az,
+            ground_alt: rp_alt,
+            lp_alt,
+        })
+    }
+
+    fn commands(&self, io: &Store) -> Commands {
+        let i = &self.vars.inputs;
+        Commands {
+            thrust: io.real(i.thrust_cmd),
+            roll: io.real(i.roll_cmd),
+            pitch: io.real(i.pitch_cmd),
+            yaw: io.real(i.yaw_cmd),
+            separation: io.boolean(i.separation_cmd),
+            tvc: [io.real(i.tvc_y), io.real(i.tvc_z)],
+            fins: [io.real(i.fins[0]), io.real(i.fins[1]), io.real(i.fins[2]), io.real(i.fins[3])],
+            rcs: [io.real(i.rcs_y), io.real(i.rcs_z)],
+        }
+    }
+
+    fn write_outputs(&self, io: &mut Store, o: &Observation) {
+        let out = &self.vars.outputs;
+        for (pad, r, v) in [(&out.rp, o.r_rp, o.v_rp), (&out.lp, o.r_lp, o.v_lp)] {
+            for (h, x) in [(pad.x, r.x), (pad.y, r.y), (pad.z, r.z), (pad.vx, v.x), (pad.vy, v.y), (pad.vz, v.z)] {
+                io.set_real(h, x);
+            }
+        }
+        let a = &o.aero;
+        for (h, x) in [
+            (out.altitude, o.geodetic.alt),
+            (out.latitude, o.geodetic.lat),
+            (out.longitude, o.geodetic.lon),
+            (out.mass, o.mass.mass),
+            (out.propellant_mass, o.propellant),
+            (out.thrust, o.thrust),
+            (out.roll, o.roll),
+            (out.pitch, o.pitch),
+            (out.yaw, o.yaw),
+            (out.p, o.rates.x),
+            (out.q, o.rates.y),
+            (out.r, o.rates.z),
+            (out.mach, a.mach),
+            (out.dynamic_pressure, a.q),
+            (out.heat_flux, a.heat_flux),
+            (out.alpha, a.alpha),
+            (out.beta, a.beta),
+            (out.alpha_eff, a.alpha_eff),
+            (out.x_cg, o.mass.x_cg),
+            (out.x_cp, a.coeffs.x_cp),
+            (out.inertia_axial, o.mass.j_axial),
+            (out.inertia_lateral, o.mass.j_lateral),
+            (out.aero_moment, a.moment_b.norm()),
+        ] {
+            io.set_real(h, x);
+        }
+        io.set_boolean(out.touchdown, o.touchdown);
+    }
 }
 
 impl Model for RlvPlant {
@@ -240,20 +348,8 @@ impl Model for RlvPlant {
             start_time: 0.0,
             stop_time: 400.0,
             can_handle_variable_communication_step_size: true,
-            log_categories: &[("logPlant", "Plant events: separation, engine cut-off and ignition, touchdown")],
-            documentation: concat!(
-                "<h2>What it models</h2><p>The VEGA-like first stage of the paper: TVC, fins and cold-gas thrusters, ",
-                "mass/CG/inertia evolution, gravity (zonal J2–J4, EGM96 to degree 12), the US Standard Atmosphere 1976, ",
-                "winds and Dryden turbulence, aerodynamic tables and Sutton–Graves heat flux, ECI equations of motion ",
-                "integrated with fixed-step RK4.</p>",
-                "<p><b>Status:</b> this build carries the complete FMI interface (DESIGN.md §4); the physics arrives with ",
-                "issue #3. Until then every output marked <i>not computed yet</i> holds its initial value (0 or false) ",
-                "and the state does not evolve.</p>",
-                "<h2>Sources</h2><ul><li>P. Simplício, A. Marcos, S. Bennani, <i>A Reusable Launcher Benchmark with Advanced ",
-                "Recovery Guidance</i>, CEAS EuroGNC 2019.</li><li>spec/plant.md: vehicle data ([P] paper, [OWN] assumed with ",
-                "reasons, [CALC] derived).</li></ul>"
-            )
-            .into(),
+            log_categories: &[("logPlant", "Plant events: separation, lift-off, touchdown")],
+            documentation: include_str!("../doc/plant.html").into(),
         }
     }
 
@@ -261,21 +357,133 @@ impl Model for RlvPlant {
         Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)? })
     }
 
-    fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
-        Ok(RlvPlant { vars: vars.clone() })
+    fn instantiate(ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
+        let dir = ctx.resource_dir.as_ref().ok_or("RlvPlant needs its resources/ folder (aerodynamic tables, EGM96 coefficients) and none was found")?;
+        let aero = AeroData::load(dir)?;
+        let text = std::fs::read_to_string(dir.join(EGM96_FILE)).map_err(|e| format!("cannot read {}: {e}", dir.join(EGM96_FILE).display()))?;
+        let egm96 = SphericalHarmonics::from_gfc(&text, 12)?;
+        Ok(RlvPlant { vars: vars.clone(), aero, egm96, cfg: None, plant: None, thrust_warned: false })
     }
 
-    fn exit_initialization(&mut self, _io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
+    fn exit_initialization(&mut self, io: &mut Store, t0: f64, log: &Logger) -> Result<(), String> {
+        let cfg = self.config(io)?;
+        let p = &self.vars.parameters;
+        let init = if io.integer(p.init_mode) == 1 {
+            Initial::State {
+                r_rp: Vector3::new(io.real(p.init_rp.x), io.real(p.init_rp.y), io.real(p.init_rp.z)),
+                v_rp: Vector3::new(io.real(p.init_rp.vx), io.real(p.init_rp.vy), io.real(p.init_rp.vz)),
+                roll: io.real(p.init_roll),
+                pitch: io.real(p.init_pitch),
+                yaw: io.real(p.init_yaw),
+                propellant: io.real(p.init_propellant_mass),
+                separated: io.boolean(p.init_separated),
+            }
+        } else {
+            Initial::OnPad
+        };
+        let plant = Plant::new(&cfg, init, t0)?;
+        let o = plant.observe(&cfg, &self.aero, &self.commands(io));
+        self.write_outputs(io, &o);
+        log.category("logPlant", Status::Ok, &format!("initialised at t = {t0} s: {init:?}"));
+        self.cfg = Some(cfg);
+        self.plant = Some(plant);
         Ok(())
     }
 
-    fn do_step(&mut self, _io: &mut Store, _t: f64, _h: f64, _log: &Logger) -> StepResult {
+    fn do_step(&mut self, io: &mut Store, t: f64, h: f64, log: &Logger) -> StepResult {
+        if self.cfg.is_none() {
+            match self.config(io) {
+                Ok(c) => self.cfg = Some(c),
+                Err(e) => return StepResult::Error(e),
+            }
+        }
+        let cmd = self.commands(io);
+        let (Some(cfg), Some(plant)) = (self.cfg.as_ref(), self.plant.as_mut()) else {
+            return StepResult::Error("the plant was not initialised".into());
+        };
+        let before = (plant.separated, plant.on_pad, plant.touchdown.is_some());
+        if let Err(e) = plant.step(cfg, &self.aero, &cmd, t, h) {
+            return StepResult::Discard { message: e, last_successful_time: t };
+        }
+        let o = plant.observe(cfg, &self.aero, &cmd);
+        let after = (plant.separated, plant.on_pad, plant.touchdown.is_some());
+        if after.0 && !before.0 {
+            log.category("logPlant", Status::Ok, &format!("separation at t = {t} s: payload of {} kg released", crate::vehicle::PAYLOAD.mass));
+        }
+        if before.1 && !after.1 {
+            log.category("logPlant", Status::Ok, &format!("lift-off at t = {t} s"));
+        }
+        if after.2 && !before.2 {
+            let tc = plant.touchdown.map(|x| x.2).unwrap_or(t);
+            log.category("logPlant", Status::Ok, &format!("touchdown at t = {tc:.3} s: rp = ({:.2}, {:.2}) m, v = ({:.2}, {:.2}, {:.2}) m/s", o.r_rp.x, o.r_rp.y, o.v_rp.x, o.v_rp.y, o.v_rp.z));
+        }
+        let over = cmd.thrust > cfg.thrust_max;
+        let warn = over && !self.thrust_warned;
+        self.thrust_warned = over;
+        self.write_outputs(io, &o);
+        if warn {
+            return StepResult::Warning(format!("thrust_cmd = {} N exceeds engine.thrust_max = {} N; saturated", cmd.thrust, cfg.thrust_max));
+        }
         StepResult::Ok
     }
 
-    fn save_state(&self, _w: &mut StateWriter) {}
+    fn terminated(&self) -> bool {
+        self.plant.as_ref().is_some_and(|p| p.touchdown.is_some())
+    }
 
-    fn load_state(&mut self, _r: &mut StateReader) -> Result<(), StateError> {
+    fn save_state(&self, w: &mut StateWriter) {
+        w.bool(self.plant.is_some());
+        if let Some(p) = &self.plant {
+            w.f64s(&p.x);
+            w.f64(p.t);
+            for b in [p.separated, p.on_pad, p.airborne, self.thrust_warned] {
+                w.bool(b);
+            }
+            w.bool(p.touchdown.is_some());
+            let (r, v, tc) = p.touchdown.unwrap_or((Vector3::zeros(), Vector3::zeros(), 0.0));
+            w.f64s(&[r.x, r.y, r.z, v.x, v.y, v.z, tc]);
+            w.f64s(&[p.tvc[0].position, p.tvc[0].rate, p.tvc[1].position, p.tvc[1].rate]);
+            w.f64s(&p.fins);
+            w.f64s(p.perfect_rates.as_slice());
+            w.f64(p.last_thrust);
+        }
+    }
+
+    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        if !r.bool()? {
+            self.plant = None;
+            self.cfg = None;
+            return Ok(());
+        }
+        let x: [f64; 14] = r.f64s_exact(14)?.try_into().unwrap();
+        let t = r.f64()?;
+        let (separated, on_pad, airborne, warned) = (r.bool()?, r.bool()?, r.bool()?, r.bool()?);
+        let has_td = r.bool()?;
+        let td = r.f64s_exact(7)?;
+        let act = r.f64s_exact(4)?;
+        let fins = r.f64s_exact(4)?;
+        let rates = r.f64s_exact(3)?;
+        let last_thrust = r.f64()?;
+        if !x.iter().chain(&td).chain(&act).chain(&fins).chain(&rates).chain([t, last_thrust].iter()).all(|v| v.is_finite()) {
+            return Err(StateError("RlvPlant state holds non-finite values".into()));
+        }
+        if !(0.0..=crate::vehicle::PROPELLANT_0).contains(&x[13]) {
+            return Err(StateError(format!("RlvPlant state: propellant {} kg out of range", x[13])));
+        }
+        self.plant = Some(Plant {
+            x,
+            t,
+            separated,
+            on_pad,
+            airborne,
+            touchdown: has_td.then(|| (Vector3::new(td[0], td[1], td[2]), Vector3::new(td[3], td[4], td[5]), td[6])),
+            tvc: [SecondOrder { position: act[0], rate: act[1] }, SecondOrder { position: act[2], rate: act[3] }],
+            fins: fins.try_into().unwrap(),
+            perfect_rates: Vector3::new(rates[0], rates[1], rates[2]),
+            last_thrust,
+        });
+        self.thrust_warned = warned;
+        self.cfg = None; // rebuilt from the (restored) parameters at the next step
         Ok(())
     }
 }

@@ -9,9 +9,12 @@
 
 pub mod aerodynamics;
 pub mod environment;
+pub mod equations_of_motion;
 pub mod fmi;
 pub mod mass_properties;
+pub mod propulsion;
 pub mod scenario;
 pub mod vehicle;
+pub mod vehicle_model;
 
 pub use fmi::RlvPlant;

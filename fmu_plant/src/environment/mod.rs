@@ -2,3 +2,4 @@
 pub mod atmosphere;
 pub mod earth;
 pub mod gravity;
+pub mod wind;

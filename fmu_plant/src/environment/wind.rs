@@ -1,0 +1,234 @@
+//! Winds (the paper's eq. 5 and spec/plant.md §6c): a deterministic mean profile plus Dryden
+//! turbulence as one frozen altitude field per run (ascent and descent see the same gusts),
+//! generated from a seeded, reproducible generator of our own (so the value stream never changes
+//! with a dependency's version).
+
+/// Mean wind profiles [spec/plant.md §6c].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MeanWind {
+    /// W0: no wind (the paper's nominal).
+    None,
+    /// W1: w_E = −6.096 + 0.003 h [m/s], NASA TM-2015-218675 check case 8.
+    CheckCase8Shear,
+    /// W2: "Kourou design" easterly, blowing towards the West, |w| piecewise linear in altitude.
+    KourouDesign,
+}
+
+/// Dryden severity (MIL-F-8785C): W20 = 15 / 30 / 45 kt and the probability-of-exceedance rows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Turbulence {
+    None,
+    Light,
+    Moderate,
+    Severe,
+}
+
+const FT: f64 = 0.3048;
+const KT: f64 = 0.514_444;
+
+/// (altitude km, |w| m/s) of the W2 profile.
+const KOUROU_PROFILE: [(f64, f64); 9] =
+    [(0.0, 5.0), (1.0, 10.0), (10.0, 25.0), (12.0, 30.0), (15.0, 20.0), (20.0, 10.0), (30.0, 10.0), (50.0, 20.0), (90.0, 20.0)];
+
+/// MIL-F-8785C Fig. 7 altitudes [ft] and σ [ft/s] rows for light (1e-2), moderate (1e-3) and
+/// severe (1e-5) probability of exceedance (as coded in JSBSim FGWinds.cpp).
+const POE_ALT_FT: [f64; 12] = [500.0, 1750.0, 3750.0, 7500.0, 15e3, 25e3, 35e3, 45e3, 55e3, 65e3, 75e3, 80e3];
+const POE_LIGHT: [f64; 12] = [6.6, 6.9, 7.4, 6.7, 4.6, 2.7, 0.4, 0.0, 0.0, 0.0, 0.0, 0.0];
+const POE_MODERATE: [f64; 12] = [8.6, 9.6, 10.6, 10.1, 8.0, 6.6, 5.0, 4.2, 2.7, 0.0, 0.0, 0.0];
+const POE_SEVERE: [f64; 12] = [15.6, 17.6, 23.0, 23.6, 22.1, 20.0, 16.0, 15.1, 12.1, 7.9, 6.2, 5.1];
+
+fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[xs.len() - 1] {
+        return ys[ys.len() - 1];
+    }
+    let i = xs.partition_point(|v| *v <= x) - 1;
+    ys[i] + (x - xs[i]) / (xs[i + 1] - xs[i]) * (ys[i + 1] - ys[i])
+}
+
+/// Mean wind (north, east) [m/s] at geodetic altitude h [m], blowing-towards convention.
+pub fn mean_wind(model: MeanWind, h: f64) -> (f64, f64) {
+    match model {
+        MeanWind::None => (0.0, 0.0),
+        MeanWind::CheckCase8Shear => (0.0, -6.096 + 0.003 * h),
+        MeanWind::KourouDesign => {
+            let (xs, ys): (Vec<f64>, Vec<f64>) = KOUROU_PROFILE.iter().map(|(k, w)| (k * 1e3, *w)).unzip();
+            (0.0, -interp(&xs, &ys, h))
+        }
+    }
+}
+
+/// Horizontal Dryden scale length L_u [m] and intensity σ_u [m/s] at altitude h [m] (MIL-F-8785C).
+pub fn dryden_scale(t: Turbulence, h: f64) -> (f64, f64) {
+    let (w20, row) = match t {
+        Turbulence::None => return (533.4, 0.0),
+        Turbulence::Light => (15.0 * KT, &POE_LIGHT),
+        Turbulence::Moderate => (30.0 * KT, &POE_MODERATE),
+        Turbulence::Severe => (45.0 * KT, &POE_SEVERE),
+    };
+    let hf = (h / FT).max(10.0);
+    let low = |hf: f64| {
+        let k = 0.177 + 0.000823 * hf;
+        (hf / k.powf(1.2) * FT, 0.1 * w20 / k.powf(0.4))
+    };
+    let high = |hf: f64| (1750.0 * FT, interp(&POE_ALT_FT, row, hf) * FT);
+    if hf <= 1000.0 {
+        low(hf)
+    } else if hf >= 2000.0 {
+        high(hf)
+    } else {
+        let (a, b) = (low(1000.0), high(2000.0));
+        let s = (hf - 1000.0) / 1000.0;
+        (a.0 + s * (b.0 - a.0), a.1 + s * (b.1 - a.1))
+    }
+}
+
+/// xoshiro256** seeded by SplitMix64 (Blackman & Vigna): our own reproducible generator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rng {
+    s: [u64; 4],
+}
+
+impl Rng {
+    pub fn new(seed: u64) -> Rng {
+        let mut z = seed;
+        let mut next = || {
+            z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut x = z;
+            x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            x ^ (x >> 31)
+        };
+        Rng { s: [next(), next(), next(), next()] }
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        let r = self.s[1].wrapping_mul(5).rotate_left(7).wrapping_mul(9);
+        let t = self.s[1] << 17;
+        self.s[2] ^= self.s[0];
+        self.s[3] ^= self.s[1];
+        self.s[1] ^= self.s[2];
+        self.s[0] ^= self.s[3];
+        self.s[2] ^= t;
+        self.s[3] = self.s[3].rotate_left(45);
+        r
+    }
+    /// Uniform in (0, 1].
+    pub fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+    /// Standard normal variate (Box–Muller, cosine branch).
+    pub fn normal(&mut self) -> f64 {
+        let (u1, u2) = (self.uniform(), self.uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// Grid spacing of the frozen gust field [m] and its top [m].
+pub const GUST_DH: f64 = 5.0;
+pub const GUST_TOP: f64 = 90_000.0;
+
+/// Mean wind plus one frozen Dryden gust field per run, (north, east) [m/s] vs altitude.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindField {
+    pub mean: MeanWind,
+    pub turbulence: Turbulence,
+    pub seed: u64,
+    gust_n: Vec<f64>,
+    gust_e: Vec<f64>,
+}
+
+impl WindField {
+    pub fn new(mean: MeanWind, turbulence: Turbulence, seed: u64) -> WindField {
+        let (mut gust_n, mut gust_e) = (Vec::new(), Vec::new());
+        if turbulence != Turbulence::None {
+            let n = (GUST_TOP / GUST_DH) as usize + 1;
+            // One independent stream per component (seed·4 + {0: N, 1: E}).
+            let mut rn = Rng::new(seed.wrapping_mul(4));
+            let mut re = Rng::new(seed.wrapping_mul(4).wrapping_add(1));
+            let (mut xn, mut xe) = (rn.normal(), re.normal());
+            for k in 0..n {
+                let h = k as f64 * GUST_DH;
+                let (l, sigma) = dryden_scale(turbulence, h);
+                // Spatial first-order Markov (exact OU) form: x ← a x + √(1 − a²) n, a = e^(−Δh/L).
+                if k > 0 {
+                    let a = (-GUST_DH / l).exp();
+                    let b = (1.0 - a * a).sqrt();
+                    xn = a * xn + b * rn.normal();
+                    xe = a * xe + b * re.normal();
+                }
+                gust_n.push(sigma * xn);
+                gust_e.push(sigma * xe);
+            }
+        }
+        WindField { mean, turbulence, seed, gust_n, gust_e }
+    }
+
+    /// (north, east) wind at altitude h [m].
+    pub fn at(&self, h: f64) -> (f64, f64) {
+        let (mut n, mut e) = mean_wind(self.mean, h);
+        if !self.gust_n.is_empty() {
+            let x = (h.max(0.0) / GUST_DH).min((self.gust_n.len() - 1) as f64);
+            let i = (x.floor() as usize).min(self.gust_n.len() - 2);
+            let f = x - i as f64;
+            n += self.gust_n[i] + f * (self.gust_n[i + 1] - self.gust_n[i]);
+            e += self.gust_e[i] + f * (self.gust_e[i + 1] - self.gust_e[i]);
+        }
+        (n, e)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scale_lengths_of_spec_plant_6c() {
+        // At 10 m: L_u = 67.4 m, σ_u/σ_w = 1.889; at 100 m: 262.8 m and 1.380.
+        for (h, l, ratio) in [(10.0, 67.4, 1.889), (100.0, 262.8, 1.380)] {
+            let (lu, su) = dryden_scale(Turbulence::Moderate, h);
+            let sw = 0.1 * 30.0 * KT;
+            assert!((lu - l).abs() < 0.1, "L_u({h}) = {lu}");
+            assert!((su / sw - ratio).abs() < 0.001, "σ ratio({h}) = {}", su / sw);
+        }
+        assert_eq!(dryden_scale(Turbulence::Severe, 30_000.0).0, 1750.0 * FT);
+    }
+
+    #[test]
+    fn gust_field_is_reproducible_and_has_the_design_intensity() {
+        let a = WindField::new(MeanWind::None, Turbulence::Moderate, 1);
+        let b = WindField::new(MeanWind::None, Turbulence::Moderate, 1);
+        assert_eq!(a, b);
+        assert_ne!(a, WindField::new(MeanWind::None, Turbulence::Moderate, 2));
+        // Normalised field: std of gust/σ(h) over 1–20 km ≈ 1 (±15 % at ~30 correlation lengths… use all).
+        let (mut s2, mut n) = (0.0, 0);
+        for k in (200..4000).step_by(1) {
+            let h = k as f64 * GUST_DH;
+            let (_, sigma) = dryden_scale(Turbulence::Moderate, h);
+            if sigma > 0.5 {
+                let (gn, ge) = a.at(h);
+                s2 += (gn / sigma).powi(2) + (ge / sigma).powi(2);
+                n += 2;
+            }
+        }
+        let std = (s2 / n as f64).sqrt();
+        assert!((std - 1.0).abs() < 0.15, "normalised std {std}");
+    }
+
+    #[test]
+    fn normal_variates_have_unit_variance() {
+        let mut r = Rng::new(42);
+        let xs: Vec<f64> = (0..200_000).map(|_| r.normal()).collect();
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
+    }
+
+    #[test]
+    fn mean_profiles() {
+        assert_eq!(mean_wind(MeanWind::CheckCase8Shear, 2032.0), (0.0, 0.0));
+        assert_eq!(mean_wind(MeanWind::KourouDesign, 12_000.0), (0.0, -30.0));
+        assert_eq!(mean_wind(MeanWind::KourouDesign, 11_000.0), (0.0, -27.5));
+    }
+}

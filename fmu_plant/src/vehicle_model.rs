@@ -1,0 +1,338 @@
+//! The RLV plant of the paper's Fig. 1 assembled from its blocks: environment, aerodynamics,
+//! propulsion and actuators, mass properties and the equations of motion. Plain Rust: the FMI
+//! glue (fmi.rs) maps its inputs, parameters and outputs.
+
+use crate::aerodynamics::coefficients::Configuration;
+use crate::aerodynamics::tables::AeroData;
+use crate::aerodynamics::{AeroState, aero_state};
+use crate::environment::atmosphere::us76;
+use crate::environment::earth::{PadFrame, c_bl, c_ei, ecef_to_geodetic, omega_vec, Geodetic, angles_from_c_bl};
+use crate::environment::gravity::{SphericalHarmonics, default_gravity};
+use crate::environment::wind::WindField;
+use crate::equations_of_motion::{self as eom, State};
+use crate::mass_properties::{MassProperties, mass_properties};
+use crate::propulsion::actuators::{SecondOrder, advance_fin};
+use crate::propulsion::{Wrench, engine_thrust, fins_wrench, mass_flow, rcs_wrench, tvc_wrench};
+use crate::vehicle::PROPELLANT_0;
+use nalgebra::{Matrix3, Vector3};
+
+/// How the attitude evolves (DESIGN.md §4 `attitude_mode`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttitudeMode {
+    /// The body follows the commanded roll/pitch/yaw exactly; aero moments are compensated
+    /// (the paper's results).
+    Perfect,
+    /// Rotational dynamics driven by TVC, fins and cold gas (Euler's equations).
+    Closed,
+}
+
+/// Gravity model (eq. 4).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Gravity {
+    ZonalJ2J4,
+    Harmonics(SphericalHarmonics),
+}
+
+impl Gravity {
+    pub fn ecef(&self, r_e: &Vector3<f64>) -> Vector3<f64> {
+        match self {
+            Gravity::ZonalJ2J4 => default_gravity(r_e),
+            Gravity::Harmonics(h) => h.acceleration(r_e),
+        }
+    }
+}
+
+/// Everything fixed for a run.
+#[derive(Debug, Clone)]
+pub struct PlantConfig {
+    pub attitude_mode: AttitudeMode,
+    pub thrust_max: f64,
+    pub thrust_min: f64,
+    pub isp: f64,
+    pub gravity: Gravity,
+    pub wind: WindField,
+    /// Integrator step [s].
+    pub dt: f64,
+    pub lp: PadFrame,
+    pub rp: PadFrame,
+    /// Launch azimuth χ [rad] (eq. 5 maps N/E winds through it).
+    pub lp_azimuth: f64,
+    /// Height of the ground for touchdown [m] (the recovery pad's altitude).
+    pub ground_alt: f64,
+    pub lp_alt: f64,
+}
+
+/// Inputs held over one communication step.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Commands {
+    pub thrust: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    pub separation: bool,
+    pub tvc: [f64; 2],
+    pub fins: [f64; 4],
+    pub rcs: [f64; 2],
+}
+
+/// Where the run starts (DESIGN.md §4 `init.mode`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Initial {
+    OnPad,
+    /// RP-frame Earth-relative position/velocity, LP attitude angles, propellant, separated.
+    State { r_rp: Vector3<f64>, v_rp: Vector3<f64>, roll: f64, pitch: f64, yaw: f64, propellant: f64, separated: bool },
+}
+
+/// Everything the outputs need, evaluated at the current state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    pub r_rp: Vector3<f64>,
+    pub v_rp: Vector3<f64>,
+    pub r_lp: Vector3<f64>,
+    pub v_lp: Vector3<f64>,
+    pub geodetic: Geodetic,
+    pub mass: MassProperties,
+    pub propellant: f64,
+    pub thrust: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    pub rates: Vector3<f64>,
+    pub aero: AeroState,
+    pub touchdown: bool,
+}
+
+/// The plant's evolving state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    pub x: State,
+    pub t: f64,
+    pub separated: bool,
+    pub on_pad: bool,
+    pub airborne: bool,
+    /// ECEF position and Earth-relative ECEF velocity frozen at ground contact.
+    pub touchdown: Option<(Vector3<f64>, Vector3<f64>, f64)>,
+    pub tvc: [SecondOrder; 2],
+    pub fins: [f64; 4],
+    /// Body rates reported in perfect-attitude mode (from the attitude change over a step).
+    pub perfect_rates: Vector3<f64>,
+    pub last_thrust: f64,
+}
+
+/// Forces and moment at one instant, for the derivative and the outputs.
+struct Evaluated {
+    accel: Vector3<f64>,
+    moment: Vector3<f64>,
+    m_dot: f64,
+    aero: AeroState,
+    mass: MassProperties,
+    thrust: f64,
+    c_bi: Matrix3<f64>,
+    geodetic: Geodetic,
+}
+
+impl Plant {
+    pub fn new(cfg: &PlantConfig, init: Initial, t0: f64) -> Result<Plant, String> {
+        let mut x = [0.0; 14];
+        let (separated, on_pad, airborne, roll, pitch, yaw, frame, r, v, m) = match init {
+            Initial::OnPad => (false, true, false, std::f64::consts::PI, std::f64::consts::FRAC_PI_2, 0.0, &cfg.lp, Vector3::zeros(), Vector3::zeros(), PROPELLANT_0),
+            Initial::State { r_rp, v_rp, roll, pitch, yaw, propellant, separated } => (separated, false, true, roll, pitch, yaw, &cfg.rp, r_rp, v_rp, propellant),
+        };
+        let (r_i, v_i) = frame.to_eci(t0, &r, &v);
+        eom::set_position(&mut x, &r_i);
+        eom::set_velocity(&mut x, &v_i);
+        x[13] = m.clamp(0.0, PROPELLANT_0);
+        let c_bi = c_bl(roll, pitch, yaw) * cfg.lp.c_pe * c_ei(t0);
+        eom::set_attitude(&mut x, &c_bi.transpose());
+        // Start rotating with the Earth: ω_B = C_BI Ω (spec/plant.md §7).
+        eom::set_rates(&mut x, &(c_bi * omega_vec()));
+        let p = Plant { x, t: t0, separated, on_pad, airborne, touchdown: None, tvc: [SecondOrder::default(); 2], fins: [0.0; 4], perfect_rates: c_bi * omega_vec(), last_thrust: 0.0 };
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err("initial state is not finite".into());
+        }
+        Ok(p)
+    }
+
+    fn body_to_eci(&self, cfg: &PlantConfig, t: f64, x: &State, cmd: &Commands) -> Matrix3<f64> {
+        match cfg.attitude_mode {
+            AttitudeMode::Perfect => (c_bl(cmd.roll, cmd.pitch, cmd.yaw) * cfg.lp.c_pe * c_ei(t)).transpose(),
+            AttitudeMode::Closed => eom::c_ib(x),
+        }
+    }
+
+    /// Forces, moments and air data at (t, x): eqs. (4)–(24).
+    fn evaluate(&self, cfg: &PlantConfig, aero: &AeroData, t: f64, x: &State, cmd: &Commands) -> Evaluated {
+        let r_i = eom::position(x);
+        let v_i = eom::velocity(x);
+        let cei = c_ei(t);
+        let r_e = cei * r_i;
+        let geo = ecef_to_geodetic(&r_e);
+        let air = us76(geo.alt);
+        let c_ib = self.body_to_eci(cfg, t, x, cmd);
+        let c_bi = c_ib.transpose();
+        let mass = mass_properties(x[13], !self.separated);
+        // eq. (5): (north, east) wind through the LP azimuth into LP axes, then ECEF.
+        let (wn, we) = cfg.wind.at(geo.alt);
+        let chi = cfg.lp_azimuth;
+        let w_lp = Vector3::new(chi.cos() * wn + chi.sin() * we, chi.sin() * wn - chi.cos() * we, 0.0);
+        let w_e = cfg.lp.c_pe.transpose() * w_lp;
+        // eq. (7): v_air,B = C_BI [v_I − Ω × r_I − C_IE w_E]
+        let v_air_b = c_bi * (v_i - omega_vec().cross(&r_i) - cei.transpose() * w_e);
+        let config = if self.separated { Configuration::Stage } else { Configuration::Full };
+        let a = aero_state(aero, config, v_air_b, air.density, air.speed_of_sound, mass.x_cg);
+        let thrust = engine_thrust(cmd.thrust, cfg.thrust_min, cfg.thrust_max, x[13]);
+        let closed = cfg.attitude_mode == AttitudeMode::Closed;
+        let (tvc_y, tvc_z) = if closed { (self.tvc[0].position, self.tvc[1].position) } else { (0.0, 0.0) };
+        let mut w = tvc_wrench(thrust, tvc_y, tvc_z, mass.x_cg) + Wrench { force: a.force_b, moment: a.moment_b };
+        if closed {
+            w = w + fins_wrench(self.fins, a.alpha, a.beta, a.q, mass.x_cg) + rcs_wrench(cmd.rcs[0], cmd.rcs[1], mass.x_cg);
+        }
+        let g_i = cei.transpose() * cfg.gravity.ecef(&r_e); // eq. (4)
+        let accel = c_ib * w.force / mass.mass + g_i;
+        Evaluated { accel, moment: w.moment, m_dot: mass_flow(thrust, cfg.isp), aero: a, mass, thrust, c_bi, geodetic: geo }
+    }
+
+    fn derivative(&self, cfg: &PlantConfig, aero: &AeroData, t: f64, x: &State, cmd: &Commands) -> State {
+        let e = self.evaluate(cfg, aero, t, x, cmd);
+        let closed = cfg.attitude_mode == AttitudeMode::Closed;
+        let w_dot = if closed {
+            let j = Vector3::new(e.mass.j_axial, e.mass.j_lateral, e.mass.j_lateral);
+            eom::euler_equations(&j, &e.moment, &eom::rates(x))
+        } else {
+            Vector3::zeros()
+        };
+        let m_dot = if x[13] > 0.0 { e.m_dot } else { 0.0 };
+        eom::derivative(x, &e.accel, &w_dot, m_dot, closed)
+    }
+
+    /// Height above the ground used for touchdown [m].
+    fn height(&self, cfg: &PlantConfig, t: f64, x: &State) -> f64 {
+        ecef_to_geodetic(&(c_ei(t) * eom::position(x))).alt - cfg.ground_alt
+    }
+
+    /// Hold the vehicle on the pad: fixed in ECEF, moving with the Earth.
+    fn hold_on_pad(&mut self, cfg: &PlantConfig, t: f64) {
+        let (r, v) = cfg.lp.to_eci(t, &Vector3::zeros(), &Vector3::zeros());
+        eom::set_position(&mut self.x, &r);
+        eom::set_velocity(&mut self.x, &v);
+    }
+
+    /// Advance from t to t + h with `cmd` held, in integrator steps of at most cfg.dt.
+    /// Returns Err when the state becomes non-finite (the state is then left unchanged).
+    pub fn step(&mut self, cfg: &PlantConfig, aero: &AeroData, cmd: &Commands, t: f64, h: f64) -> Result<(), String> {
+        if self.touchdown.is_some() {
+            self.t = t + h;
+            self.last_thrust = 0.0;
+            return Ok(());
+        }
+        if cmd.separation && !self.separated {
+            self.separated = true; // payload mass and full-vehicle aero dropped (eq. 25)
+        }
+        let saved = self.clone();
+        let n = ((h / cfg.dt) - 1e-9).ceil().max(1.0) as usize;
+        let dt = h / n as f64;
+        let c_start = self.body_to_eci(cfg, t, &self.x, cmd).transpose();
+        for k in 0..n {
+            let tk = t + k as f64 * dt;
+            if cfg.attitude_mode == AttitudeMode::Closed {
+                self.tvc[0].advance(cmd.tvc[0], dt);
+                self.tvc[1].advance(cmd.tvc[1], dt);
+                for i in 0..4 {
+                    self.fins[i] = advance_fin(self.fins[i], cmd.fins[i], dt);
+                }
+            }
+            if self.on_pad {
+                let e = self.evaluate(cfg, aero, tk, &self.x, cmd);
+                let up = cfg.lp.c_pe.row(2).transpose();
+                let a_rel_up = (c_ei(tk) * (e.accel - omega_vec().cross(&omega_vec().cross(&eom::position(&self.x))))).dot(&up);
+                if a_rel_up <= 0.0 {
+                    // Not yet lifting off: propellant burns, the vehicle stays on the pad.
+                    self.x[13] = (self.x[13] + e.m_dot * dt).max(0.0);
+                    self.hold_on_pad(cfg, tk + dt);
+                    continue;
+                }
+                self.on_pad = false;
+            }
+            let prev = self.x;
+            let mut f = |tt: f64, s: &State| self.derivative(cfg, aero, tt, s, cmd);
+            let mut next = eom::rk4_step(&mut f, tk, &prev, dt);
+            next[13] = next[13].max(0.0);
+            if !next.iter().all(|v| v.is_finite()) {
+                *self = saved;
+                return Err(format!("the state became non-finite at t = {tk:.6} s"));
+            }
+            let h1 = self.height(cfg, tk + dt, &next);
+            if !self.airborne && h1 > 1.0 {
+                self.airborne = true;
+            }
+            if self.airborne && h1 <= 0.0 {
+                // Ground contact inside this integrator step: interpolate to the crossing.
+                let h0 = self.height(cfg, tk, &prev).max(0.0);
+                let f = if h0 - h1 > 0.0 { h0 / (h0 - h1) } else { 1.0 };
+                let mut c = prev;
+                for i in 0..14 {
+                    c[i] = prev[i] + f * (next[i] - prev[i]);
+                }
+                let tc = tk + f * dt;
+                let cei = c_ei(tc);
+                let r_e = cei * eom::position(&c);
+                let v_rel_e = cei * (eom::velocity(&c) - omega_vec().cross(&eom::position(&c)));
+                self.x = c;
+                self.touchdown = Some((r_e, v_rel_e, tc));
+                break;
+            }
+            self.x = next;
+        }
+        if cfg.attitude_mode == AttitudeMode::Perfect {
+            // Keep the quaternion on the commanded attitude; report the rates of that motion.
+            let c_end = self.body_to_eci(cfg, t + h, &self.x, cmd).transpose();
+            let d = c_end * c_start.transpose(); // rotation over the step, in body axes
+            let aa = nalgebra::Rotation3::from_matrix_unchecked(d.transpose()).scaled_axis();
+            self.perfect_rates = aa / h;
+            eom::set_attitude(&mut self.x, &c_end.transpose());
+            eom::set_rates(&mut self.x, &self.perfect_rates);
+        }
+        self.last_thrust = engine_thrust(cmd.thrust, cfg.thrust_min, cfg.thrust_max, self.x[13]);
+        self.t = t + h;
+        Ok(())
+    }
+
+    /// Outputs at the current state (t = self.t) for the commands just applied.
+    pub fn observe(&self, cfg: &PlantConfig, aero: &AeroData, cmd: &Commands) -> Observation {
+        let t = self.t;
+        let mut x = self.x;
+        if let Some((r_e, v_e, _)) = self.touchdown {
+            let cie = c_ei(t).transpose();
+            let r_i = cie * r_e;
+            eom::set_position(&mut x, &r_i);
+            eom::set_velocity(&mut x, &(cie * v_e + omega_vec().cross(&r_i)));
+        }
+        let e = self.evaluate(cfg, aero, t, &x, cmd);
+        let (r_rp, v_rp) = cfg.rp.from_eci(t, &eom::position(&x), &eom::velocity(&x));
+        let (r_lp, v_lp) = cfg.lp.from_eci(t, &eom::position(&x), &eom::velocity(&x));
+        let (roll, pitch, yaw) = match cfg.attitude_mode {
+            AttitudeMode::Perfect => (cmd.roll, cmd.pitch, cmd.yaw),
+            AttitudeMode::Closed => angles_from_c_bl(&(e.c_bi * c_ei(t).transpose() * cfg.lp.c_pe.transpose())),
+        };
+        let rates = match cfg.attitude_mode {
+            AttitudeMode::Perfect => self.perfect_rates,
+            AttitudeMode::Closed => eom::rates(&x),
+        };
+        Observation {
+            r_rp,
+            v_rp,
+            r_lp,
+            v_lp,
+            geodetic: e.geodetic,
+            mass: e.mass,
+            propellant: x[13],
+            thrust: if self.touchdown.is_some() { 0.0 } else { e.thrust },
+            roll,
+            pitch,
+            yaw,
+            rates,
+            aero: e.aero,
+            touchdown: self.touchdown.is_some(),
+        }
+    }
+}
