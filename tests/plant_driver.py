@@ -63,29 +63,31 @@ def commands(t: float, mission: str, lp_v: tuple[float, float], flip2_state: dic
     return 0.0, math.radians(theta), True
 
 
-def fly(fmu_path, mission="RTLS", h=0.01, stop=400.0, start_values=None):
-    """Fly the open-loop profile; returns a dict of numpy arrays (time + OUTPUTS)."""
+def fly(fmu_path, mission="RTLS", h=0.01, stop=400.0, start_values=None, start=0.0, flip2_locked=False):
+    """Fly the open-loop profile from `start` to `stop`; returns a dict of numpy arrays
+    (time + OUTPUTS). `start_values` are set before initialization (e.g. an init.* state)."""
     md = read_model_description(str(fmu_path))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path)), modelIdentifier="RlvPlant", instanceName="plant")
     fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0, stopTime=stop)
+    fmu.setupExperiment(startTime=start, stopTime=stop)
     for k, v in (start_values or {}).items():
-        (fmu.setReal if isinstance(v, float) else fmu.setInteger)([vr[k]], [v])
+        setter = fmu.setBoolean if isinstance(v, bool) else fmu.setReal if isinstance(v, float) else fmu.setInteger
+        setter([vr[k]], [v])
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
     out_vrs = [vr[n] for n in OUTPUTS]
-    rows = [[0.0] + fmu.getReal(out_vrs)]
-    state: dict = {}
-    n = round(stop / h)
+    rows = [[start] + fmu.getReal(out_vrs)]
+    state: dict = {"locked": flip2_locked}
+    n = round((stop - start) / h)
     for k in range(n):
-        t = k * h
+        t = start + k * h
         last = dict(zip(OUTPUTS, rows[-1][1:]))
         thrust, theta, sep = commands(t + 0.5 * h, mission, (last["lp.vx"], last["lp.vz"]), state)
         fmu.setReal([vr["thrust_cmd"], vr["pitch_cmd"], vr["yaw_cmd"], vr["roll_cmd"]], [thrust, theta, 0.0, math.pi])
         fmu.setBoolean([vr["separation_cmd"]], [sep])
         fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        rows.append([t + h] + fmu.getReal(out_vrs))
+        rows.append([start + (k + 1) * h] + fmu.getReal(out_vrs))
         if fmu.getBoolean([vr["touchdown"]])[0]:
             break
     fmu.terminate()

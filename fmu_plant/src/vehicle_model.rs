@@ -286,9 +286,14 @@ impl Plant {
         if cfg.attitude_mode == AttitudeMode::Perfect {
             // Keep the quaternion on the commanded attitude; report the rates of that motion.
             let c_end = self.body_to_eci(cfg, t + h, &self.x, cmd).transpose();
-            let d = c_end * c_start.transpose(); // rotation over the step, in body axes
-            let aa = nalgebra::Rotation3::from_matrix_unchecked(d.transpose()).scaled_axis();
-            self.perfect_rates = aa / h;
+            // Rotation over the step in body axes, D = C_BI(t+h) C_IB(t) ≈ I − [ω h]×; its
+            // antisymmetric part gives sin θ · axis exactly (accurate for the 1e-7 rad steps of
+            // the Earth's rotation, where an acos of the trace would lose four digits).
+            let d = (c_end * c_start.transpose()).transpose();
+            let v = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]) * 0.5;
+            let n = v.norm();
+            let angle_over_sin = if n > 1e-12 { n.min(1.0).asin() / n } else { 1.0 };
+            self.perfect_rates = v * angle_over_sin / h;
             eom::set_attitude(&mut self.x, &c_end.transpose());
             eom::set_rates(&mut self.x, &self.perfect_rates);
         }
@@ -334,5 +339,142 @@ impl Plant {
             aero: e.aero,
             touchdown: self.touchdown.is_some(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::environment::earth::omega_vec;
+    use crate::environment::wind::{MeanWind, Turbulence};
+
+    fn config(mode: AttitudeMode, dt: f64) -> PlantConfig {
+        let site = Geodetic { lat: 5.2f64.to_radians(), lon: (-52.8f64).to_radians(), alt: 0.0 };
+        let lp = PadFrame::new(site, (-0.02f64).to_radians());
+        PlantConfig {
+            attitude_mode: mode,
+            thrust_max: 3e6,
+            thrust_min: 0.0,
+            isp: 282.0,
+            gravity: Gravity::ZonalJ2J4,
+            wind: WindField::new(MeanWind::None, Turbulence::None, 1),
+            dt,
+            lp: lp.clone(),
+            rp: lp,
+            lp_azimuth: (-0.02f64).to_radians(),
+            ground_alt: 0.0,
+            lp_alt: 0.0,
+        }
+    }
+
+    fn pad_cmd(thrust: f64) -> Commands {
+        Commands { thrust, roll: std::f64::consts::PI, pitch: std::f64::consts::FRAC_PI_2, ..Default::default() }
+    }
+
+    #[test]
+    fn waits_on_the_pad_without_thrust_and_lifts_off_with_it() {
+        let cfg = config(AttitudeMode::Perfect, 0.01);
+        let aero = AeroData::shipped();
+        let mut p = Plant::new(&cfg, Initial::OnPad, 0.0).unwrap();
+        for k in 0..100 {
+            p.step(&cfg, &aero, &pad_cmd(0.0), k as f64 * 0.01, 0.01).unwrap();
+        }
+        let o = p.observe(&cfg, &aero, &pad_cmd(0.0));
+        assert!(o.r_lp.norm() < 1e-6 && o.v_lp.norm() < 1e-9 && p.on_pad && o.mass.mass == 138_000.0);
+        // Perfect attitude held fixed on the rotating Earth: body rates = C_BI Ω.
+        let c_bi = c_bl(std::f64::consts::PI, std::f64::consts::FRAC_PI_2, 0.0) * cfg.lp.c_pe * c_ei(1.0);
+        assert!((o.rates - c_bi * omega_vec()).norm() < 1e-12, "{}", o.rates);
+        // 1 MN < weight: still waiting, burning propellant.
+        p.step(&cfg, &aero, &pad_cmd(1e6), 1.0, 0.01).unwrap();
+        assert!(p.on_pad && p.x[13] < 92_250.0);
+        for k in 0..100 {
+            p.step(&cfg, &aero, &pad_cmd(2.184e6), 1.01 + k as f64 * 0.01, 0.01).unwrap();
+        }
+        let o = p.observe(&cfg, &aero, &pad_cmd(2.184e6));
+        // T/W = 1.61: ≈ 0.61 g upwards, ≈ 3 m after 1 s
+        assert!(!p.on_pad && o.r_lp.z > 2.5 && o.r_lp.z < 3.5, "{}", o.r_lp.z);
+    }
+
+    #[test]
+    fn closed_attitude_torque_free_in_vacuum_conserves_rotational_energy() {
+        let cfg = config(AttitudeMode::Closed, 0.002);
+        let aero = AeroData::shipped();
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 1000.0, separated: true };
+        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+        eom::set_rates(&mut p.x, &Vector3::new(0.2, 0.05, -0.03));
+        let mp = mass_properties(1000.0, false);
+        let j = Vector3::new(mp.j_axial, mp.j_lateral, mp.j_lateral);
+        let energy = |x: &State| 0.5 * eom::rates(x).component_mul(&j).dot(&eom::rates(x));
+        let e0 = energy(&p.x);
+        let cmd = Commands::default();
+        for k in 0..1000 {
+            p.step(&cfg, &aero, &cmd, k as f64 * 0.02, 0.02).unwrap();
+        }
+        assert!(((energy(&p.x) - e0) / e0).abs() < 1e-9);
+        // axisymmetric body: the axial rate is constant
+        assert!((p.x[10] - 0.2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn closed_attitude_tvc_gives_the_lever_arm_acceleration() {
+        let cfg = config(AttitudeMode::Closed, 0.001);
+        let aero = AeroData::shipped();
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 2000.0, separated: true };
+        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+        let w0 = eom::rates(&p.x);
+        let cmd = Commands { thrust: 300e3, tvc: [0.02, 0.0], ..Default::default() };
+        // Let the actuator settle (0.5 s), then measure the pitch acceleration over 0.1 s.
+        for k in 0..50 {
+            p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
+        }
+        let (q0, t0) = (p.x[11], p.t);
+        let mp = mass_properties(p.x[13], false);
+        for k in 0..10 {
+            p.step(&cfg, &aero, &cmd, t0 + k as f64 * 0.01, 0.01).unwrap();
+        }
+        let mp1 = mass_properties(p.x[13], false);
+        // Nozzle deflected +β_y pushes the tail towards −z_B, the pivot lies `lever` behind the
+        // CG: M_y = −T sin β_y · lever (eqs. 14, 16).
+        let lever = 0.5 * (mp.x_cg + mp1.x_cg) - crate::vehicle::X_PIVOT;
+        let want = -300e3 * 0.02f64.sin() * lever / (0.5 * (mp.j_lateral + mp1.j_lateral));
+        let got = (p.x[11] - q0) / 0.1;
+        assert!(((got - want) / want).abs() < 0.01, "q̇ = {got}, lever arm gives {want}");
+        assert!(w0.norm() < 1e-3);
+    }
+
+    #[test]
+    fn a_non_finite_state_is_reported_not_propagated() {
+        let cfg = config(AttitudeMode::Perfect, 0.01);
+        let aero = AeroData::shipped();
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 5000.0), v_rp: Vector3::new(0.0, 0.0, -100.0), roll: 0.0, pitch: 1.5, yaw: 0.0, propellant: 1000.0, separated: true };
+        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+        p.x[4] = f64::NAN;
+        let e = p.step(&cfg, &aero, &Commands::default(), 0.0, 0.01).unwrap_err();
+        assert!(e.contains("non-finite"), "{e}");
+    }
+
+    #[test]
+    fn touchdown_freezes_the_state_at_ground_contact() {
+        let cfg = config(AttitudeMode::Perfect, 0.01);
+        let aero = AeroData::shipped();
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 20.0), v_rp: Vector3::new(0.0, 0.0, -10.0), roll: 0.0, pitch: 1.5707963, yaw: 0.0, propellant: 500.0, separated: true };
+        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+        let mut t = 0.0;
+        while p.touchdown.is_none() && t < 10.0 {
+            p.step(&cfg, &aero, &Commands::default(), t, 0.01).unwrap();
+            t += 0.01;
+        }
+        let o = p.observe(&cfg, &aero, &Commands::default());
+        // From 20 m at −10 m/s: without drag contact at (−10 + √(100 + 2·9.78·20))/9.78 = 1.244 s
+        // at −22.2 m/s; the base-first drag (≤ 0.5 m/s² here) delays it by a few hundredths.
+        let (_, _, tc) = p.touchdown.unwrap();
+        assert!(tc > 1.244 && tc < 1.30, "{tc}");
+        assert!(o.r_rp.z.abs() < 0.01, "contact located inside the step: z = {}", o.r_rp.z);
+        assert!(o.v_rp.z < -20.0 && o.v_rp.z > -22.2, "{}", o.v_rp.z);
+        for k in 0..100 {
+            p.step(&cfg, &aero, &Commands::default(), t + k as f64 * 0.01, 0.01).unwrap();
+        }
+        let o2 = p.observe(&cfg, &aero, &Commands::default());
+        assert!((o2.r_rp - o.r_rp).norm() < 1e-6 && (o2.v_rp - o.v_rp).norm() < 1e-9 && o2.touchdown);
     }
 }

@@ -26,6 +26,9 @@ impl Table1 {
 
     /// Linear interpolation with the end values held.
     pub fn eval(&self, x: f64) -> f64 {
+        if x.is_nan() {
+            return f64::NAN; // reported by the caller's finiteness check, never a panic
+        }
         let n = self.x.len();
         if x <= self.x[0] {
             return self.y[0];

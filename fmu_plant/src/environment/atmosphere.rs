@@ -52,11 +52,15 @@ fn base_pressures() -> [f64; 7] {
     p
 }
 
+/// Lowest temperature of the extrapolated top layer [K]: far above 86 km the −2 K/km lapse would
+/// cross 0 K; holding 1 K keeps the extrapolation finite (the density there is ~1e-40 kg/m³).
+const T_FLOOR: f64 = 1.0;
+
 fn layer_pressure(pb: f64, tb: f64, lapse: f64, dh: f64) -> f64 {
     if lapse == 0.0 {
         pb * (-G0 * dh / (R_AIR * tb)).exp()
     } else {
-        pb * (tb / (tb + lapse * dh)).powf(G0 / (R_AIR * lapse))
+        pb * (tb / (tb + lapse * dh).max(T_FLOOR)).powf(G0 / (R_AIR * lapse))
     }
 }
 
@@ -65,8 +69,7 @@ pub fn us76_geopotential(h: f64) -> AirState {
     let pb = base_pressures();
     let i = LAYERS.iter().rposition(|l| h >= l.0).unwrap_or(0);
     let (hb, tb, l) = LAYERS[i];
-    // Temperature floored where the extrapolated top layer would cool below a physical value.
-    let t = (tb + l * (h - hb)).max(1.0);
+    let t = (tb + l * (h - hb)).max(T_FLOOR);
     let p = layer_pressure(pb[i], tb, l, h - hb).max(0.0);
     let rho = (p / (R_AIR * t)).max(0.0);
     AirState { temperature: t, pressure: p, density: rho, speed_of_sound: (GAMMA * R_AIR * t).sqrt() }
@@ -135,6 +138,15 @@ mod tests {
         ];
         for (h, t, p, rho, a) in table {
             check(us76_geopotential(h * 1e3), t, p, rho, a, &format!("H = {h} km"));
+        }
+    }
+
+    #[test]
+    fn extrapolation_stays_finite_far_above_86_km() {
+        for z in [90e3, 150e3, 300e3, 1e6, 1e8] {
+            let s = us76(z);
+            assert!(s.density.is_finite() && s.density >= 0.0 && s.density < 1e-5, "{z}: {s:?}");
+            assert!(s.speed_of_sound.is_finite() && s.speed_of_sound > 0.0);
         }
     }
 

@@ -38,6 +38,9 @@ const POE_MODERATE: [f64; 12] = [8.6, 9.6, 10.6, 10.1, 8.0, 6.6, 5.0, 4.2, 2.7, 
 const POE_SEVERE: [f64; 12] = [15.6, 17.6, 23.0, 23.6, 22.1, 20.0, 16.0, 15.1, 12.1, 7.9, 6.2, 5.1];
 
 fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if x.is_nan() {
+        return f64::NAN;
+    }
     if x <= xs[0] {
         return ys[0];
     }
@@ -168,7 +171,7 @@ impl WindField {
     /// (north, east) wind at altitude h [m].
     pub fn at(&self, h: f64) -> (f64, f64) {
         let (mut n, mut e) = mean_wind(self.mean, h);
-        if !self.gust_n.is_empty() {
+        if !self.gust_n.is_empty() && h.is_finite() {
             let x = (h.max(0.0) / GUST_DH).min((self.gust_n.len() - 1) as f64);
             let i = (x.floor() as usize).min(self.gust_n.len() - 2);
             let f = x - i as f64;
