@@ -130,6 +130,25 @@ mod tests {
         assert!((ratio - 16.0).abs() < 1.5, "error ratio {ratio} ({e1}, {e2})");
     }
 
+    /// Unpowered point mass in vacuum around a spherical Earth: orbital energy and angular
+    /// momentum are conserved by the integrator (dt = 1 s over a quarter orbit).
+    #[test]
+    fn orbital_energy_and_momentum_conservation() {
+        let mu = 3.986004418e14;
+        let mut x = [0.0; 14];
+        set_position(&mut x, &Vector3::new(6.6e6, 0.0, 1.0e6));
+        set_velocity(&mut x, &Vector3::new(0.0, 7.0e3, 2.0e3));
+        x[6] = 1.0;
+        let e = |x: &State| 0.5 * velocity(x).norm_squared() - mu / position(x).norm();
+        let h = |x: &State| position(x).cross(&velocity(x));
+        let (e0, h0) = (e(&x), h(&x));
+        for k in 0..1500 {
+            x = rk4_step(&mut |_, s| kepler(s), k as f64, &x, 1.0);
+        }
+        assert!(((e(&x) - e0) / e0).abs() < 1e-9, "energy drift {}", (e(&x) - e0) / e0);
+        assert!((h(&x) - h0).norm() / h0.norm() < 1e-12);
+    }
+
     /// Torque-free rigid body in vacuum: kinetic energy and |H| are conserved.
     #[test]
     fn energy_and_angular_momentum_conservation() {

@@ -228,6 +228,16 @@ mod tests {
         assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01, "{mean} {var}");
     }
 
+    /// The generator's stream is part of the benchmark's contract (same seed → same gusts on
+    /// every machine and release): the first normal variates of seed 1, published in the docs.
+    #[test]
+    fn published_stream_of_seed_1() {
+        let mut r = Rng::new(1);
+        let first: Vec<f64> = (0..5).map(|_| r.normal()).collect();
+        let published = [FIRST_FIVE_SEED_1[0], FIRST_FIVE_SEED_1[1], FIRST_FIVE_SEED_1[2], FIRST_FIVE_SEED_1[3], FIRST_FIVE_SEED_1[4]];
+        assert_eq!(first, published);
+    }
+
     #[test]
     fn mean_profiles() {
         assert_eq!(mean_wind(MeanWind::CheckCase8Shear, 2032.0), (0.0, 0.0));
@@ -235,3 +245,7 @@ mod tests {
         assert_eq!(mean_wind(MeanWind::KourouDesign, 11_000.0), (0.0, -27.5));
     }
 }
+
+/// The first five standard normal variates of `Rng::new(1)`, computed by an independent Python
+/// port of SplitMix64 + xoshiro256** + Box–Muller (documented for users who regenerate fields).
+pub const FIRST_FIVE_SEED_1: [f64; 5] = [-0.8327414344656705, -0.8173209811151119, 0.526584783936069, -1.688119449439721, -0.5059954248886155];
