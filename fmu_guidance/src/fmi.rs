@@ -1,10 +1,15 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
-//! Outputs that no model computes yet are declared `pending` and documented as such.
+//! The models are the phase sequencer and DESCENDO; this file only maps values.
 
+use crate::descendo::guidance::{Descendo, Nav, Report, Settings};
+use crate::descendo::lut::Plan;
+use crate::onboard;
+use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
+use model_description::adapter::ffi::Status;
 use model_description::*;
+use std::f64::consts::PI;
 
-const NO_GUIDANCE: &str = "the guidance core lands with issue #4";
 
 /// Plant outputs the guidance reads (same names as the plant's outputs).
 #[derive(Clone)]
@@ -112,18 +117,18 @@ fn declare_inputs(d: &mut Declarations) -> Result<Inputs, DeclError> {
 fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
     let discrete = |d: &Declarations, n: &str| d.real(n, Causality::Output, Variability::Discrete);
     Ok(Outputs {
-        thrust_cmd: d.real_var(discrete(d, "thrust_cmd").unit("N").describe("commanded thrust magnitude").pending(NO_GUIDANCE))?,
-        roll_cmd: d.real_var(discrete(d, "roll_cmd").unit("rad").describe("roll reference φ relative to LP (eq. 3)").pending(NO_GUIDANCE))?,
-        pitch_cmd: d.real_var(discrete(d, "pitch_cmd").unit("rad").describe("pitch reference θ relative to LP (eq. 3)").pending(NO_GUIDANCE))?,
-        yaw_cmd: d.real_var(discrete(d, "yaw_cmd").unit("rad").describe("yaw reference ψ relative to LP (eq. 3)").pending(NO_GUIDANCE))?,
-        separation_cmd: d.boolean_var(discrete(d, "separation_cmd").describe("release the upper stages").pending(NO_GUIDANCE))?,
-        phase: d.integer_var(discrete(d, "phase").describe("0 ascent, 1 coast to separation, 2 flip, 3 boostback, 4 second flip, 5 ballistic coast, 6 recovery burn, 7 landed").pending(NO_GUIDANCE))?,
-        socp_status: d.integer_var(discrete(d, "socp.status").describe("status of the last guidance solve (0 = solved)").pending(NO_GUIDANCE))?,
-        socp_iterations: d.integer_var(discrete(d, "socp.iterations").describe("interior-point iterations of the last guidance step, all SOCPs").pending(NO_GUIDANCE))?,
-        socp_solve_time: d.real_var(discrete(d, "socp.solve_time").unit("s").describe("solve time of the last guidance step, all SOCPs").pending(NO_GUIDANCE))?,
-        socp_solves: d.integer_var(discrete(d, "socp.solves").describe("number of SOCPs solved so far").pending(NO_GUIDANCE))?,
-        plan_propellant: d.real_var(discrete(d, "plan.propellant").unit("kg").describe("propellant the accepted plan uses until touchdown").pending(NO_GUIDANCE))?,
-        plan_touchdown_time: d.real_var(discrete(d, "plan.touchdown_time").unit("s").describe("touchdown time of the accepted plan").pending(NO_GUIDANCE))?,
+        thrust_cmd: d.real_var(discrete(d, "thrust_cmd").unit("N").describe("commanded thrust magnitude"))?,
+        roll_cmd: d.real_var(discrete(d, "roll_cmd").unit("rad").describe("roll reference φ relative to LP (eq. 3)"))?,
+        pitch_cmd: d.real_var(discrete(d, "pitch_cmd").unit("rad").describe("pitch reference θ relative to LP (eq. 3)"))?,
+        yaw_cmd: d.real_var(discrete(d, "yaw_cmd").unit("rad").describe("yaw reference ψ relative to LP (eq. 3)"))?,
+        separation_cmd: d.boolean_var(discrete(d, "separation_cmd").describe("release the upper stages"))?,
+        phase: d.integer_var(discrete(d, "phase").describe("0 ascent, 1 coast to separation, 2 flip, 3 boostback, 4 second flip, 5 ballistic coast, 6 recovery burn, 7 landed"))?,
+        socp_status: d.integer_var(discrete(d, "socp.status").describe("status of the last guidance solve (0 = solved)"))?,
+        socp_iterations: d.integer_var(discrete(d, "socp.iterations").describe("interior-point iterations of the last guidance step, all SOCPs"))?,
+        socp_solve_time: d.real_var(discrete(d, "socp.solve_time").unit("s").describe("solve time of the last guidance step, all SOCPs"))?,
+        socp_solves: d.integer_var(discrete(d, "socp.solves").describe("number of SOCPs solved so far"))?,
+        plan_propellant: d.real_var(discrete(d, "plan.propellant").unit("kg").describe("propellant the accepted plan uses until touchdown"))?,
+        plan_touchdown_time: d.real_var(discrete(d, "plan.touchdown_time").unit("s").describe("touchdown time of the accepted plan"))?,
     })
 }
 
@@ -159,10 +164,135 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
     })
 }
 
-/// The RlvGuidance FMU model.
+/// The RlvGuidance FMU model: the FMI adapter's view of the sequencer and DESCENDO.
 pub struct RlvGuidance {
-    #[allow(dead_code)]
     vars: Vars,
+    settings: Settings,
+    profile: Profile,
+    /// RP → LP rotation for the attitude commands.
+    c_lr: [[f64; 3]; 3],
+    seq: Sequencer,
+    descendo: Descendo,
+    command: Command,
+    report: Report,
+    next_solve: f64,
+    /// Length of the last communication step [s] (commands are for the next interval).
+    h_last: f64,
+}
+
+impl RlvGuidance {
+    fn configure(&mut self, io: &Store) -> Result<(), String> {
+        let p = &self.vars.parameters;
+        let deg = |v: RealVar| io.real(v).to_radians();
+        let mission = if io.integer(p.mission) == 1 { Mission::Drl } else { Mission::Rtls };
+        self.profile = Profile {
+            mission,
+            meco: sc::MECO_TIME_S,
+            separation: sc::SEPARATION_TIME_S,
+            flip1_rate: deg(p.flip1_rate),
+            flip2_rate: deg(p.flip2_rate),
+            boostback_thrust: io.real(p.boostback_thrust),
+            boostback_duration: io.real(p.boostback_duration),
+            boostback_pitch: deg(p.boostback_pitch),
+            boostback_yaw: deg(p.boostback_yaw),
+            h_s: io.real(p.h_s),
+        };
+        let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
+        if t_min >= t_max {
+            return Err(format!("gui.thrust_min = {t_min} N must be below gui.thrust_max = {t_max} N"));
+        }
+        self.settings = Settings {
+            nodes: io.integer(p.gui_nodes) as usize,
+            passes: io.integer(p.gui_iterations) as usize,
+            passes_first: (io.integer(p.gui_iterations) as usize).max(5),
+            h_p: io.real(p.gui_h_p),
+            w_eta: io.real(p.gui_trust_weight),
+            thrust_min: t_min,
+            thrust_max: t_max,
+            tilt_max: deg(p.gui_tilt_max),
+            thrust_rate_max: io.real(p.gui_thrust_rate_max),
+            t_f: io.real(p.t_f),
+            pad_alt: io.real(p.rp.alt),
+            ..Settings::default()
+        };
+        let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
+        let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
+        self.c_lr = onboard::rotation_between(&lp, &rp);
+        Ok(())
+    }
+
+    fn vec3(io: &Store, h: &[RealVar; 6], offset: usize) -> [f64; 3] {
+        [io.real(h[offset]), io.real(h[offset + 1]), io.real(h[offset + 2])]
+    }
+
+    /// Decide the command for the interval that follows the communication point `t`.
+    fn decide(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) {
+        let i = &self.vars.inputs;
+        let v_lp = Self::vec3(io, &i.lp, 3);
+        let altitude = io.real(i.altitude);
+        let mut events = Vec::new();
+        let open_loop = self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, io.boolean(i.touchdown), self.command.pitch, &mut events);
+        for e in &events {
+            log.category("logGuidance", Status::Ok, e);
+        }
+        if let Some(c) = open_loop {
+            self.command = c;
+            return;
+        }
+        // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
+        let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
+        if t >= self.next_solve - 1e-9 {
+            let rate = io.real(self.vars.parameters.gui_rate);
+            self.next_solve = t + 1.0 / rate;
+            self.report = self.descendo.step(&self.settings, &nav);
+            let status = if self.report.accepted { Status::Ok } else { Status::Warning };
+            log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms)", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
+        }
+        match &self.descendo.plan {
+            Some(plan) => {
+                let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, self.settings.thrust_min, self.settings.thrust_max);
+                if thrust < COAST_THRUST_FACTOR * self.settings.thrust_min {
+                    // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
+                    // as in the ballistic phase, where the stage has no lift the plan does not model.
+                    let pitch = crate::phases::retrograde_pitch(v_lp, self.command.pitch);
+                    self.command = Command { thrust, roll: PI, pitch, yaw: 0.0, separation: true };
+                } else {
+                    let d = onboard::apply(&self.c_lr, &dir_rp);
+                    let horizontal = d[0].hypot(d[1]);
+                    let yaw = if horizontal > 1e-6 { d[1].atan2(d[0]) } else { self.command.yaw };
+                    self.command = Command { thrust, roll: PI, pitch: d[2].atan2(horizontal), yaw, separation: true };
+                }
+            }
+            None => {
+                // No accepted plan yet: coast retrograde with the engine off.
+                self.command = Command { thrust: 0.0, pitch: crate::phases::retrograde_pitch(v_lp, self.command.pitch), ..self.command };
+            }
+        }
+    }
+
+    fn write_outputs(&self, io: &mut Store) {
+        let o = &self.vars.outputs;
+        io.set_real(o.thrust_cmd, self.command.thrust);
+        io.set_real(o.roll_cmd, self.command.roll);
+        io.set_real(o.pitch_cmd, self.command.pitch);
+        io.set_real(o.yaw_cmd, self.command.yaw);
+        io.set_boolean(o.separation_cmd, self.command.separation);
+        io.set_integer(o.phase, self.seq.phase as i32);
+        io.set_integer(o.socp_status, self.report.status);
+        io.set_integer(o.socp_iterations, self.report.iterations as i32);
+        io.set_real(o.socp_solve_time, self.report.solve_time);
+        io.set_integer(o.socp_solves, self.descendo.solves as i32);
+        let (prop, td) = self.descendo.plan.as_ref().map(|p| (p.propellant(), p.touchdown_time())).unwrap_or((0.0, 0.0));
+        io.set_real(o.plan_propellant, prop);
+        io.set_real(o.plan_touchdown_time, td);
+    }
+}
+
+/// Below this multiple of gui.thrust_min a planned thrust counts as a coast (attitude retrograde).
+const COAST_THRUST_FACTOR: f64 = 2.0;
+
+fn idle_report() -> Report {
+    Report { status: -1, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: "not run yet".into() }
 }
 
 impl Model for RlvGuidance {
@@ -183,17 +313,7 @@ impl Model for RlvGuidance {
                 ("logGuidance", "Phase changes and guidance events"),
                 ("logSolver", "DESCENDO solves: status, iterations, rejected solutions and why"),
             ],
-            documentation: concat!(
-                "<h2>What it models</h2><p>The phase sequencer of the paper (ascent tables, MECO, separation, flips, ",
-                "boostback, ballistic coast, recovery burn, landed) and DESCENDO: SOCP 1 (lossless convexification) and ",
-                "SOCP 2 (successive convexification with a trust region), solved online with Clarabel, whose accepted ",
-                "solution becomes the look-up table the commands are interpolated from.</p>",
-                "<p><b>Status:</b> this build carries the complete FMI interface (DESIGN.md §4); the guidance arrives with ",
-                "issue #4. Until then every output marked <i>not computed yet</i> holds its initial value (0 or false).</p>",
-                "<h2>Sources</h2><ul><li>P. Simplício, A. Marcos, S. Bennani, <i>A Reusable Launcher Benchmark with Advanced ",
-                "Recovery Guidance</i>, CEAS EuroGNC 2019.</li><li>spec/descendo.md.</li></ul>"
-            )
-            .into(),
+            documentation: include_str!("../doc/guidance.html").into(),
         }
     }
 
@@ -202,20 +322,99 @@ impl Model for RlvGuidance {
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
-        Ok(RlvGuidance { vars: vars.clone() })
+        let seq = Sequencer::new(Phase::Ascent, 0.0);
+        Ok(RlvGuidance {
+            vars: vars.clone(),
+            settings: Settings::default(),
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, h_s: 0.0 },
+            c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            seq,
+            descendo: Descendo::default(),
+            command: Command { thrust: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0, separation: false },
+            report: idle_report(),
+            next_solve: f64::NEG_INFINITY,
+            h_last: 0.01,
+        })
     }
 
-    fn exit_initialization(&mut self, _io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
+    fn exit_initialization(&mut self, io: &mut Store, t0: f64, log: &Logger) -> Result<(), String> {
+        self.configure(io)?;
+        let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
+        self.seq = Sequencer::new(phase, t0);
+        self.descendo = Descendo::default();
+        self.report = idle_report();
+        self.next_solve = f64::NEG_INFINITY;
+        self.command = Command { thrust: 0.0, roll: PI, pitch: if phase == Phase::Ascent { PI / 2.0 } else { self.seq.flip_from }, yaw: 0.0, separation: phase > Phase::CoastToSeparation };
+        self.h_last = Self::info().step_size;
+        self.decide(io, t0, t0 + 0.5 * self.h_last, log);
+        self.write_outputs(io);
         Ok(())
     }
 
-    fn do_step(&mut self, _io: &mut Store, _t: f64, _h: f64, _log: &Logger) -> StepResult {
+    fn do_step(&mut self, io: &mut Store, t: f64, h: f64, log: &Logger) -> StepResult {
+        self.h_last = h;
+        // The outputs after this step are held over [t + h, t + 2h]: decide for its middle.
+        self.decide(io, t, t + 1.5 * h, log);
+        if !(self.command.thrust.is_finite() && self.command.pitch.is_finite() && self.command.yaw.is_finite()) {
+            return StepResult::Discard { message: format!("guidance produced a non-finite command at t = {t}"), last_successful_time: t };
+        }
+        self.write_outputs(io);
         StepResult::Ok
     }
 
-    fn save_state(&self, _w: &mut StateWriter) {}
+    fn save_state(&self, w: &mut StateWriter) {
+        w.i32(self.seq.phase as i32);
+        w.f64s(&[self.seq.phase_start, self.seq.flip_from, self.command.thrust, self.command.roll, self.command.pitch, self.command.yaw, self.next_solve, self.h_last]);
+        w.bool(self.command.separation);
+        w.i32(self.report.status);
+        w.u32(self.report.iterations);
+        w.f64(self.report.solve_time);
+        w.u32(self.descendo.solves);
+        w.u32(self.descendo.steps);
+        w.bool(self.descendo.plan.is_some());
+        if let Some(p) = &self.descendo.plan {
+            w.f64s(&p.t);
+            w.f64s(&p.mass);
+            for v in [&p.w, &p.r, &p.v] {
+                w.f64s(&v.iter().flatten().copied().collect::<Vec<_>>());
+            }
+        }
+    }
 
-    fn load_state(&mut self, _r: &mut StateReader) -> Result<(), StateError> {
+    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        let phase = Phase::from_code(r.i32()?).ok_or_else(|| StateError("invalid guidance phase in state".into()))?;
+        let f = r.f64s_exact(8)?;
+        let separation = r.bool()?;
+        let status = r.i32()?;
+        let iterations = r.u32()?;
+        let solve_time = r.f64()?;
+        let (solves, steps) = (r.u32()?, r.u32()?);
+        let plan = if r.bool()? {
+            let n = r.u64()? as usize;
+            let mut t = Vec::with_capacity(n);
+            for _ in 0..n {
+                t.push(r.f64()?);
+            }
+            let mass = r.f64s_exact(n)?;
+            let mut tri = || -> Result<Vec<[f64; 3]>, StateError> { Ok(r.f64s_exact(3 * n)?.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()) };
+            let (w, rr, v) = (tri()?, tri()?, tri()?);
+            if n < 2 || t.windows(2).any(|p| !(p[1] > p[0])) {
+                return Err(StateError("guidance plan times in state are not increasing".into()));
+            }
+            Some(Plan { t, w, r: rr, v, mass })
+        } else {
+            None
+        };
+        if !f[..6].iter().chain([f[7], solve_time].iter()).all(|x| x.is_finite()) {
+            return Err(StateError("non-finite guidance state".into()));
+        }
+        self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1] };
+        self.command = Command { thrust: f[2], roll: f[3], pitch: f[4], yaw: f[5], separation };
+        self.next_solve = f[6];
+        self.h_last = f[7];
+        self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
+        self.descendo = Descendo { plan, solves, steps };
+        self.settings = Settings::default();
         Ok(())
     }
 }

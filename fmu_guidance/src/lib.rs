@@ -1,11 +1,16 @@
 //! # fmu_guidance: RlvGuidance
 //!
 //! Launch and recovery guidance of the paper: the phase sequencer, open-loop ascent and boostback
-//! profiles and DESCENDO (SOCP 1, SOCP 2, the look-up table), solved online with Clarabel. The
-//! guidance core arrives with issue #4; this crate already carries the complete FMI interface of
-//! DESIGN.md §4 so packaging, documentation and interface tests are real.
+//! profiles and DESCENDO (SOCP 1, SOCP 2, the look-up table), solved online with Clarabel.
+//!
+//! - [`onboard`]: the guidance's own models (flat RP frame, tabulated density, drag coefficient);
+//! - [`descendo`]: the SOCPs, the successive convexification loop, acceptance, the look-up table;
+//! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
+pub mod descendo;
 pub mod fmi;
+pub mod onboard;
+pub mod phases;
 pub mod scenario;
 
 pub use fmi::RlvGuidance;

@@ -39,7 +39,9 @@ impl Logger {
         // Status messages (a refused value, a discarded step, an error) are not debug output:
         // they are on from the start whatever loggingOn says; SetDebugLogging can mute them.
         for c in [LOG_STATUS_WARNING, LOG_STATUS_DISCARD, LOG_STATUS_ERROR, LOG_STATUS_FATAL] {
-            enabled[c] = true;
+            if let Some(e) = enabled.get_mut(c) {
+                *e = true;
+            }
         }
         Logger {
             callback,

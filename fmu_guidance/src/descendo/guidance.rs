@@ -1,0 +1,458 @@
+//! The DESCENDO guidance step (spec/descendo.md §1, §5, §8): SOCP 1 with a drag estimate, then,
+//! above h_P, NP passes of SOCP 2 (drag linearised about the previous iterate), acceptance tests,
+//! and the look-up table that the commands are interpolated from.
+
+use super::lut::Plan;
+use super::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm, solve};
+use crate::onboard::{self, G0};
+use clarabel::solver::SolverStatus;
+
+/// Tilt bound of the seeding SOCP 1 above h_P [rad] (see `Descendo::step`).
+pub const SEED_TILT_MAX: f64 = 89.0 * std::f64::consts::PI / 180.0;
+
+/// Tunable settings (spec/descendo.md §10 defaults; DESIGN.md §6 bounds).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    pub nodes: usize,
+    /// SOCP 2 passes per guidance step (NP) and on the first step.
+    pub passes: usize,
+    pub passes_first: usize,
+    /// Below this altitude SOCP 2 is skipped [m].
+    pub h_p: f64,
+    pub w_eta: f64,
+    pub w_nu: f64,
+    pub w_vz: f64,
+    /// SOCP 1 relaxation of the final vertical speed [m/s].
+    pub v_relax: f64,
+    /// Planned touchdown speed [m/s].
+    pub v_td: f64,
+    /// Floor of the flight-path cone half-angle [rad].
+    pub gamma_min: f64,
+    pub max_iter: u32,
+    pub dry_mass: f64,
+    pub isp: f64,
+    pub thrust_min: f64,
+    pub thrust_max: f64,
+    pub tilt_max: f64,
+    pub thrust_rate_max: f64,
+    /// Planned touchdown time t_f [s, absolute].
+    pub t_f: f64,
+    /// Altitude of the recovery pad [m] (density is evaluated at pad_alt + r_z).
+    pub pad_alt: f64,
+    /// Acceptance: Σ‖ν‖ [m/s], relaxation gap [m/s²], replay miss [m] and speed error [m/s].
+    pub nu_tol: f64,
+    pub gap_tol: f64,
+    pub replay_position_tol: f64,
+    pub replay_velocity_tol: f64,
+    /// Largest angle between thrust and the retrograde direction [rad] (see `Problem::incidence`),
+    /// applied where the reference dynamic pressure exceeds `incidence_min_q` [Pa].
+    pub incidence_max: f64,
+    pub incidence_min_q: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            nodes: 50,
+            passes: 3,
+            passes_first: 5,
+            h_p: 500.0,
+            w_eta: 1.0,
+            w_nu: 100.0,
+            w_vz: 10.0,
+            v_relax: 10.0,
+            v_td: 0.5,
+            gamma_min: 5f64.to_radians(),
+            max_iter: 100,
+            dry_mass: 2750.0,
+            isp: 282.0,
+            thrust_min: 3e3,
+            thrust_max: 300e3,
+            tilt_max: 45f64.to_radians(),
+            thrust_rate_max: 1.5e5,
+            t_f: 390.0,
+            pad_alt: 0.0,
+            nu_tol: 0.05,
+            gap_tol: 0.01,
+            replay_position_tol: 10.0,
+            replay_velocity_tol: 1.0,
+            incidence_max: 15f64.to_radians(),
+            incidence_min_q: 10e3,
+        }
+    }
+}
+
+/// Navigated state in the recovery-pad frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nav {
+    pub t: f64,
+    pub r: [f64; 3],
+    pub v: [f64; 3],
+    pub mass: f64,
+}
+
+/// What one guidance step did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// 0 accepted (solved), 1 accepted (almost solved), 2 infeasible, 3 iteration or time limit,
+    /// 4 numerical trouble, 5 solved but rejected by the acceptance tests, 6 setup error,
+    /// 7 plan frozen near touchdown (no solve).
+    pub status: i32,
+    pub iterations: u32,
+    pub solve_time: f64,
+    pub solves: u32,
+    pub accepted: bool,
+    pub message: String,
+}
+
+fn status_code(s: &SolverStatus) -> i32 {
+    match s {
+        SolverStatus::Solved => 0,
+        SolverStatus::AlmostSolved => 1,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible | SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => 2,
+        SolverStatus::MaxIterations | SolverStatus::MaxTime => 3,
+        _ => 4,
+    }
+}
+
+/// The onboard nonlinear point mass: d = −½ρ S C_D |v| v / m in the flat RP frame.
+pub fn drag_acceleration(s: &Settings, r: &[f64; 3], v: &[f64; 3], mass: f64) -> [f64; 3] {
+    let speed = norm(v);
+    let c = onboard::drag_constant(s.pad_alt + r[2], speed, mass);
+    [-c * speed * v[0], -c * speed * v[1], -c * speed * v[2]]
+}
+
+/// Unit retrograde directions of a reference trajectory, where its dynamic pressure exceeds
+/// `q_min` [Pa] (None elsewhere: there the lift of an inclined stage is small).
+fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<[f64; 3]>> {
+    rs.iter()
+        .zip(vs)
+        .map(|(r, v)| {
+            let n = norm(v);
+            let q = 0.5 * onboard::density(s.pad_alt + r[2].max(0.0)) * n * n;
+            (n > 5.0 && q > s.incidence_min_q).then(|| [-v[0] / n, -v[1] / n, -v[2] / n])
+        })
+        .collect()
+}
+
+/// Drag-only ballistic prediction at the node times: κ = c|v| (held after the predicted impact)
+/// and the predicted velocities.
+fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
+    let (mut r, mut v) = (nav.r, nav.v);
+    let mut t = nav.t;
+    let mut kappa = Vec::with_capacity(times.len());
+    let mut vel = Vec::with_capacity(times.len());
+    let mut last = 0.0;
+    let acc = |r: &[f64; 3], v: &[f64; 3]| {
+        let d = drag_acceleration(s, r, v, nav.mass);
+        [d[0], d[1], d[2] - G0]
+    };
+    for &tk in times {
+        while t < tk - 1e-9 {
+            let h = (tk - t).min(0.5);
+            // RK4 on (r, v)
+            let k1v = acc(&r, &v);
+            let k1r = v;
+            let r2 = add(&r, &k1r, 0.5 * h);
+            let v2 = add(&v, &k1v, 0.5 * h);
+            let k2v = acc(&r2, &v2);
+            let r3 = add(&r, &v2, 0.5 * h);
+            let v3 = add(&v, &k2v, 0.5 * h);
+            let k3v = acc(&r3, &v3);
+            let r4 = add(&r, &v3, h);
+            let v4 = add(&v, &k3v, h);
+            let k4v = acc(&r4, &v4);
+            for i in 0..3 {
+                r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+                v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+            }
+            t += h;
+        }
+        if r[2] > 0.0 {
+            let speed = norm(&v);
+            last = onboard::drag_constant(s.pad_alt + r[2], speed, nav.mass) * speed;
+        }
+        kappa.push(last);
+        vel.push(v);
+    }
+    (kappa, vel)
+}
+
+fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
+    [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
+}
+
+/// Taylor linearisation of the drag about a trajectory (spec/descendo.md §3), in velocity and
+/// altitude. The mass dependence (J_z = −d*) is deliberately frozen at the iterate's mass: with it,
+/// burning propellant without thrust (σ > |w|) lowers the mass and so raises the modelled drag
+/// deceleration, which the optimiser exploits and the relaxation stops being lossless (seen on the
+/// RTLS state at h_s: a 1.3 m/s² gap). Frozen, the drag follows the mass as the iterates converge.
+fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
+    let n = tr.t.len();
+    let mut d = AffineDrag::none(n);
+    for k in 0..n {
+        let (r, v) = (tr.r[k], tr.v[k]);
+        let speed = norm(&v).max(1e-3);
+        let c = onboard::drag_constant(s.pad_alt + r[2], speed, tr.mass[k]);
+        let dstar = [-c * speed * v[0], -c * speed * v[1], -c * speed * v[2]];
+        let big_h = onboard::scale_height(s.pad_alt + r[2].max(0.0));
+        for i in 0..3 {
+            for j in 0..3 {
+                d.jv[k][i][j] = -c * (if i == j { speed } else { 0.0 } + v[i] * v[j] / speed);
+            }
+            d.jh[k][i] = -dstar[i] / big_h;
+            let jvv: f64 = (0..3).map(|j| d.jv[k][i][j] * v[j]).sum();
+            d.c0[k][i] = dstar[i] - jvv - d.jh[k][i] * r[2];
+        }
+    }
+    d
+}
+
+/// Re-express a trajectory's drag as frozen κ at new node times (for SOCP 1 after a first plan).
+fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
+    times
+        .iter()
+        .map(|&t| {
+            let (r, v, m) = plan.state_at(t);
+            let speed = norm(&v);
+            onboard::drag_constant(s.pad_alt + r[2].max(0.0), speed, m) * speed
+        })
+        .collect()
+}
+
+/// The guidance state across steps.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Descendo {
+    pub plan: Option<Plan>,
+    pub solves: u32,
+    pub steps: u32,
+}
+
+impl Descendo {
+    fn vehicle(s: &Settings, mass: f64) -> Vehicle {
+        Vehicle { mass, dry_mass: s.dry_mass, isp: s.isp, thrust_min: s.thrust_min, thrust_max: s.thrust_max, tilt_max: s.tilt_max, thrust_rate_max: s.thrust_rate_max }
+    }
+
+    /// One guidance step from the navigated state (spec/descendo.md §1).
+    pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
+        let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new() };
+        let t_go = s.t_f - nav.t;
+        if self.plan.is_some() && (t_go < 2.0 || nav.r[2] < 20.0) {
+            rep.status = 7;
+            rep.message = format!("plan frozen (t_go = {t_go:.2} s, h = {:.1} m)", nav.r[2]);
+            return rep;
+        }
+        if t_go < 1.0 {
+            rep.message = format!("t_f = {} s leaves no horizon at t = {} s", s.t_f, nav.t);
+            return rep;
+        }
+        let first = self.steps == 0;
+        self.steps += 1;
+        let nodes = s.nodes;
+        let veh = Self::vehicle(s, nav.mass);
+        let dt = t_go / (nodes - 1) as f64;
+        let times: Vec<f64> = (0..nodes).map(|k| nav.t + k as f64 * dt).collect();
+        let (kappa, z_e, w0) = match &self.plan {
+            Some(p) => (
+                kappa_from_plan(s, p, &times),
+                times.iter().map(|&t| (p.state_at(t).2 / nav.mass).ln().min(0.0)).collect(),
+                Some(p.w_at(nav.t)),
+            ),
+            None => (ballistic(s, nav, &times).0, max_thrust_mass_profile(&veh, nodes, dt), None),
+        };
+        // Above h_P, SOCP 1 only seeds the successive convexification, and its frozen drag (from a
+        // drag-only ballistic prediction, or from the last plan, which the real flight has left)
+        // is a poor model of the braking trajectory: it gets a relaxed tilt bound, and SOCP 2
+        // enforces the real one. Below h_P SOCP 1 is the plan and carries every bound.
+        let seed_vehicle = Vehicle { tilt_max: s.tilt_max.max(SEED_TILT_MAX), ..veh };
+        let seeding = nav.r[2] > s.h_p;
+        let mut problem = Problem {
+            r0: nav.r,
+            v0: nav.v,
+            w0,
+            t0: nav.t,
+            tf: s.t_f,
+            nodes,
+            vehicle: if seeding { seed_vehicle } else { veh },
+            drag: AffineDrag::frozen(&kappa),
+            z_expansion: z_e,
+            v_td: s.v_td,
+            // The incidence limit needs the reference velocity of the landing trajectory itself;
+            // a ballistic or stale one is not (its final nodes are far from vertical): SOCP 2 only.
+            incidence: None,
+            stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
+        };
+        let mut run = |p: &Problem, rep: &mut Report| -> Result<Trajectory, (i32, String)> {
+            let cp = p.build().map_err(|e| (6, e))?;
+            let sol = solve(&cp, s.max_iter).map_err(|e| (6, e))?;
+            rep.iterations += sol.iterations;
+            rep.solve_time += sol.solve_time;
+            rep.solves += 1;
+            self.solves += 1;
+            let code = status_code(&sol.status);
+            if code > 1 {
+                return Err((code, format!("{:?}", sol.status)));
+            }
+            rep.status = code;
+            Ok(Trajectory::from_solution(p, &cp.layout, &sol.x))
+        };
+        let mut best = match run(&problem, &mut rep) {
+            Ok(t) => t,
+            Err((code, why)) => {
+                rep.status = code;
+                rep.message = format!("SOCP 1 failed: {why}");
+                return rep;
+            }
+        };
+        let mut stage = "SOCP 1";
+        if nav.r[2] > s.h_p {
+            let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2].max(1.0)).atan().max(s.gamma_min);
+            let passes = if first { s.passes_first } else { s.passes };
+            for pass in 0..passes {
+                problem.drag = linearised_drag(s, &best);
+                problem.z_expansion = best.mass.iter().map(|m| (m / nav.mass).ln()).collect();
+                problem.vehicle = veh;
+                let mut v_now = best.v.clone();
+                v_now[0] = nav.v;
+                problem.incidence = Some((retrograde(s, &best.r, &v_now), s.incidence_max.cos()));
+                problem.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), cone_tan: gamma.tan() };
+                match run(&problem, &mut rep) {
+                    Ok(t) => {
+                        let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
+                        let nu = t.virtual_control;
+                        best = t;
+                        stage = "SOCP 2";
+                        if pass > 0 && dw < 0.05 && nu < 0.01 {
+                            break;
+                        }
+                    }
+                    Err((code, why)) => {
+                        rep.status = code;
+                        rep.message = format!("SOCP 2 pass {} failed: {why}", pass + 1);
+                        return rep;
+                    }
+                }
+            }
+        }
+        // Acceptance (spec/descendo.md §8)
+        let gap = best.relaxation_gap_above_minimum(s.thrust_min);
+        let (miss, verr) = replay(s, nav, &best);
+        let reason = if best.virtual_control > s.nu_tol {
+            Some(format!("virtual control Σ|ν| = {:.3} m/s > {}", best.virtual_control, s.nu_tol))
+        } else if gap > s.gap_tol {
+            Some(format!("relaxation not lossless: max(σ − |w|) = {gap:.4} m/s²"))
+        } else if miss > s.replay_position_tol || verr > s.replay_velocity_tol {
+            Some(format!("open-loop replay misses the pad by {miss:.2} m, {verr:.2} m/s"))
+        } else if best.mass.last().copied().unwrap_or(0.0) < s.dry_mass - 1e-6 {
+            Some("plan ends below the dry mass".into())
+        } else {
+            None
+        };
+        match reason {
+            Some(r) => {
+                rep.status = 5;
+                rep.message = format!("{stage} solution rejected: {r}; the previous plan is kept");
+            }
+            None => {
+                rep.accepted = true;
+                rep.message = format!(
+                    "{stage} accepted: {:.1} kg of propellant to touchdown, replay miss {miss:.2} m / {verr:.2} m/s, gap {gap:.1e}",
+                    best.propellant()
+                );
+                self.plan = Some(Plan::from_trajectory(&best));
+            }
+        }
+        rep
+    }
+}
+
+/// Open-loop replay (spec/descendo.md §14.4): RK4 of the nonlinear onboard point mass under the
+/// planned thrust T(t) = m_plan(t) w_plan(t); returns (|r(t_f)|, |v(t_f) − (0, 0, −v_td)|).
+pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
+    let plan = Plan::from_trajectory(tr);
+    let (mut r, mut v, mut m) = (nav.r, nav.v, nav.mass);
+    let alpha = 1.0 / (s.isp * G0);
+    let f = |t: f64, r: &[f64; 3], v: &[f64; 3], m: f64| {
+        let w = plan.w_at(t);
+        let thrust = plan.state_at(t).2 * norm(&w);
+        let d = drag_acceleration(s, r, v, m);
+        let tm = plan.state_at(t).2 / m;
+        ([w[0] * tm + d[0], w[1] * tm + d[1], w[2] * tm + d[2] - G0], -alpha * thrust)
+    };
+    let steps = (tr.t.len() - 1) * 8;
+    let h = (tr.t[tr.t.len() - 1] - tr.t[0]) / steps as f64;
+    let mut t = tr.t[0];
+    for _ in 0..steps {
+        let (a1, m1) = f(t, &r, &v, m);
+        let (r2, v2, mm2) = (add(&r, &v, 0.5 * h), add(&v, &a1, 0.5 * h), m + 0.5 * h * m1);
+        let (a2, m2) = f(t + 0.5 * h, &r2, &v2, mm2);
+        let (r3, v3, mm3) = (add(&r, &v2, 0.5 * h), add(&v, &a2, 0.5 * h), m + 0.5 * h * m2);
+        let (a3, m3) = f(t + 0.5 * h, &r3, &v3, mm3);
+        let (r4, v4, mm4) = (add(&r, &v3, h), add(&v, &a3, h), m + h * m3);
+        let (a4, m4) = f(t + h, &r4, &v4, mm4);
+        for i in 0..3 {
+            r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            v[i] += h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
+        }
+        m += h / 6.0 * (m1 + 2.0 * m2 + 2.0 * m3 + m4);
+        t += h;
+    }
+    (norm(&r), norm(&[v[0], v[1], v[2] + s.v_td]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The RTLS state at h_s (t = 276 s) of the plant's open-loop reference run (spec/plant.md §8).
+    pub fn rtls_at_h_s() -> Nav {
+        Nav { t: 276.0, r: [9779.81, 1234.97, 25012.21], v: [-514.976, 0.977, -688.883], mass: 5135.25 }
+    }
+
+    #[test]
+    fn first_guidance_step_from_h_s_is_accepted_and_lossless() {
+        let s = Settings::default();
+        let mut g = Descendo::default();
+        let rep = g.step(&s, &rtls_at_h_s());
+        eprintln!("{rep:?}");
+        assert!(rep.accepted, "{}", rep.message);
+        let plan = g.plan.as_ref().unwrap();
+        assert!(plan.propellant() > 100.0 && plan.propellant() < 2385.0, "{}", plan.propellant());
+        assert_eq!(plan.touchdown_time(), 390.0);
+    }
+}
+
+#[cfg(test)]
+mod closed_loop_tests {
+    use super::*;
+
+    /// Fly the onboard point mass from h_s under DESCENDO at 1 Hz (commands held 0.1 s, RK4):
+    /// the guidance loop on its own model.
+    #[test]
+    fn repeated_guidance_steps_stay_feasible() {
+        let s = Settings::default();
+        let mut g = Descendo::default();
+        let mut nav = tests::rtls_at_h_s();
+        let alpha = 1.0 / (s.isp * G0);
+        let mut accepted = 0;
+        for step in 0..40 {
+            let rep = g.step(&s, &nav);
+            eprintln!("t={:.1} h={:.0} {} {}", nav.t, nav.r[2], rep.status, rep.message);
+            accepted += rep.accepted as usize;
+            let plan = g.plan.clone().expect("a plan");
+            for _ in 0..10 {
+                let (thrust, dir) = plan.thrust_command(nav.t + 0.05, nav.mass, s.thrust_min, s.thrust_max);
+                let d = drag_acceleration(&s, &nav.r, &nav.v, nav.mass);
+                let a = [thrust / nav.mass * dir[0] + d[0], thrust / nav.mass * dir[1] + d[1], thrust / nav.mass * dir[2] + d[2] - G0];
+                for i in 0..3 {
+                    nav.r[i] += 0.1 * nav.v[i] + 0.005 * a[i];
+                    nav.v[i] += 0.1 * a[i];
+                }
+                nav.mass -= alpha * thrust * 0.1;
+                nav.t += 0.1;
+            }
+            let _ = step;
+        }
+        assert!(accepted >= 35, "{accepted} of 40 steps accepted");
+    }
+}

@@ -1,0 +1,5 @@
+//! DESCENDO (the paper's Fig. 4 and §3.3; spec/descendo.md): online two-stage successive
+//! convexification SOCP landing guidance.
+pub mod guidance;
+pub mod lut;
+pub mod socp;

@@ -1,0 +1,628 @@
+//! The DESCENDO second-order cone programs built directly in Clarabel's standard form
+//! min ½xᵀPx + qᵀx  s.t.  Ax + s = b, s ∈ K  (spec/descendo.md §3–§6):
+//! SOCP 1 (lossless convexification, fixed t_f, frozen drag, v_z[N] relaxed) and SOCP 2
+//! (successive convexification: drag linearised about the previous iterate, trust region, exact
+//! v_z[N], flight-path cone, virtual control). Variables are scaled (L = 1 km, T_s = 10 s) and
+//! ordered node by node, which keeps the KKT matrix banded.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+
+/// Scaling units [spec/descendo.md §2].
+pub const L: f64 = 1000.0;
+pub const TS: f64 = 10.0;
+pub const V: f64 = L / TS;
+pub const A: f64 = V / TS;
+
+/// The vehicle as the plan sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vehicle {
+    /// Current (navigated) mass [kg].
+    pub mass: f64,
+    pub dry_mass: f64,
+    pub isp: f64,
+    pub thrust_min: f64,
+    pub thrust_max: f64,
+    /// Largest thrust tilt from vertical [rad].
+    pub tilt_max: f64,
+    /// Thrust-rate limit [N/s] (∞: none).
+    pub thrust_rate_max: f64,
+}
+
+/// Drag acceleration at each node, affine in the node's own variables (SI units):
+/// d[k] = c0[k] + Jv[k] v[k] + jz[k] z[k] + jh[k] r_z[k].
+#[derive(Debug, Clone, PartialEq)]
+pub struct AffineDrag {
+    pub c0: Vec<[f64; 3]>,
+    pub jv: Vec<[[f64; 3]; 3]>,
+    pub jz: Vec<[f64; 3]>,
+    pub jh: Vec<[f64; 3]>,
+}
+
+impl AffineDrag {
+    pub fn none(nodes: usize) -> Self {
+        AffineDrag { c0: vec![[0.0; 3]; nodes], jv: vec![[[0.0; 3]; 3]; nodes], jz: vec![[0.0; 3]; nodes], jh: vec![[0.0; 3]; nodes] }
+    }
+    /// The frozen-coefficient form d[k] = −κ[k] v[k] (κ in 1/s).
+    pub fn frozen(kappa: &[f64]) -> Self {
+        let mut d = Self::none(kappa.len());
+        for (k, kp) in kappa.iter().enumerate() {
+            for i in 0..3 {
+                d.jv[k][i][i] = -kp;
+            }
+        }
+        d
+    }
+}
+
+/// SOCP 1 or SOCP 2 specifics.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Stage {
+    /// v_z[N] ∈ [−v_relax, 0]; objective −z[N] − w_vz·ṽ_z[N].
+    Socp1 { v_relax: f64, w_vz: f64 },
+    /// v_z[N] = −v_td; trust region about `w_ref` weighted by w_eta; virtual control weighted by
+    /// w_nu; flight-path cone ‖r_h‖ ≤ tan γ_c r_z.
+    Socp2 { w_eta: f64, w_nu: f64, w_ref: Vec<[f64; 3]>, cone_tan: f64 },
+}
+
+/// One problem: the state now, the horizon, the vehicle, the drag model, the stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    pub r0: [f64; 3],
+    pub v0: [f64; 3],
+    /// Thrust acceleration commanded now, when the engine already follows a plan: w[0] stays
+    /// within one interval's thrust-rate allowance of it (‖w[0] − w_now‖ ≤ ẇ_max Δt). A soft
+    /// cone rather than w[0] = w_now, which a command sitting on the tilt boundary would make
+    /// infeasible by round-off.
+    pub w0: Option<[f64; 3]>,
+    pub t0: f64,
+    pub tf: f64,
+    pub nodes: usize,
+    pub vehicle: Vehicle,
+    pub drag: AffineDrag,
+    /// Mass expansion point z_e[k] = ln(m/m_now) for the thrust-bound Taylor forms.
+    pub z_expansion: Vec<f64>,
+    /// Touchdown vertical speed [m/s] (positive down).
+    pub v_td: f64,
+    /// Aerodynamic incidence limit: at node k the thrust stays within the angle whose cosine is
+    /// the second element of the retrograde direction u[k] = −v*/|v*| of a reference velocity
+    /// (None where the reference is too slow to define a direction). Keeps the stage flying
+    /// nearly base first, where it has no lift the plan does not model.
+    pub incidence: Option<(Vec<Option<[f64; 3]>>, f64)>,
+    pub stage: Stage,
+}
+
+/// (P, q, A, b, cones) in Clarabel's form, plus the layout to read a solution back.
+#[derive(Debug, Clone)]
+pub struct ConeProgram {
+    pub n: usize,
+    pub q: Vec<f64>,
+    pub a: CscMatrix<f64>,
+    pub b: Vec<f64>,
+    /// ("zero" | "nonneg" | "soc", dimension), in row order.
+    pub cones: Vec<(&'static str, usize)>,
+    pub layout: Layout,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    pub nodes: usize,
+    pub per_node: usize,
+    pub has_eta: bool,
+    pub has_nu: bool,
+}
+
+impl Layout {
+    pub fn r(&self, k: usize, i: usize) -> usize {
+        k * self.per_node + i
+    }
+    pub fn v(&self, k: usize, i: usize) -> usize {
+        k * self.per_node + 3 + i
+    }
+    pub fn z(&self, k: usize) -> usize {
+        k * self.per_node + 6
+    }
+    pub fn w(&self, k: usize, i: usize) -> usize {
+        k * self.per_node + 7 + i
+    }
+    pub fn sigma(&self, k: usize) -> usize {
+        k * self.per_node + 10
+    }
+    pub fn eta(&self, k: usize) -> usize {
+        k * self.per_node + 11
+    }
+    pub fn nu(&self, k: usize, i: usize) -> usize {
+        self.nodes * self.per_node + 6 * k + i
+    }
+    pub fn nu_abs(&self, k: usize, i: usize) -> usize {
+        self.nodes * self.per_node + 6 * k + 3 + i
+    }
+    pub fn len(&self) -> usize {
+        self.nodes * self.per_node + if self.has_nu { 6 * (self.nodes - 1) } else { 0 }
+    }
+}
+
+/// Rows of one cone block: entries (row, col, value) with local row numbers, and b.
+#[derive(Debug, Default)]
+struct Block {
+    entries: Vec<(usize, usize, f64)>,
+    b: Vec<f64>,
+}
+
+impl Block {
+    fn row(&mut self, coeffs: &[(usize, f64)], rhs: f64) {
+        let r = self.b.len();
+        self.entries.extend(coeffs.iter().filter(|(_, v)| *v != 0.0).map(|&(c, v)| (r, c, v)));
+        self.b.push(rhs);
+    }
+}
+
+/// Thrust-bound data at one node (spec/descendo.md §4).
+fn bound_terms(p: &Problem, k: usize, dt: f64) -> (f64, f64, f64, f64, f64) {
+    let veh = &p.vehicle;
+    let alpha = 1.0 / (veh.isp * crate::onboard::G0);
+    let (rho1, rho2) = (veh.thrust_min / veh.mass, veh.thrust_max / veh.mass);
+    let t = k as f64 * dt;
+    let z_min = (veh.dry_mass / veh.mass).ln();
+    let z_lo = (1.0 - alpha * rho2 * t).max(1e-9).ln().max(z_min);
+    let z_hi = (1.0 - alpha * rho1 * t).max(1e-9).ln();
+    let z_e = p.z_expansion[k].max(z_lo).min(z_hi.max(z_lo));
+    (z_lo, z_hi, z_e, rho1 * (-z_e).exp() / A, rho2 * (-z_e).exp() / A)
+}
+
+impl Problem {
+    pub fn dt(&self) -> f64 {
+        (self.tf - self.t0) / (self.nodes - 1) as f64
+    }
+
+    pub fn layout(&self) -> Layout {
+        let socp2 = matches!(self.stage, Stage::Socp2 { .. });
+        Layout { nodes: self.nodes, per_node: if socp2 { 12 } else { 11 }, has_eta: socp2, has_nu: socp2 }
+    }
+
+    /// Build the cone program.
+    pub fn build(&self) -> Result<ConeProgram, String> {
+        let nn = self.nodes;
+        if nn < 3 || !(self.tf > self.t0) {
+            return Err(format!("horizon [{}, {}] with {nn} nodes is empty", self.t0, self.tf));
+        }
+        if self.drag.c0.len() != nn || self.z_expansion.len() != nn {
+            return Err("drag model or mass expansion does not match the node count".into());
+        }
+        let lay = self.layout();
+        let veh = self.vehicle;
+        let dt = self.dt();
+        let dts = dt / TS;
+        let alpha_s = V / (veh.isp * crate::onboard::G0);
+        let g = [0.0, 0.0, -crate::onboard::G0 / A];
+        let (mut zero, mut nonneg) = (Block::default(), Block::default());
+        let mut socs: Vec<Block> = Vec::new();
+        // --- initial state
+        for i in 0..3 {
+            zero.row(&[(lay.r(0, i), 1.0)], self.r0[i] / L);
+            zero.row(&[(lay.v(0, i), 1.0)], self.v0[i] / V);
+        }
+        zero.row(&[(lay.z(0), 1.0)], 0.0);
+        // --- dynamics (exact FOH for a linear total acceleration), spec/descendo.md §3
+        let d = &self.drag;
+        let jv = |k: usize, i: usize, j: usize| d.jv[k][i][j] * TS;
+        let jz = |k: usize, i: usize| d.jz[k][i] / A;
+        let jh = |k: usize, i: usize| d.jh[k][i] * L / A;
+        let c0 = |k: usize, i: usize| d.c0[k][i] / A;
+        for k in 0..nn - 1 {
+            let k1 = k + 1;
+            for i in 0..3 {
+                // velocity: v[k+1] − v[k] − Δt/2 (a[k] + a[k+1]) − ν[k] = Δt/2 (2g + c0[k] + c0[k+1])
+                let h = 0.5 * dts;
+                let mut c: Vec<(usize, f64)> = vec![(lay.v(k1, i), 1.0), (lay.v(k, i), -1.0), (lay.w(k, i), -h), (lay.w(k1, i), -h)];
+                for j in 0..3 {
+                    c.push((lay.v(k, j), -h * jv(k, i, j)));
+                    c.push((lay.v(k1, j), -h * jv(k1, i, j)));
+                }
+                c.extend([(lay.z(k), -h * jz(k, i)), (lay.z(k1), -h * jz(k1, i)), (lay.r(k, 2), -h * jh(k, i)), (lay.r(k1, 2), -h * jh(k1, i))]);
+                if lay.has_nu {
+                    c.push((lay.nu(k, i), -1.0));
+                }
+                zero.row(&merge(c), h * (2.0 * g[i] + c0(k, i) + c0(k1, i)));
+                // position: r[k+1] − r[k] − Δt/2 (v[k] + v[k+1]) + Δt²/12 (a[k+1] − a[k]) = 0
+                let q = dts * dts / 12.0;
+                let mut c: Vec<(usize, f64)> = vec![(lay.r(k1, i), 1.0), (lay.r(k, i), -1.0), (lay.v(k, i), -h), (lay.v(k1, i), -h), (lay.w(k1, i), q), (lay.w(k, i), -q)];
+                for j in 0..3 {
+                    c.push((lay.v(k1, j), q * jv(k1, i, j)));
+                    c.push((lay.v(k, j), -q * jv(k, i, j)));
+                }
+                c.extend([(lay.z(k1), q * jz(k1, i)), (lay.z(k), -q * jz(k, i)), (lay.r(k1, 2), q * jh(k1, i)), (lay.r(k, 2), -q * jh(k, i))]);
+                zero.row(&merge(c), -q * (c0(k1, i) - c0(k, i)));
+            }
+            // mass: z[k+1] − z[k] + α Δt/2 (σ[k] + σ[k+1]) = 0
+            zero.row(&[(lay.z(k1), 1.0), (lay.z(k), -1.0), (lay.sigma(k), 0.5 * alpha_s * dts), (lay.sigma(k1), 0.5 * alpha_s * dts)], 0.0);
+        }
+        // --- terminal conditions
+        let last = nn - 1;
+        for i in 0..3 {
+            zero.row(&[(lay.r(last, i), 1.0)], 0.0);
+        }
+        zero.row(&[(lay.v(last, 0), 1.0)], 0.0);
+        zero.row(&[(lay.v(last, 1), 1.0)], 0.0);
+        zero.row(&[(lay.w(last, 0), 1.0)], 0.0);
+        zero.row(&[(lay.w(last, 1), 1.0)], 0.0);
+        match &self.stage {
+            Stage::Socp1 { v_relax, .. } => {
+                nonneg.row(&[(lay.v(last, 2), 1.0)], 0.0);
+                nonneg.row(&[(lay.v(last, 2), -1.0)], v_relax / V);
+            }
+            Stage::Socp2 { .. } => zero.row(&[(lay.v(last, 2), 1.0)], -self.v_td / V),
+        }
+        // --- thrust bounds, pointing, mass bounds per node
+        let cos_tilt = veh.tilt_max.cos();
+        let mut lower_cones = Vec::new();
+        for k in 0..nn {
+            let (z_lo, z_hi, z_e, mu1, mu2) = bound_terms(self, k, dt);
+            // σ ≤ μ2 (1 − (z − z_e))
+            nonneg.row(&[(lay.sigma(k), 1.0), (lay.z(k), mu2)], mu2 * (1.0 + z_e));
+            // thrust within the tilt cone: σ cos θ − w_z ≤ 0
+            nonneg.row(&[(lay.sigma(k), cos_tilt), (lay.w(k, 2), -1.0)], 0.0);
+            if k > 0 {
+                nonneg.row(&[(lay.z(k), -1.0)], -z_lo);
+                nonneg.row(&[(lay.z(k), 1.0)], z_hi);
+            }
+            if mu1 > 0.0 {
+                // μ1 (1 − δ + δ²/2) ≤ σ as a SOC(3): (σ/μ1 + δ − ½, δ, σ/μ1 + δ − 3/2), δ = z − z_e
+                let mut c = Block::default();
+                c.row(&[(lay.sigma(k), -1.0 / mu1), (lay.z(k), -1.0)], -z_e - 0.5);
+                c.row(&[(lay.z(k), -1.0)], -z_e);
+                c.row(&[(lay.sigma(k), -1.0 / mu1), (lay.z(k), -1.0)], -z_e - 1.5);
+                lower_cones.push(c);
+            }
+        }
+        if lay.has_nu {
+            for k in 0..nn - 1 {
+                for i in 0..3 {
+                    nonneg.row(&[(lay.nu(k, i), 1.0), (lay.nu_abs(k, i), -1.0)], 0.0);
+                    nonneg.row(&[(lay.nu(k, i), -1.0), (lay.nu_abs(k, i), -1.0)], 0.0);
+                }
+            }
+        }
+        // --- ‖w‖ ≤ σ
+        for k in 0..nn {
+            let mut c = Block::default();
+            c.row(&[(lay.sigma(k), -1.0)], 0.0);
+            for i in 0..3 {
+                c.row(&[(lay.w(k, i), -1.0)], 0.0);
+            }
+            socs.push(c);
+        }
+        socs.extend(lower_cones);
+        // --- ‖w‖ cos α_max ≤ uᵀ w: thrust near the retrograde direction
+        if let Some((dirs, cos_max)) = &self.incidence {
+            for (k, u) in dirs.iter().enumerate().take(nn) {
+                if let Some(u) = u {
+                    let mut c = Block::default();
+                    c.row(&[(lay.w(k, 0), -u[0] / cos_max), (lay.w(k, 1), -u[1] / cos_max), (lay.w(k, 2), -u[2] / cos_max)], 0.0);
+                    for i in 0..3 {
+                        c.row(&[(lay.w(k, i), -1.0)], 0.0);
+                    }
+                    socs.push(c);
+                }
+            }
+        }
+        // --- thrust rate ‖w[k+1] − w[k]‖ ≤ ẇ_max Δt, with ẇ_max = Ṫ_max / m_now
+        if veh.thrust_rate_max.is_finite() {
+            let wdot = veh.thrust_rate_max / veh.mass * dt / A;
+            if let Some(w0) = self.w0 {
+                let mut c = Block::default();
+                c.row(&[], wdot);
+                for i in 0..3 {
+                    c.row(&[(lay.w(0, i), -1.0)], -w0[i] / A);
+                }
+                socs.push(c);
+            }
+            for k in 0..nn - 1 {
+                let mut c = Block::default();
+                c.row(&[], wdot);
+                for i in 0..3 {
+                    c.row(&[(lay.w(k + 1, i), -1.0), (lay.w(k, i), 1.0)], 0.0);
+                }
+                socs.push(c);
+            }
+        }
+        if let Stage::Socp2 { w_ref, cone_tan, .. } = &self.stage {
+            if w_ref.len() != nn {
+                return Err("trust-region reference does not match the node count".into());
+            }
+            for k in 0..nn {
+                // ‖w − w*‖ ≤ η
+                let mut c = Block::default();
+                c.row(&[(lay.eta(k), -1.0)], 0.0);
+                for i in 0..3 {
+                    c.row(&[(lay.w(k, i), -1.0)], -w_ref[k][i] / A);
+                }
+                socs.push(c);
+            }
+            for k in 0..nn {
+                // ‖(r_x, r_y)‖ ≤ tan γ_c r_z
+                let mut c = Block::default();
+                c.row(&[(lay.r(k, 2), -cone_tan)], 0.0);
+                c.row(&[(lay.r(k, 0), -1.0)], 0.0);
+                c.row(&[(lay.r(k, 1), -1.0)], 0.0);
+                socs.push(c);
+            }
+        }
+        // --- objective
+        let n = lay.len();
+        let mut q = vec![0.0; n];
+        q[lay.z(last)] = -1.0;
+        match &self.stage {
+            Stage::Socp1 { w_vz, .. } => q[lay.v(last, 2)] = -w_vz,
+            Stage::Socp2 { w_eta, w_nu, .. } => {
+                for k in 0..nn {
+                    q[lay.eta(k)] = w_eta * dts;
+                }
+                for k in 0..nn - 1 {
+                    for i in 0..3 {
+                        q[lay.nu_abs(k, i)] = *w_nu;
+                    }
+                }
+            }
+        }
+        // --- assemble in cone order
+        let mut cones = vec![("zero", zero.b.len()), ("nonneg", nonneg.b.len())];
+        let mut blocks = vec![zero, nonneg];
+        for s in socs {
+            cones.push(("soc", s.b.len()));
+            blocks.push(s);
+        }
+        let (mut ri, mut ci, mut vi, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for blk in &blocks {
+            let off = b.len();
+            for &(r, c, v) in &blk.entries {
+                ri.push(off + r);
+                ci.push(c);
+                vi.push(v);
+            }
+            b.extend_from_slice(&blk.b);
+        }
+        let m = b.len();
+        let a = CscMatrix::new_from_triplets(m, n, ri, ci, vi);
+        if !q.iter().chain(&b).all(|x| x.is_finite()) || !a.nzval.iter().all(|x| x.is_finite()) {
+            return Err("non-finite problem data (state, drag model or bounds)".into());
+        }
+        Ok(ConeProgram { n, q, a, b, cones, layout: lay })
+    }
+}
+
+/// Sum duplicate columns of one row.
+fn merge(mut c: Vec<(usize, f64)>) -> Vec<(usize, f64)> {
+    c.sort_by_key(|e| e.0);
+    let mut out: Vec<(usize, f64)> = Vec::with_capacity(c.len());
+    for (col, v) in c {
+        match out.last_mut() {
+            Some(l) if l.0 == col => l.1 += v,
+            _ => out.push((col, v)),
+        }
+    }
+    out
+}
+
+/// Clarabel's outcome, mapped to what the guidance needs.
+#[derive(Debug, Clone)]
+pub struct Solved {
+    pub status: SolverStatus,
+    pub x: Vec<f64>,
+    pub iterations: u32,
+    pub solve_time: f64,
+    pub objective: f64,
+}
+
+/// Solver settings (spec/descendo.md §10: 1e-6 tolerances; verbosity off; no presolve so the
+/// structure is what we built; no time limit, for determinism).
+pub fn solve(p: &ConeProgram, max_iter: u32) -> Result<Solved, String> {
+    let cones: Vec<SupportedConeT<f64>> = p
+        .cones
+        .iter()
+        .map(|&(k, d)| match k {
+            "zero" => SupportedConeT::ZeroConeT(d),
+            "nonneg" => SupportedConeT::NonnegativeConeT(d),
+            _ => SupportedConeT::SecondOrderConeT(d),
+        })
+        .collect();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(max_iter)
+        .tol_gap_abs(1e-6)
+        .tol_gap_rel(1e-6)
+        .tol_feas(1e-6)
+        .presolve_enable(false)
+        .max_threads(1)
+        .build()
+        .map_err(|e| format!("solver settings: {e:?}"))?;
+    let pm = CscMatrix::<f64>::zeros((p.n, p.n));
+    let mut s = DefaultSolver::new(&pm, &p.q, &p.a, &p.b, &cones, settings).map_err(|e| format!("solver setup: {e:?}"))?;
+    s.solve();
+    Ok(Solved { status: s.solution.status, x: s.solution.x.clone(), iterations: s.solution.iterations, solve_time: s.solution.solve_time, objective: s.solution.obj_val })
+}
+
+/// A solution in SI units, node by node.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    pub t: Vec<f64>,
+    pub r: Vec<[f64; 3]>,
+    pub v: Vec<[f64; 3]>,
+    pub mass: Vec<f64>,
+    pub w: Vec<[f64; 3]>,
+    pub sigma: Vec<f64>,
+    /// Σ‖ν‖₁ [m/s] (0 for SOCP 1).
+    pub virtual_control: f64,
+}
+
+impl Trajectory {
+    pub fn from_solution(p: &Problem, lay: &Layout, x: &[f64]) -> Trajectory {
+        let nn = p.nodes;
+        let dt = p.dt();
+        let node3 = |f: &dyn Fn(usize) -> usize, s: f64| (0..3).map(|i| x[f(i)] * s).collect::<Vec<_>>();
+        let mut tr = Trajectory { t: vec![], r: vec![], v: vec![], mass: vec![], w: vec![], sigma: vec![], virtual_control: 0.0 };
+        for k in 0..nn {
+            tr.t.push(p.t0 + k as f64 * dt);
+            tr.r.push(node3(&|i| lay.r(k, i), L).try_into().unwrap());
+            tr.v.push(node3(&|i| lay.v(k, i), V).try_into().unwrap());
+            tr.mass.push(p.vehicle.mass * x[lay.z(k)].exp());
+            tr.w.push(node3(&|i| lay.w(k, i), A).try_into().unwrap());
+            tr.sigma.push(x[lay.sigma(k)] * A);
+        }
+        if lay.has_nu {
+            tr.virtual_control = (0..nn - 1).flat_map(|k| (0..3).map(move |i| (k, i))).map(|(k, i)| x[lay.nu(k, i)].abs() * V).sum();
+        }
+        tr
+    }
+
+    /// max_k (σ − ‖w‖) [m/s²]: ≈ 0 when the relaxation is lossless.
+    pub fn relaxation_gap(&self) -> f64 {
+        self.w.iter().zip(&self.sigma).map(|(w, s)| s - norm(w)).fold(0.0, f64::max)
+    }
+
+    /// The relaxation gap over the nodes whose σ is above the minimum thrust (σ > 1.05 T_min/m).
+    /// At the minimum the plan may ask for less thrust than the engine gives (‖w‖ < σ = T_min/m);
+    /// the command is then the minimum thrust, which the plan's mass budget (σ) already pays for.
+    pub fn relaxation_gap_above_minimum(&self, thrust_min: f64) -> f64 {
+        self.w
+            .iter()
+            .zip(&self.sigma)
+            .zip(&self.mass)
+            .filter(|((_, s), m)| **s > 1.05 * thrust_min / **m + 1e-9)
+            .map(|((w, s), _)| s - norm(w))
+            .fold(0.0, f64::max)
+    }
+
+    pub fn propellant(&self) -> f64 {
+        self.mass[0] - self.mass[self.mass.len() - 1]
+    }
+}
+
+pub fn norm(v: &[f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+impl ConeProgram {
+    /// The problem data as JSON (CSC arrays), for solving the same problem with other solvers.
+    pub fn to_json(&self) -> String {
+        let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
+        let ilist = |v: &[usize]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",");
+        let cones = self.cones.iter().map(|(k, d)| format!("[\"{k}\",{d}]")).collect::<Vec<_>>().join(",");
+        format!(
+            "{{\"n\":{},\"m\":{},\"q\":[{}],\"b\":[{}],\"A\":{{\"colptr\":[{}],\"rowval\":[{}],\"nzval\":[{}]}},\"cones\":[{}]}}",
+            self.n,
+            self.b.len(),
+            list(&self.q),
+            list(&self.b),
+            ilist(&self.a.colptr),
+            ilist(&self.a.rowval),
+            list(&self.a.nzval),
+            cones
+        )
+    }
+}
+
+/// The lossless mass expansion of Açıkmeşe & Ploen: z_e[k] = ln(1 − α ρ2 t_k), the mass of a
+/// full-thrust burn from now (clamped to the dry mass by the bounds).
+pub fn max_thrust_mass_profile(veh: &Vehicle, nodes: usize, dt: f64) -> Vec<f64> {
+    let alpha = 1.0 / (veh.isp * crate::onboard::G0);
+    let z_min = (veh.dry_mass / veh.mass).ln();
+    (0..nodes).map(|k| (1.0 - alpha * veh.thrust_max / veh.mass * k as f64 * dt).max(1e-9).ln().max(z_min)).collect()
+}
+
+/// Golden-section search of a unimodal cost on [lo, hi] after a coarse scan that steps over an
+/// infeasible wall (None); returns (argmin, min).
+pub fn minimise_scalar(f: &mut impl FnMut(f64) -> Option<f64>, lo: f64, hi: f64, scan: usize, tol: f64) -> Option<(f64, f64)> {
+    let xs: Vec<f64> = (0..=scan).map(|i| lo + (hi - lo) * i as f64 / scan as f64).collect();
+    let vals: Vec<Option<f64>> = xs.iter().map(|&x| f(x)).collect();
+    let (ib, _) = vals.iter().enumerate().filter_map(|(i, v)| v.map(|v| (i, v))).min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let (mut a, mut b) = (xs[ib.saturating_sub(1)], xs[(ib + 1).min(scan)]);
+    let gr = (5f64.sqrt() - 1.0) / 2.0;
+    let inf = |v: Option<f64>| v.unwrap_or(f64::INFINITY);
+    let (mut c, mut d) = (b - gr * (b - a), a + gr * (b - a));
+    let (mut fc, mut fd) = (inf(f(c)), inf(f(d)));
+    while b - a > tol {
+        if fc < fd {
+            (b, d, fd) = (d, c, fc);
+            c = b - gr * (b - a);
+            fc = inf(f(c));
+        } else {
+            (a, c, fc) = (c, d, fd);
+            d = a + gr * (b - a);
+            fd = inf(f(d));
+        }
+    }
+    let x = 0.5 * (a + b);
+    f(x).map(|v| (x, v)).or(Some((xs[ib], vals[ib].unwrap())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// spec/descendo.md §14.2: the 1-D fuel-optimal landing (no drag, constant g, T ∈ [300, 900]
+    /// kN, Isp 300 s, 28 t from 3000 m at −250 m/s, t_f free). The analytic optimum is one
+    /// min→max switch at 7.313 s, t_f = 16.951 s, 3693.93 kg of propellant.
+    fn one_d(tf: f64, nodes: usize) -> Option<Trajectory> {
+        let veh = Vehicle { mass: 28_000.0, dry_mass: 10_000.0, isp: 300.0, thrust_min: 300e3, thrust_max: 900e3, tilt_max: 0.0, thrust_rate_max: f64::INFINITY };
+        let dt = tf / (nodes - 1) as f64;
+        let p = Problem {
+            r0: [0.0, 0.0, 3000.0],
+            v0: [0.0, 0.0, -250.0],
+            w0: None,
+            t0: 0.0,
+            tf,
+            nodes,
+            vehicle: veh,
+            drag: AffineDrag::none(nodes),
+            z_expansion: max_thrust_mass_profile(&veh, nodes, dt),
+            v_td: 0.0,
+            incidence: None,
+            stage: Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 },
+        };
+        let cp = p.build().ok()?;
+        let s = solve(&cp, 100).ok()?;
+        matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then(|| Trajectory::from_solution(&p, &cp.layout, &s.x))
+    }
+
+    #[test]
+    fn one_dimensional_fuel_optimal_landing_matches_the_analytic_optimum() {
+        for nodes in [50, 100] {
+            let mut f = |tf: f64| one_d(tf, nodes).map(|t| t.propellant());
+            let (tf, fuel) = minimise_scalar(&mut f, 14.0, 24.0, 20, 0.005).unwrap();
+            assert!(((fuel - 3693.93) / 3693.93).abs() < 1e-3, "N = {nodes}: propellant {fuel} kg vs 3693.93");
+            assert!((tf - 16.951).abs() < 0.1, "N = {nodes}: t_f {tf} vs 16.951");
+            let tr = one_d(tf, nodes).unwrap();
+            // lossless: σ = ‖w‖ on every node, and the thrust stays within its bounds
+            assert!(tr.relaxation_gap() < 1e-4, "gap {}", tr.relaxation_gap());
+            for (w, m) in tr.w.iter().zip(&tr.mass) {
+                let t = norm(w) * m;
+                assert!(t > 300e3 * 0.99 && t < 900e3 * 1.001, "thrust {t}");
+            }
+            let last = tr.r.len() - 1;
+            assert!(norm(&tr.r[last]) < 1e-6 && norm(&tr.v[last]) < 1e-6);
+        }
+    }
+
+    #[test]
+    fn infeasible_problem_is_reported() {
+        // 1000 m/s down at 500 m: no thrust can stop it.
+        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 3e3, thrust_max: 300e3, tilt_max: 0.7, thrust_rate_max: f64::INFINITY };
+        let p = Problem {
+            r0: [0.0, 0.0, 500.0],
+            v0: [0.0, 0.0, -1000.0],
+            w0: None,
+            t0: 0.0,
+            tf: 5.0,
+            nodes: 20,
+            vehicle: veh,
+            drag: AffineDrag::none(20),
+            z_expansion: vec![0.0; 20],
+            v_td: 0.5,
+            incidence: None,
+            stage: Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 },
+        };
+        let s = solve(&p.build().unwrap(), 100).unwrap();
+        assert!(!matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved), "{:?}", s.status);
+    }
+}

@@ -1,0 +1,125 @@
+//! The guidance's own onboard models (DESIGN.md §2: never the plant's truth models): a flat,
+//! non-rotating recovery-pad frame with constant gravity, a tabulated standard atmosphere
+//! (log-linear density), a Mach-dependent drag coefficient for base-first flight, and the stage's
+//! reference area and engine Isp as the guidance designer knows them.
+
+/// Gravity in the flat RP frame [m/s²] (z up).
+pub const G0: f64 = 9.80665;
+
+/// Onboard atmosphere: (altitude m, density kg/m³, speed of sound m/s) at 5 km spacing, from the
+/// US Standard Atmosphere 1976 tables (rounded to 4 digits). Density is log-linear in between.
+const ATMOSPHERE: [(f64, f64, f64); 17] = [
+    (0.0, 1.225, 340.3),
+    (5e3, 0.7364, 320.5),
+    (10e3, 0.4135, 299.5),
+    (15e3, 0.1948, 295.1),
+    (20e3, 0.08891, 295.1),
+    (25e3, 0.04008, 298.4),
+    (30e3, 0.01841, 301.7),
+    (35e3, 0.008463, 308.3),
+    (40e3, 0.003996, 317.2),
+    (45e3, 0.001966, 325.8),
+    (50e3, 0.001027, 329.8),
+    (55e3, 5.681e-4, 324.0),
+    (60e3, 3.097e-4, 314.1),
+    (65e3, 1.632e-4, 304.0),
+    (70e3, 8.283e-5, 294.0),
+    (75e3, 3.992e-5, 284.1),
+    (80e3, 1.846e-5, 274.1),
+];
+
+fn bracket(h: f64) -> (usize, f64) {
+    let x = (h.clamp(0.0, 80e3)) / 5e3;
+    let i = (x.floor() as usize).min(ATMOSPHERE.len() - 2);
+    (i, x - i as f64)
+}
+
+/// Density [kg/m³] at altitude h [m] (held below 0 m, extrapolated log-linearly above 80 km).
+pub fn density(h: f64) -> f64 {
+    let x = h.max(0.0) / 5e3;
+    let i = (x.floor() as usize).min(ATMOSPHERE.len() - 2);
+    let f = x - i as f64;
+    let (a, b) = (ATMOSPHERE[i].1.ln(), ATMOSPHERE[i + 1].1.ln());
+    (a + f * (b - a)).exp()
+}
+
+/// Local density scale height H = −1/(d ln ρ/dh) [m].
+pub fn scale_height(h: f64) -> f64 {
+    let (i, _) = bracket(h);
+    5e3 / (ATMOSPHERE[i].1.ln() - ATMOSPHERE[i + 1].1.ln())
+}
+
+/// Speed of sound [m/s].
+pub fn speed_of_sound(h: f64) -> f64 {
+    let (i, f) = bracket(h);
+    ATMOSPHERE[i].2 + f * (ATMOSPHERE[i + 1].2 - ATMOSPHERE[i].2)
+}
+
+/// Drag coefficient of the stage flying base first vs Mach (flat-faced cylinder end-on: ≈0.85
+/// subsonic, rising to the pitot-pressure value ≈1.5 supersonic; Hoerner-type data).
+const CD_BASE_FIRST: [(f64, f64); 9] =
+    [(0.0, 0.85), (0.8, 0.95), (1.0, 1.15), (1.2, 1.32), (1.5, 1.45), (2.0, 1.52), (3.0, 1.55), (5.0, 1.50), (10.0, 1.45)];
+
+pub fn drag_coefficient(mach: f64) -> f64 {
+    let m = mach.max(0.0);
+    let t = &CD_BASE_FIRST;
+    if m >= t[t.len() - 1].0 {
+        return t[t.len() - 1].1;
+    }
+    let i = t.partition_point(|p| p.0 <= m) - 1;
+    let f = (m - t[i].0) / (t[i + 1].0 - t[i].0);
+    t[i].1 + f * (t[i + 1].1 - t[i].1)
+}
+
+/// Reference area of the stage [m²] (Ø 3 m).
+pub const S_REF: f64 = std::f64::consts::PI * 1.5 * 1.5;
+
+/// Drag acceleration magnitude coefficient c = ½ ρ S C_D / m [1/m], so that d = −c |v| v.
+pub fn drag_constant(h: f64, speed: f64, mass: f64) -> f64 {
+    0.5 * density(h) * S_REF * drag_coefficient(speed / speed_of_sound(h)) / mass
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn density_table_is_log_linear_and_continuous() {
+        assert!((density(25e3) - 0.04008).abs() < 1e-9);
+        let mid = density(27.5e3);
+        assert!((mid - (0.04008f64 * 0.01841).sqrt()).abs() < 1e-9);
+        assert!((scale_height(27e3) - 5e3 / (0.04008f64 / 0.01841).ln()).abs() < 1e-9);
+        assert!(density(-10.0) == 1.225 && density(90e3) < density(80e3));
+    }
+
+    #[test]
+    fn drag_coefficient_table() {
+        assert_eq!(drag_coefficient(0.0), 0.85);
+        assert!((drag_coefficient(2.5) - 1.535).abs() < 1e-12);
+        assert_eq!(drag_coefficient(20.0), 1.45);
+    }
+}
+
+/// A pad frame's axes in ECEF (rows: x along the azimuth from North towards East, z along the
+/// WGS84 ellipsoid normal, y = z × x), from the pad's geodetic latitude, longitude and azimuth
+/// [rad]. The guidance needs it only to turn RP-frame thrust directions into the LP-referenced
+/// attitude angles the plant takes (DESIGN.md §4).
+pub fn pad_axes(lat: f64, lon: f64, azimuth: f64) -> [[f64; 3]; 3] {
+    let (sl, cl) = lat.sin_cos();
+    let (so, co) = lon.sin_cos();
+    let north = [-sl * co, -sl * so, cl];
+    let east = [-so, co, 0.0];
+    let up = [cl * co, cl * so, sl];
+    let x: [f64; 3] = std::array::from_fn(|i| north[i] * azimuth.cos() + east[i] * azimuth.sin());
+    let y = [up[1] * x[2] - up[2] * x[1], up[2] * x[0] - up[0] * x[2], up[0] * x[1] - up[1] * x[0]];
+    [x, y, up]
+}
+
+/// Coordinates in frame b → frame a for two pad frames (C_ab = C_aE · C_bEᵀ).
+pub fn rotation_between(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[j][k]).sum()))
+}
+
+pub fn apply(c: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| (0..3).map(|j| c[i][j] * v[j]).sum())
+}
