@@ -44,7 +44,7 @@ mod tests {
         // spec/plant.md §8: ∫T dt = 1.0001 × the impulse that burns 90.35 % of 92 250 kg at
         // Isp 282 s (0.9035 · 92 250 · 282 · 9.80665 = 230.496 MN s).
         let i: f64 = THRUST.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0)).sum();
-        let burn = 0.9035 * 92_250.0 * 282.0 * 9.80665;
+        let burn: f64 = 0.9035 * 92_250.0 * 282.0 * 9.80665;
         assert!((burn / 1e6 - 230.496).abs() < 0.001);
         assert!((i / burn - 1.0001).abs() < 0.00005, "{}", i / burn);
         assert_eq!(pitch(110.0), 18.531f64.to_radians());
