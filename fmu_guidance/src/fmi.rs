@@ -257,6 +257,14 @@ impl RlvGuidance {
                     let pitch = crate::phases::retrograde_pitch(v_lp, self.command.pitch);
                     self.command = Command { thrust, roll: PI, pitch, yaw: 0.0, separation: true };
                 } else {
+                    // Realise the planned force with thrust plus the normal force of the tilted
+                    // stage (the plan models drag only).
+                    let h = self.settings.pad_alt + nav.r[2].max(0.0);
+                    let speed = nav.v.iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let k = 0.5 * onboard::density(h) * speed * speed * onboard::S_REF * onboard::CN_ALPHA;
+                    let force = [thrust * dir_rp[0], thrust * dir_rp[1], thrust * dir_rp[2]];
+                    let (thrust, dir_rp) = crate::descendo::lut::allocate_thrust_and_attitude(force, nav.v, k, self.settings.incidence_max);
+                    let thrust = thrust.clamp(self.settings.thrust_min, self.settings.thrust_max);
                     let d = onboard::apply(&self.c_lr, &dir_rp);
                     let horizontal = d[0].hypot(d[1]);
                     let yaw = if horizontal > 1e-6 { d[1].atan2(d[0]) } else { self.command.yaw };
@@ -375,6 +383,7 @@ impl Model for RlvGuidance {
         if let Some(p) = &self.descendo.plan {
             w.f64s(&p.t);
             w.f64s(&p.mass);
+            w.f64s(&p.sigma);
             for v in [&p.w, &p.r, &p.v] {
                 w.f64s(&v.iter().flatten().copied().collect::<Vec<_>>());
             }
@@ -396,12 +405,13 @@ impl Model for RlvGuidance {
                 t.push(r.f64()?);
             }
             let mass = r.f64s_exact(n)?;
+            let sigma = r.f64s_exact(n)?;
             let mut tri = || -> Result<Vec<[f64; 3]>, StateError> { Ok(r.f64s_exact(3 * n)?.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()) };
             let (w, rr, v) = (tri()?, tri()?, tri()?);
             if n < 2 || t.windows(2).any(|p| !(p[1] > p[0])) {
                 return Err(StateError("guidance plan times in state are not increasing".into()));
             }
-            Some(Plan { t, w, r: rr, v, mass })
+            Some(Plan { t, w, r: rr, v, mass, sigma })
         } else {
             None
         };

@@ -71,6 +71,10 @@ pub fn drag_coefficient(mach: f64) -> f64 {
     t[i].1 + f * (t[i + 1].1 - t[i].1)
 }
 
+/// Normal-force slope of a slender body at small incidence, CN_α = 2 per radian (slender-body
+/// theory), for the normal force of a stage tilted from its retrograde direction.
+pub const CN_ALPHA: f64 = 2.0;
+
 /// Reference area of the stage [m²] (Ø 3 m).
 pub const S_REF: f64 = std::f64::consts::PI * 1.5 * 1.5;
 

@@ -11,6 +11,8 @@ pub struct Plan {
     pub r: Vec<[f64; 3]>,
     pub v: Vec<[f64; 3]>,
     pub mass: Vec<f64>,
+    /// σ[k], the thrust-acceleration slack (the plan's mass budget) [m/s²].
+    pub sigma: Vec<f64>,
 }
 
 fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
@@ -19,7 +21,7 @@ fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
 
 impl Plan {
     pub fn from_trajectory(tr: &Trajectory) -> Plan {
-        Plan { t: tr.t.clone(), w: tr.w.clone(), r: tr.r.clone(), v: tr.v.clone(), mass: tr.mass.clone() }
+        Plan { t: tr.t.clone(), w: tr.w.clone(), r: tr.r.clone(), v: tr.v.clone(), mass: tr.mass.clone(), sigma: tr.sigma.clone() }
     }
 
     /// (segment, fraction) for time t, held at the ends.
@@ -60,5 +62,73 @@ impl Plan {
         let n = norm(&w);
         let dir = if n > 1e-9 { [w[0] / n, w[1] / n, w[2] / n] } else { [0.0, 0.0, 1.0] };
         ((mass * n).clamp(t_min, t_max), dir)
+    }
+}
+
+/// Body attitude and thrust that realise a planned thrust acceleration on a stage flying nearly
+/// base first (the plan models drag, not the normal force of a tilted body). With u = −v̂ the
+/// retrograde direction, a body tilted by φ towards e ⊥ u with thrust T produces
+/// T cos φ u + (T − K) sin φ e, where K = Q S CN_α is the normal force per radian
+/// (the cross-flow pushes against the tilt). Solving for the planned force F = m w gives
+/// T cos φ = F·u and (T − K) sin φ = |F⊥|: at high dynamic pressure (K > T) the body tilts away
+/// from the wanted side and the air does the steering. The tilt is limited to `tilt_limit`.
+/// Returns (thrust [N], unit body/thrust direction).
+pub fn allocate_thrust_and_attitude(force: [f64; 3], v: [f64; 3], q_s_cn_alpha: f64, tilt_limit: f64) -> (f64, [f64; 3]) {
+    let f_norm = norm(&force);
+    let speed = norm(&v);
+    let straight = |f: [f64; 3]| if f_norm > 0.0 { (f_norm, [f[0] / f_norm, f[1] / f_norm, f[2] / f_norm]) } else { (0.0, [0.0, 0.0, 1.0]) };
+    if speed < 5.0 || q_s_cn_alpha <= 0.0 {
+        return straight(force);
+    }
+    let u = [-v[0] / speed, -v[1] / speed, -v[2] / speed];
+    let a_par = force[0] * u[0] + force[1] * u[1] + force[2] * u[2];
+    if a_par <= 0.0 {
+        return straight(force);
+    }
+    let perp = [force[0] - a_par * u[0], force[1] - a_par * u[1], force[2] - a_par * u[2]];
+    let a_perp = norm(&perp);
+    if a_perp < 1e-9 {
+        return (a_par, u);
+    }
+    let e = [perp[0] / a_perp, perp[1] / a_perp, perp[2] / a_perp];
+    let (mut phi, mut side) = (0.0f64, 1.0f64);
+    for _ in 0..8 {
+        let t = a_par / phi.cos();
+        let denom = t - q_s_cn_alpha;
+        if denom.abs() < 1e-9 * t {
+            break;
+        }
+        side = denom.signum();
+        phi = (a_perp / denom.abs()).min(tilt_limit.sin()).asin();
+    }
+    let (sp, cp) = phi.sin_cos();
+    let b = [cp * u[0] + side * sp * e[0], cp * u[1] + side * sp * e[1], cp * u[2] + side * sp * e[2]];
+    (a_par / cp, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn without_air_the_body_points_along_the_force() {
+        let (t, b) = allocate_thrust_and_attitude([3.0, 0.0, 4.0], [0.0, 0.0, -100.0], 0.0, 0.5);
+        assert!((t - 5.0).abs() < 1e-12 && (b[0] - 0.6).abs() < 1e-12 && (b[2] - 0.8).abs() < 1e-12);
+    }
+
+    #[test]
+    fn thrust_plus_normal_force_reproduces_the_planned_force() {
+        let v = [-300.0, 0.0, -400.0];
+        let force = [60e3, 8e3, 90e3];
+        for k in [0.0, 50e3, 200e3, 400e3] {
+            let (t, b) = allocate_thrust_and_attitude(force, v, k, 0.5);
+            let s = norm(&v);
+            let u = [-v[0] / s, -v[1] / s, -v[2] / s];
+            let d = b[0] * u[0] + b[1] * u[1] + b[2] * u[2];
+            // normal force −K (b − (b·u) u) for the small-angle model
+            let got: Vec<f64> = (0..3).map(|i| t * b[i] - k * (b[i] - d * u[i])).collect();
+            let err = ((got[0] - force[0]).powi(2) + (got[1] - force[1]).powi(2) + (got[2] - force[2]).powi(2)).sqrt();
+            assert!(err < 1e-3 * norm(&force) + 0.05 * norm(&force) * (1.0 - d.acos().cos()), "K = {k}: {got:?}");
+        }
     }
 }
