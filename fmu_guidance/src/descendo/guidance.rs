@@ -124,7 +124,7 @@ pub fn drag_acceleration(s: &Settings, r: &[f64; 3], v: &[f64; 3], mass: f64) ->
 
 /// Unit retrograde directions of a reference trajectory, where its dynamic pressure exceeds
 /// `q_min` [Pa] (None elsewhere: there the lift of an inclined stage is small).
-fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<[f64; 3]>> {
+pub fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<[f64; 3]>> {
     rs.iter()
         .zip(vs)
         .map(|(r, v)| {
@@ -137,7 +137,7 @@ fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<[f64
 
 /// Drag-only ballistic prediction at the node times: κ = c|v| (held after the predicted impact)
 /// and the predicted velocities.
-fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
+pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
     let (mut r, mut v) = (nav.r, nav.v);
     let mut t = nav.t;
     let mut kappa = Vec::with_capacity(times.len());
@@ -187,7 +187,7 @@ fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
 /// burning propellant without thrust (σ > |w|) lowers the mass and so raises the modelled drag
 /// deceleration, which the optimiser exploits and the relaxation stops being lossless (seen on the
 /// RTLS state at h_s: a 1.3 m/s² gap). Frozen, the drag follows the mass as the iterates converge.
-fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
+pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
     let n = tr.t.len();
     let mut d = AffineDrag::none(n);
     for k in 0..n {
@@ -220,6 +220,10 @@ fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The RTLS state at h_s (t = 276 s) of the plant's open-loop reference run (spec/plant.md §8),
+/// in the RP frame: the recovery state the guidance tests and benchmarks start from.
+pub const RTLS_AT_H_S: Nav = Nav { t: 276.0, r: [9779.81, 1234.97, 25012.21], v: [-514.976, 0.977, -688.883], mass: 5135.25 };
+
 /// The guidance state across steps.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Descendo {
@@ -229,7 +233,7 @@ pub struct Descendo {
 }
 
 impl Descendo {
-    fn vehicle(s: &Settings, mass: f64) -> Vehicle {
+    pub fn vehicle(s: &Settings, mass: f64) -> Vehicle {
         Vehicle { mass, dry_mass: s.dry_mass, isp: s.isp, thrust_min: s.thrust_min, thrust_max: s.thrust_max, tilt_max: s.tilt_max, thrust_rate_max: s.thrust_rate_max }
     }
 
@@ -404,9 +408,8 @@ pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
 mod tests {
     use super::*;
 
-    /// The RTLS state at h_s (t = 276 s) of the plant's open-loop reference run (spec/plant.md §8).
     pub fn rtls_at_h_s() -> Nav {
-        Nav { t: 276.0, r: [9779.81, 1234.97, 25012.21], v: [-514.976, 0.977, -688.883], mass: 5135.25 }
+        RTLS_AT_H_S
     }
 
     #[test]

@@ -1,0 +1,90 @@
+"""DESCENDO's SOCPs on identical problem data with second solvers (spec/descendo.md §14.1): the
+Rust side dumps (q, A, b, cones) of SOCP 1 and SOCP 2 for the RTLS state at h_s, with Clarabel-rs's
+solution; ECOS and clarabel-python solve the same data and must agree on the objective and on the
+propellant."""
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def dumps(tmp_path_factory):
+    d = tmp_path_factory.mktemp("socp")
+    subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu_guidance", "--example", "dump_socp", "--", str(d)],
+                   cwd=ROOT, check=True, capture_output=True)
+    return {k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2")}
+
+
+def matrices(p):
+    a = sp.csc_matrix((p["A"]["nzval"], p["A"]["rowval"], p["A"]["colptr"]), shape=(p["m"], p["n"]))
+    return np.array(p["q"]), a, np.array(p["b"])
+
+
+def solve_ecos(p):
+    import ecos
+    q, a, b = matrices(p)
+    kinds = p["cones"]
+    assert kinds[0][0] == "zero" and kinds[1][0] == "nonneg" and all(k == "soc" for k, _ in kinds[2:])
+    nz = kinds[0][1]
+    dims = {"l": kinds[1][1], "q": [d for _, d in kinds[2:]], "e": 0}
+    g, h = a[nz:].tocsc(), b[nz:]
+    sol = ecos.solve(q, g, h, dims, a[:nz].tocsc(), b[:nz], verbose=False, abstol=1e-9, reltol=1e-9, feastol=1e-9)
+    assert sol["info"]["exitFlag"] in (0, 10), sol["info"]["infostring"]
+    return sol["x"]
+
+
+def solve_clarabel_python(p):
+    import clarabel
+    q, a, b = matrices(p)
+    cones = []
+    for k, d in p["cones"]:
+        cones.append({"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT, "soc": clarabel.SecondOrderConeT}[k](d))
+    s = clarabel.DefaultSettings()
+    s.verbose = False
+    solver = clarabel.DefaultSolver(sp.csc_matrix((p["n"], p["n"])), q, a, b, cones, s)
+    sol = solver.solve()
+    assert str(sol.status) in ("Solved", "SolverStatus.Solved"), sol.status
+    return np.array(sol.x)
+
+
+@pytest.mark.parametrize("which", ["socp1", "socp2"])
+@pytest.mark.parametrize("solver", ["ecos", "clarabel-python"])
+def test_same_problem_same_optimum(dumps, which, solver):
+    d = dumps[which]
+    p, rs = d["problem"], d["clarabel_rs"]
+    assert rs["status"] == "Solved"
+    x = (solve_ecos if solver == "ecos" else solve_clarabel_python)(p)
+    q = np.array(p["q"])
+    obj = float(q @ x)
+    assert obj == pytest.approx(rs["objective"], rel=5e-4, abs=1e-5), (obj, rs["objective"])
+    # propellant from the final log-mass z[N] = ln(m_N / m_0), m_0 = 5135.25 kg
+    m0 = 5135.25
+    fuel = m0 * (1 - math.exp(x[d["z_final_index"]]))
+    assert fuel == pytest.approx(rs["propellant"], rel=1e-3), (fuel, rs["propellant"])
+
+
+def test_solution_satisfies_the_cones(dumps):
+    """Clarabel-rs's own x is primal feasible for the dumped data (s = b − Ax in K)."""
+    for d in dumps.values():
+        p = d["problem"]
+        _, a, b = matrices(p)
+        s = b - a @ np.array(d["clarabel_rs"]["x"])
+        row = 0
+        for k, dim in p["cones"]:
+            blk = s[row:row + dim]
+            if k == "zero":
+                assert np.max(np.abs(blk)) < 1e-5
+            elif k == "nonneg":
+                assert blk.min() > -1e-5
+            else:
+                assert blk[0] - np.linalg.norm(blk[1:]) > -1e-5
+            row += dim
+        assert row == p["m"]
