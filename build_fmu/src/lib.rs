@@ -6,6 +6,8 @@
 //! needed to extract 2.0, no ZIP64, no links, forward slashes). Binaries built elsewhere (win64,
 //! darwin64) can be added to the same archive.
 
+pub mod ssp;
+
 use model_description::{Description, Model, describe, docs};
 use std::fs;
 use std::io::Write;
@@ -26,7 +28,7 @@ pub struct FmuCrate {
     pub describe: fn() -> Result<Description, String>,
 }
 
-fn description_of<M: Model>() -> Result<Description, String> {
+pub fn description_of<M: Model>() -> Result<Description, String> {
     describe::<M>().map(|d| d.description)
 }
 

@@ -50,6 +50,22 @@ fn run() -> Result<(), String> {
         let path = package(d, &so, res.as_deref(), &extra, &dir)?;
         println!("wrote {} (GUID {}, {} variables)", path.display(), d.guid, d.variables.len());
     }
+    if only.is_none() {
+        write_systems(&out)?;
+    }
+    Ok(())
+}
+
+/// The RTLS and DRL systems (DESIGN.md §3): both FMUs, their connections and the values of
+/// examples/scenarios/{rtls,drl}.json.
+fn write_systems(out: &std::path::Path) -> Result<(), String> {
+    let plant = description_of::<fmu_plant::RlvPlant>()?;
+    let guidance = description_of::<fmu_guidance::RlvGuidance>()?;
+    for file in ["rtls", "drl"] {
+        let sc = ssp::Scenario::read(&workspace_root().join("examples/scenarios").join(format!("{file}.json")))?;
+        let p = ssp::write_ssp(out, file, &plant, &guidance, &sc, out)?;
+        println!("wrote {}", p.display());
+    }
     Ok(())
 }
 

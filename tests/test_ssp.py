@@ -1,0 +1,74 @@
+"""target/fmu/rtls.ssp and drl.ssp (DESIGN.md §3) run in fmpy's simulate_ssp and in libcosim
+(from_ssp_file), and agree with the fmpy master script of examples/ on the same fixed step.
+Compared at 130 s (through MECO, separation, the flip and into the boostback); the touchdown
+comparison waits for a landing recovery guidance (issue #5)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.ssp.simulation import simulate_ssp
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
+from fmi_master import Master, load  # noqa: E402
+
+T_END, H = 130.0, 0.01
+
+
+@pytest.fixture(scope="module")
+def master_at_t_end(fmu_paths):
+    plant, guidance = load(fmu_paths["RlvPlant"], "plant"), load(fmu_paths["RlvGuidance"], "guidance")
+    m = Master([plant, guidance])
+    m.initialize({}, 0.0, 400.0)
+    for k in range(round(T_END / H)):
+        m.step(k * H, H)
+    out = plant.get(["altitude", "lp.vx", "mass"])
+    m.terminate()
+    return out
+
+
+def test_simulate_ssp_agrees_with_the_master(fmu_paths, master_at_t_end):
+    ssp = fmu_paths["RlvPlant"].parent / "rtls.ssp"
+    res = simulate_ssp(str(ssp), stop_time=T_END, step_size=H)
+    names = res.dtype.names
+    alt = res["plant.altitude"] if "plant.altitude" in names else res["altitude"]
+    assert abs(res["time"][-1] - T_END) < H + 1e-9
+    # fmpy's simulate_ssp steps the components in sequence (plant then guidance) while the master
+    # exchanges after both stepped (Jacobi): a one-step difference in when commands arrive.
+    assert alt[-1] == pytest.approx(master_at_t_end["altitude"], abs=25.0)   # measured: 18 m
+
+
+def cosim_run(path, t_end, names):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    log_output_level(CosimLogLevel.WARNING)
+    ex = CosimExecution.from_ssp_file(ssp_path=str(path), step_size=int(H * 1e9))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    assert ex.simulate_until(target_time=int(round(t_end * 1e9)))
+    slaves = {s.name.decode(): s.index for s in ex.slave_infos()}
+    out = {}
+    for comp, var in names:
+        idx = slaves[comp]
+        info = {v.name.decode(): v for v in ex.slave_variables(idx)}[var]
+        getter = obs.last_real_values if info.type == 0 else obs.last_integer_values if info.type == 1 else obs.last_boolean_values
+        out[(comp, var)] = getter(idx, [info.reference])[0]
+    return out
+
+
+def test_libcosim_runs_the_rtls_system_and_agrees_with_the_master(fmu_paths, master_at_t_end):
+    out = cosim_run(fmu_paths["RlvPlant"].parent / "rtls.ssp", T_END, [("plant", "altitude"), ("plant", "mass"), ("guidance", "phase")])
+    # libcosim steps and exchanges like the master (Jacobi, fixed step): the same numbers.
+    assert out[("plant", "altitude")] == pytest.approx(master_at_t_end["altitude"], abs=1e-3)
+    assert out[("plant", "mass")] == pytest.approx(master_at_t_end["mass"], abs=1e-3)
+    assert out[("guidance", "phase")] == 3   # boostback
+
+
+def test_libcosim_applies_the_drl_parameter_set(fmu_paths):
+    out = cosim_run(fmu_paths["RlvPlant"].parent / "drl.ssp", T_END, [("guidance", "phase"), ("plant", "mass"), ("guidance", "mission")])
+    assert out[("guidance", "mission")] == 1
+    assert out[("guidance", "phase")] == 5          # DRL: no boostback, coasting retrograde after the flip
+    assert out[("plant", "mass")] == pytest.approx(11_644.0, abs=1.0)
