@@ -3,7 +3,7 @@
 //! guidance step (SOCP 1 + NP × SOCP 2, acceptance included), median and max over the guidance
 //! steps of a recovery flown from h_s on the guidance's onboard point mass.
 
-use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, SEED_TILT_MAX, Settings, ballistic, drag_acceleration, linearised_drag, retrograde};
+use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, SEED_TILT_MAX, Settings, ballistic, drag_acceleration, linearised_drag, retrograde, steering_bounds};
 use fmu_guidance::descendo::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, solve};
 use fmu_guidance::onboard::G0;
 use std::time::Instant;
@@ -40,6 +40,7 @@ fn main() {
             z_expansion: max_thrust_mass_profile(&veh, nodes, dt),
             v_td: s.v_td,
             incidence: None,
+            lift: None,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
         let (t1, (cp1, sol1)) = best_of(5, || {
@@ -53,6 +54,7 @@ fn main() {
         p2.drag = linearised_drag(&s, &tr);
         p2.z_expansion = tr.mass.iter().map(|m| (m / nav.mass).ln()).collect();
         p2.incidence = Some((retrograde(&s, &tr.r, &tr.v), s.incidence_max.cos()));
+        p2.lift = Some(steering_bounds(&s, &tr, &tr.v));
         p2.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: tr.w.clone(), cone_tan: (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min).tan() };
         let (t2, (cp2, sol2)) = best_of(5, || {
             let cp = p2.build().unwrap();

@@ -3,7 +3,7 @@
 //! each with Clarabel-rs's solution, so another solver can be run on identical problem data
 //! (tests/test_descendo_cross_solver.py).
 
-use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, SEED_TILT_MAX, Settings, ballistic, linearised_drag, retrograde};
+use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, SEED_TILT_MAX, Settings, ballistic, linearised_drag, retrograde, steering_bounds};
 use fmu_guidance::descendo::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, solve};
 use std::path::PathBuf;
 
@@ -28,6 +28,7 @@ fn main() -> Result<(), String> {
         z_expansion: max_thrust_mass_profile(&veh, n, dt),
         v_td: s.v_td,
         incidence: None,
+        lift: None,
         stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
     };
     let mut write = |name: &str, p: &Problem| -> Result<Trajectory, String> {
@@ -54,6 +55,7 @@ fn main() -> Result<(), String> {
     p.z_expansion = first.mass.iter().map(|m| (m / nav.mass).ln()).collect();
     let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min);
     p.incidence = Some((retrograde(&s, &first.r, &first.v), s.incidence_max.cos()));
+    p.lift = Some(steering_bounds(&s, &first, &first.v));
     p.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: first.w.clone(), cone_tan: gamma.tan() };
     write("socp2", &p)?;
     Ok(())

@@ -249,9 +249,17 @@ impl RlvGuidance {
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms)", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
         match &self.descendo.plan {
+            Some(plan) if t_cmd > plan.touchdown_time() => {
+                // The plan is exhausted without touchdown: descend vertically at 0.9 g of thrust
+                // acceleration rather than hold the final-burn command (which would climb).
+                let thrust = (0.9 * onboard::G0 * nav.mass).clamp(self.settings.thrust_min, self.settings.thrust_max);
+                self.command = Command { thrust, roll: PI, pitch: PI / 2.0, yaw: self.command.yaw, separation: true };
+            }
             Some(plan) => {
                 let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, self.settings.thrust_min, self.settings.thrust_max);
-                if thrust < COAST_THRUST_FACTOR * self.settings.thrust_min {
+                let lift = plan.lift_at(t_cmd);
+                let steering = lift.iter().map(|x| x * x).sum::<f64>().sqrt() > 1e-3;
+                if thrust < COAST_THRUST_FACTOR * self.settings.thrust_min && !steering {
                     // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
                     // as in the ballistic phase, where the stage has no lift the plan does not model.
                     let pitch = crate::phases::retrograde_pitch(v_lp, self.command.pitch);
@@ -262,8 +270,9 @@ impl RlvGuidance {
                     let h = self.settings.pad_alt + nav.r[2].max(0.0);
                     let speed = nav.v.iter().map(|x| x * x).sum::<f64>().sqrt();
                     let k = 0.5 * onboard::density(h) * speed * speed * onboard::S_REF * onboard::CN_ALPHA;
-                    let force = [thrust * dir_rp[0], thrust * dir_rp[1], thrust * dir_rp[2]];
-                    let (thrust, dir_rp) = crate::descendo::lut::allocate_thrust_and_attitude(force, nav.v, k, self.settings.incidence_max);
+                    // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering.
+                    let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * lift[i]);
+                    let (thrust, dir_rp) = crate::descendo::lut::allocate_thrust_and_attitude(force, nav.v, k, self.settings.steering_tilt_max);
                     let thrust = thrust.clamp(self.settings.thrust_min, self.settings.thrust_max);
                     let d = onboard::apply(&self.c_lr, &dir_rp);
                     let horizontal = d[0].hypot(d[1]);
@@ -384,7 +393,7 @@ impl Model for RlvGuidance {
             w.f64s(&p.t);
             w.f64s(&p.mass);
             w.f64s(&p.sigma);
-            for v in [&p.w, &p.r, &p.v] {
+            for v in [&p.w, &p.r, &p.v, &p.lift] {
                 w.f64s(&v.iter().flatten().copied().collect::<Vec<_>>());
             }
         }
@@ -411,7 +420,8 @@ impl Model for RlvGuidance {
             if n < 2 || t.windows(2).any(|p| !(p[1] > p[0])) {
                 return Err(StateError("guidance plan times in state are not increasing".into()));
             }
-            Some(Plan { t, w, r: rr, v, mass, sigma })
+            let lift = tri()?;
+            Some(Plan { t, w, r: rr, v, mass, sigma, lift })
         } else {
             None
         };

@@ -13,6 +13,8 @@ pub struct Plan {
     pub mass: Vec<f64>,
     /// σ[k], the thrust-acceleration slack (the plan's mass budget) [m/s²].
     pub sigma: Vec<f64>,
+    /// ℓ[k], the planned lateral aerodynamic acceleration (RP frame) [m/s²].
+    pub lift: Vec<[f64; 3]>,
 }
 
 fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
@@ -21,7 +23,7 @@ fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
 
 impl Plan {
     pub fn from_trajectory(tr: &Trajectory) -> Plan {
-        Plan { t: tr.t.clone(), w: tr.w.clone(), r: tr.r.clone(), v: tr.v.clone(), mass: tr.mass.clone(), sigma: tr.sigma.clone() }
+        Plan { t: tr.t.clone(), w: tr.w.clone(), r: tr.r.clone(), v: tr.v.clone(), mass: tr.mass.clone(), sigma: tr.sigma.clone(), lift: tr.lift.clone() }
     }
 
     /// (segment, fraction) for time t, held at the ends.
@@ -40,6 +42,11 @@ impl Plan {
     pub fn w_at(&self, t: f64) -> [f64; 3] {
         let (i, f) = self.locate(t);
         lerp3(&self.w[i], &self.w[i + 1], f)
+    }
+
+    pub fn lift_at(&self, t: f64) -> [f64; 3] {
+        let (i, f) = self.locate(t);
+        lerp3(&self.lift[i], &self.lift[i + 1], f)
     }
 
     /// Planned (r, v, m) at t.
@@ -81,11 +88,11 @@ pub fn allocate_thrust_and_attitude(force: [f64; 3], v: [f64; 3], q_s_cn_alpha: 
         return straight(force);
     }
     let u = [-v[0] / speed, -v[1] / speed, -v[2] / speed];
-    let a_par = force[0] * u[0] + force[1] * u[1] + force[2] * u[2];
-    if a_par <= 0.0 {
-        return straight(force);
-    }
-    let perp = [force[0] - a_par * u[0], force[1] - a_par * u[1], force[2] - a_par * u[2]];
+    let along = force[0] * u[0] + force[1] * u[1] + force[2] * u[2];
+    let perp = [force[0] - along * u[0], force[1] - along * u[1], force[2] - along * u[2]];
+    // The body never turns more than the tilt limit from retrograde: a force with little or no
+    // component along u is met with the least thrust along the tilted body (1e-3 of |F|).
+    let a_par = along.max(1e-3 * f_norm);
     let a_perp = norm(&perp);
     if a_perp < 1e-9 {
         return (a_par, u);

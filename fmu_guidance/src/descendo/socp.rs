@@ -89,6 +89,10 @@ pub struct Problem {
     /// (None where the reference is too slow to define a direction). Keeps the stage flying
     /// nearly base first, where it has no lift the plan does not model.
     pub incidence: Option<(Vec<Option<[f64; 3]>>, f64)>,
+    /// Aerodynamic steering: per node, the retrograde direction u[k] and the largest lateral
+    /// acceleration R[k] [m/s²] that tilting the base-first stage can produce (its normal force
+    /// net of the tilted thrust). Adds ℓ[k] ⊥ u[k], ‖ℓ[k]‖ ≤ R[k], to the acceleration.
+    pub lift: Option<Vec<([f64; 3], f64)>>,
     pub stage: Stage,
 }
 
@@ -109,6 +113,7 @@ pub struct Layout {
     pub nodes: usize,
     pub per_node: usize,
     pub has_eta: bool,
+    pub has_lift: bool,
     pub has_nu: bool,
 }
 
@@ -130,6 +135,10 @@ impl Layout {
     }
     pub fn eta(&self, k: usize) -> usize {
         k * self.per_node + 11
+    }
+    /// Lateral aerodynamic acceleration ℓ (after η when present).
+    pub fn lift(&self, k: usize, i: usize) -> usize {
+        k * self.per_node + if self.has_eta { 12 } else { 11 } + i
     }
     pub fn nu(&self, k: usize, i: usize) -> usize {
         self.nodes * self.per_node + 6 * k + i
@@ -177,7 +186,8 @@ impl Problem {
 
     pub fn layout(&self) -> Layout {
         let socp2 = matches!(self.stage, Stage::Socp2 { .. });
-        Layout { nodes: self.nodes, per_node: if socp2 { 12 } else { 11 }, has_eta: socp2, has_nu: socp2 }
+        let lift = self.lift.is_some();
+        Layout { nodes: self.nodes, per_node: 11 + socp2 as usize + 3 * lift as usize, has_eta: socp2, has_lift: lift, has_nu: socp2 }
     }
 
     /// Build the cone program.
@@ -223,6 +233,10 @@ impl Problem {
                 if lay.has_nu {
                     c.push((lay.nu(k, i), -1.0));
                 }
+                if lay.has_lift {
+                    c.push((lay.lift(k, i), -h));
+                    c.push((lay.lift(k1, i), -h));
+                }
                 zero.row(&merge(c), h * (2.0 * g[i] + c0(k, i) + c0(k1, i)));
                 // position: r[k+1] − r[k] − Δt/2 (v[k] + v[k+1]) + Δt²/12 (a[k+1] − a[k]) = 0
                 let q = dts * dts / 12.0;
@@ -232,6 +246,10 @@ impl Problem {
                     c.push((lay.v(k, j), -q * jv(k, i, j)));
                 }
                 c.extend([(lay.z(k1), q * jz(k1, i)), (lay.z(k), -q * jz(k, i)), (lay.r(k1, 2), q * jh(k1, i)), (lay.r(k, 2), -q * jh(k, i))]);
+                if lay.has_lift {
+                    c.push((lay.lift(k1, i), q));
+                    c.push((lay.lift(k, i), -q));
+                }
                 zero.row(&merge(c), -q * (c0(k1, i) - c0(k, i)));
             }
             // mass: z[k+1] − z[k] + α Δt/2 (σ[k] + σ[k+1]) = 0
@@ -324,6 +342,27 @@ impl Problem {
                     c.row(&[(lay.w(k + 1, i), -1.0), (lay.w(k, i), 1.0)], 0.0);
                 }
                 socs.push(c);
+            }
+        }
+        if let Some(lift) = &self.lift {
+            if lift.len() != nn {
+                return Err("lift bounds do not match the node count".into());
+            }
+            for (k, (u, radius)) in lift.iter().enumerate() {
+                if *radius > 0.0 {
+                    // ℓ ⊥ u and ‖ℓ‖ ≤ R
+                    zero.row(&[(lay.lift(k, 0), u[0]), (lay.lift(k, 1), u[1]), (lay.lift(k, 2), u[2])], 0.0);
+                    let mut c = Block::default();
+                    c.row(&[], radius / A);
+                    for i in 0..3 {
+                        c.row(&[(lay.lift(k, i), -1.0)], 0.0);
+                    }
+                    socs.push(c);
+                } else {
+                    for i in 0..3 {
+                        zero.row(&[(lay.lift(k, i), 1.0)], 0.0);
+                    }
+                }
             }
         }
         if let Stage::Socp2 { w_ref, cone_tan, .. } = &self.stage {
@@ -442,6 +481,10 @@ pub fn solve(p: &ConeProgram, max_iter: u32) -> Result<Solved, String> {
     Ok(Solved { status: s.solution.status, x: s.solution.x.clone(), iterations: s.solution.iterations, solve_time: s.solution.solve_time, objective: s.solution.obj_val })
 }
 
+/// Nodes at the end of the horizon excluded from the lossless check (see
+/// `Trajectory::relaxation_gap_above_minimum`).
+pub const FINAL_BURN_NODES: usize = 3;
+
 /// A solution in SI units, node by node.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -451,6 +494,8 @@ pub struct Trajectory {
     pub mass: Vec<f64>,
     pub w: Vec<[f64; 3]>,
     pub sigma: Vec<f64>,
+    /// Planned lateral aerodynamic acceleration ℓ [m/s²] (zero without aerodynamic steering).
+    pub lift: Vec<[f64; 3]>,
     /// Σ‖ν‖₁ [m/s] (0 for SOCP 1).
     pub virtual_control: f64,
 }
@@ -460,7 +505,7 @@ impl Trajectory {
         let nn = p.nodes;
         let dt = p.dt();
         let node3 = |f: &dyn Fn(usize) -> usize, s: f64| (0..3).map(|i| x[f(i)] * s).collect::<Vec<_>>();
-        let mut tr = Trajectory { t: vec![], r: vec![], v: vec![], mass: vec![], w: vec![], sigma: vec![], virtual_control: 0.0 };
+        let mut tr = Trajectory { t: vec![], r: vec![], v: vec![], mass: vec![], w: vec![], sigma: vec![], lift: vec![], virtual_control: 0.0 };
         for k in 0..nn {
             tr.t.push(p.t0 + k as f64 * dt);
             tr.r.push(node3(&|i| lay.r(k, i), L).try_into().unwrap());
@@ -468,6 +513,7 @@ impl Trajectory {
             tr.mass.push(p.vehicle.mass * x[lay.z(k)].exp());
             tr.w.push(node3(&|i| lay.w(k, i), A).try_into().unwrap());
             tr.sigma.push(x[lay.sigma(k)] * A);
+            tr.lift.push(if lay.has_lift { node3(&|i| lay.lift(k, i), A).try_into().unwrap() } else { [0.0; 3] });
         }
         if lay.has_nu {
             tr.virtual_control = (0..nn - 1).flat_map(|k| (0..3).map(move |i| (k, i))).map(|(k, i)| x[lay.nu(k, i)].abs() * V).sum();
@@ -483,8 +529,13 @@ impl Trajectory {
     /// The relaxation gap over the nodes whose σ is above the minimum thrust (σ > 1.05 T_min/m).
     /// At the minimum the plan may ask for less thrust than the engine gives (‖w‖ < σ = T_min/m);
     /// the command is then the minimum thrust, which the plan's mass budget (σ) already pays for.
+    /// The last `FINAL_BURN_NODES` nodes are left out: there a thrust-limited landing burn can show
+    /// σ > ‖w‖ (the plan lightens itself to reach the terminal state at the thrust limit); the
+    /// command m_nav‖w‖ still delivers the planned acceleration, the engine being rated far above
+    /// the planned limit (DESIGN.md §6: 3 MN against 300 kN).
     pub fn relaxation_gap_above_minimum(&self, thrust_min: f64) -> f64 {
-        self.w
+        let n = self.w.len().saturating_sub(FINAL_BURN_NODES);
+        self.w[..n]
             .iter()
             .zip(&self.sigma)
             .zip(&self.mass)
@@ -578,6 +629,7 @@ mod tests {
             z_expansion: max_thrust_mass_profile(&veh, nodes, dt),
             v_td: 0.0,
             incidence: None,
+            lift: None,
             stage: Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 },
         };
         let cp = p.build().ok()?;
@@ -620,6 +672,7 @@ mod tests {
             z_expansion: vec![0.0; 20],
             v_td: 0.5,
             incidence: None,
+            lift: None,
             stage: Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 },
         };
         let s = solve(&p.build().unwrap(), 100).unwrap();
