@@ -55,7 +55,7 @@ fn main() {
         p2.z_expansion = tr.mass.iter().map(|m| (m / nav.mass).ln()).collect();
         p2.incidence = Some((retrograde(&s, &tr.r, &tr.v), s.incidence_max.cos()));
         p2.lift = Some(steering_bounds(&s, &tr, &tr.v));
-        p2.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: tr.w.clone(), cone_tan: (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min).tan() };
+        p2.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: tr.w.clone(), l_ref: tr.lift.clone(), cone_tan: (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min).tan() };
         let (t2, (cp2, sol2)) = best_of(5, || {
             let cp = p2.build().unwrap();
             let sol = solve(&cp, s.max_iter).unwrap();

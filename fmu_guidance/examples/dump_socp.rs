@@ -56,7 +56,7 @@ fn main() -> Result<(), String> {
     let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min);
     p.incidence = Some((retrograde(&s, &first.r, &first.v), s.incidence_max.cos()));
     p.lift = Some(steering_bounds(&s, &first, &first.v));
-    p.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: first.w.clone(), cone_tan: gamma.tan() };
+    p.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: first.w.clone(), l_ref: first.lift.clone(), cone_tan: gamma.tan() };
     write("socp2", &p)?;
     Ok(())
 }

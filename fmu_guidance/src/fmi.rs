@@ -250,16 +250,30 @@ impl RlvGuidance {
         }
         match &self.descendo.plan {
             Some(plan) if t_cmd > plan.touchdown_time() => {
-                // The plan is exhausted without touchdown: descend vertically at 0.9 g of thrust
-                // acceleration rather than hold the final-burn command (which would climb).
-                let thrust = (0.9 * onboard::G0 * nav.mass).clamp(self.settings.thrust_min, self.settings.thrust_max);
-                self.command = Command { thrust, roll: PI, pitch: PI / 2.0, yaw: self.command.yaw, separation: true };
+                // The plan is exhausted without touchdown: terminal descent at v_td with the
+                // horizontal position and velocity nulled (a PD law on the onboard model).
+                // Sink rate: v_td near the ground, faster above (h/4 per second).
+                let sink = self.settings.v_td.max(TERMINAL_SINK_PER_M * nav.r[2].max(0.0));
+                let (kv, kp) = (TERMINAL_KV, TERMINAL_KP);
+                let a: [f64; 3] = [
+                    -kp * nav.r[0] - kv * nav.v[0],
+                    -kp * nav.r[1] - kv * nav.v[1],
+                    onboard::G0 + kv * (-sink - nav.v[2]),
+                ];
+                let horizontal = a[0].hypot(a[1]).min(a[2].max(0.0) * TERMINAL_TILT_MAX.tan());
+                let scale = if a[0].hypot(a[1]) > 0.0 { horizontal / a[0].hypot(a[1]) } else { 0.0 };
+                let a = [a[0] * scale, a[1] * scale, a[2].max(0.0)];
+                let thrust = (nav.mass * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()).clamp(self.settings.thrust_min, self.settings.thrust_max);
+                let d = onboard::apply(&self.c_lr, &a);
+                let h = d[0].hypot(d[1]);
+                let yaw = if h > 1e-6 { d[1].atan2(d[0]) } else { self.command.yaw };
+                self.command = Command { thrust, roll: PI, pitch: d[2].atan2(h), yaw, separation: true };
             }
             Some(plan) => {
                 let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, self.settings.thrust_min, self.settings.thrust_max);
                 let lift = plan.lift_at(t_cmd);
                 let steering = lift.iter().map(|x| x * x).sum::<f64>().sqrt() > 1e-3;
-                if thrust < COAST_THRUST_FACTOR * self.settings.thrust_min && !steering {
+                if thrust < crate::descendo::socp::COAST_THRUST_FACTOR * self.settings.thrust_min && !steering {
                     // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
                     // as in the ballistic phase, where the stage has no lift the plan does not model.
                     let pitch = crate::phases::retrograde_pitch(v_lp, self.command.pitch);
@@ -305,8 +319,13 @@ impl RlvGuidance {
     }
 }
 
-/// Below this multiple of gui.thrust_min a planned thrust counts as a coast (attitude retrograde).
-const COAST_THRUST_FACTOR: f64 = 2.0;
+/// Terminal descent after t_f (plan exhausted): velocity and position gains [1/s], [1/s²] and the
+/// largest tilt [rad]. Assumed: a critically damped ≈ 2 s loop, well inside the 1 Hz replanning.
+const TERMINAL_KV: f64 = 1.0;
+const TERMINAL_KP: f64 = 0.25;
+const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
+/// Terminal sink rate per metre of height [1/s] (above the v_td floor).
+const TERMINAL_SINK_PER_M: f64 = 0.25;
 
 fn idle_report() -> Report {
     Report { status: -1, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: "not run yet".into() }
@@ -324,7 +343,7 @@ impl Model for RlvGuidance {
             version: env!("CARGO_PKG_VERSION"),
             step_size: 0.01,
             start_time: 0.0,
-            stop_time: 400.0,
+            stop_time: 450.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[
                 ("logGuidance", "Phase changes and guidance events"),

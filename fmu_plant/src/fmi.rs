@@ -346,7 +346,7 @@ impl Model for RlvPlant {
             version: env!("CARGO_PKG_VERSION"),
             step_size: 0.01,
             start_time: 0.0,
-            stop_time: 400.0,
+            stop_time: 450.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[("logPlant", "Plant events: separation, lift-off, touchdown")],
             documentation: include_str!("../doc/plant.html").into(),

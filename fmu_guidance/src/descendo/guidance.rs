@@ -353,7 +353,7 @@ impl Descendo {
                 v_now[0] = nav.v;
                 problem.incidence = Some((retrograde(s, &best.r, &v_now), s.incidence_max.cos()));
                 problem.lift = Some(steering_bounds(s, &best, &v_now));
-                problem.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), cone_tan: gamma.tan() };
+                problem.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), l_ref: best.lift.clone(), cone_tan: gamma.tan() };
                 match run(&problem, &mut rep) {
                     Ok(t) => {
                         let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
@@ -376,7 +376,7 @@ impl Descendo {
         // dry mass. Soft: negligible virtual control and a replay that reaches the pad; a solution
         // that misses them is still taken when its replay beats the held plan's replay from the
         // same state (a stale plan only gets worse as the flight leaves it).
-        let gap = best.relaxation_gap_above_minimum(s.thrust_min);
+        let gap = best.relaxation_gap_above_minimum(s.thrust_min, s.thrust_max);
         let (miss, verr) = replay(s, nav, &best);
         let within = best.virtual_control <= s.nu_tol
             && miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go)

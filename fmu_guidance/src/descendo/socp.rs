@@ -62,7 +62,8 @@ pub enum Stage {
     Socp1 { v_relax: f64, w_vz: f64 },
     /// v_z[N] = −v_td; trust region about `w_ref` weighted by w_eta; virtual control weighted by
     /// w_nu; flight-path cone ‖r_h‖ ≤ tan γ_c r_z.
-    Socp2 { w_eta: f64, w_nu: f64, w_ref: Vec<[f64; 3]>, cone_tan: f64 },
+    /// `l_ref`: the previous iterate's steering ℓ*, inside the same trust region as w*.
+    Socp2 { w_eta: f64, w_nu: f64, w_ref: Vec<[f64; 3]>, l_ref: Vec<[f64; 3]>, cone_tan: f64 },
 }
 
 /// One problem: the state now, the horizon, the vehicle, the drag model, the stage.
@@ -365,16 +366,21 @@ impl Problem {
                 }
             }
         }
-        if let Stage::Socp2 { w_ref, cone_tan, .. } = &self.stage {
-            if w_ref.len() != nn {
+        if let Stage::Socp2 { w_ref, l_ref, cone_tan, .. } = &self.stage {
+            if w_ref.len() != nn || (lay.has_lift && l_ref.len() != nn) {
                 return Err("trust-region reference does not match the node count".into());
             }
             for k in 0..nn {
-                // ‖w − w*‖ ≤ η
+                // ‖(w − w*, ℓ − ℓ*)‖ ≤ η
                 let mut c = Block::default();
                 c.row(&[(lay.eta(k), -1.0)], 0.0);
                 for i in 0..3 {
                     c.row(&[(lay.w(k, i), -1.0)], -w_ref[k][i] / A);
+                }
+                if lay.has_lift {
+                    for i in 0..3 {
+                        c.row(&[(lay.lift(k, i), -1.0)], -l_ref[k][i] / A);
+                    }
                 }
                 socs.push(c);
             }
@@ -481,9 +487,13 @@ pub fn solve(p: &ConeProgram, max_iter: u32) -> Result<Solved, String> {
     Ok(Solved { status: s.solution.status, x: s.solution.x.clone(), iterations: s.solution.iterations, solve_time: s.solution.solve_time, objective: s.solution.obj_val })
 }
 
-/// Nodes at the end of the horizon excluded from the lossless check (see
-/// `Trajectory::relaxation_gap_above_minimum`).
-pub const FINAL_BURN_NODES: usize = 3;
+/// Below this multiple of the minimum thrust a planned thrust is a coast: the command flies the
+/// stage retrograde (or steers it) at the minimum thrust, and the lossless check ignores the node.
+pub const COAST_THRUST_FACTOR: f64 = 2.0;
+
+/// Thrust fraction of the planned maximum that marks the final landing burn, whose nodes the
+/// lossless check leaves out (see `Trajectory::relaxation_gap_above_minimum`).
+pub const FINAL_BURN_FRACTION: f64 = 0.3;
 
 /// A solution in SI units, node by node.
 #[derive(Debug, Clone, PartialEq)]
@@ -526,20 +536,26 @@ impl Trajectory {
         self.w.iter().zip(&self.sigma).map(|(w, s)| s - norm(w)).fold(0.0, f64::max)
     }
 
-    /// The relaxation gap over the nodes whose σ is above the minimum thrust (σ > 1.05 T_min/m).
-    /// At the minimum the plan may ask for less thrust than the engine gives (‖w‖ < σ = T_min/m);
-    /// the command is then the minimum thrust, which the plan's mass budget (σ) already pays for.
-    /// The last `FINAL_BURN_NODES` nodes are left out: there a thrust-limited landing burn can show
-    /// σ > ‖w‖ (the plan lightens itself to reach the terminal state at the thrust limit); the
-    /// command m_nav‖w‖ still delivers the planned acceleration, the engine being rated far above
-    /// the planned limit (DESIGN.md §6: 3 MN against 300 kN).
-    pub fn relaxation_gap_above_minimum(&self, thrust_min: f64) -> f64 {
-        let n = self.w.len().saturating_sub(FINAL_BURN_NODES);
+    /// The relaxation gap over the nodes whose σ is clearly above the minimum thrust
+    /// (σ m > `COAST_THRUST_FACTOR` T_min, the guidance's coast threshold), before the final
+    /// landing burn. At the minimum the plan may ask for less thrust than the
+    /// engine gives (‖w‖ < σ = T_min/m); the command is then the minimum thrust, which the plan's
+    /// mass budget (σ) already pays for. In the final burn (the trailing nodes with thrust above
+    /// `FINAL_BURN_FRACTION` of `thrust_max`, and the node that ramps into it) a thrust-limited
+    /// plan can show σ > ‖w‖: it lightens itself to reach the terminal state at the thrust limit;
+    /// the command m_nav‖w‖ still delivers the planned acceleration, the engine being rated far
+    /// above the planned limit (DESIGN.md §6: 3 MN against 300 kN).
+    pub fn relaxation_gap_above_minimum(&self, thrust_min: f64, thrust_max: f64) -> f64 {
+        let mut n = self.w.len();
+        while n > 0 && self.sigma[n - 1] * self.mass[n - 1] >= FINAL_BURN_FRACTION * thrust_max {
+            n -= 1;
+        }
+        let n = n.saturating_sub(1);
         self.w[..n]
             .iter()
             .zip(&self.sigma)
             .zip(&self.mass)
-            .filter(|((_, s), m)| **s > 1.05 * thrust_min / **m + 1e-9)
+            .filter(|((_, s), m)| **s * **m > COAST_THRUST_FACTOR * thrust_min)
             .map(|((w, s), _)| s - norm(w))
             .fold(0.0, f64::max)
     }
