@@ -493,7 +493,7 @@ pub const COAST_THRUST_FACTOR: f64 = 2.0;
 
 /// Thrust fraction of the planned maximum that marks the final landing burn, whose nodes the
 /// lossless check leaves out (see `Trajectory::relaxation_gap_above_minimum`).
-pub const FINAL_BURN_FRACTION: f64 = 0.3;
+pub const FINAL_BURN_FRACTION: f64 = 0.05;
 
 /// A solution in SI units, node by node.
 #[derive(Debug, Clone, PartialEq)]
