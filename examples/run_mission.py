@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -40,7 +41,16 @@ def report(rows: list[dict], wall: float, scenario: dict) -> dict:
             "miss_m": (touchdown["plant.rp.x"] ** 2 + touchdown["plant.rp.y"] ** 2) ** 0.5,
             "vz_m_s": touchdown["plant.rp.vz"],
             "vh_m_s": (touchdown["plant.rp.vx"] ** 2 + touchdown["plant.rp.vy"] ** 2) ** 0.5,
+            "tilt_deg": abs(90.0 - math.degrees(touchdown["plant.pitch"])),
+            "propellant_left_kg": touchdown["plant.propellant_mass"],
+            "t_f_s": scenario["parameters"].get("t_f"),
         }
+    solves = [x["guidance.socp.solve_time"] for x in rows if x["guidance.phase"] == 6 and x["guidance.socp.solve_time"] > 0]
+    r["guidance"] = {
+        "solves": int(last["guidance.socp.solves"]),
+        "median_step_solve_time_s": sorted(solves)[len(solves) // 2] if solves else None,
+        "max_step_solve_time_s": max(solves) if solves else None,
+    }
     return r
 
 
@@ -51,9 +61,13 @@ def print_report(r: dict):
           f"max heat flux {r['max_heat_flux_W_m2'] / 1e3:.2f} kW/m2, final mass {r['final_mass_kg']:.1f} kg")
     td = r["touchdown"]
     if td:
-        print(f"touchdown at {td['time_s']:.2f} s: miss {td['miss_m']:.2f} m, v_z {td['vz_m_s']:.2f} m/s, v_h {td['vh_m_s']:.2f} m/s")
+        print(f"touchdown at {td['time_s']:.2f} s (t_f {td['t_f_s']} s): miss {td['miss_m']:.2f} m, v_z {td['vz_m_s']:.2f} m/s, "
+              f"v_h {td['vh_m_s']:.2f} m/s, tilt {td['tilt_deg']:.2f}°, propellant left {td['propellant_left_kg']:.0f} kg")
     else:
         print("touchdown: not reached")
+    g = r["guidance"]
+    if g["median_step_solve_time_s"] is not None:
+        print(f"guidance: {g['solves']} SOCPs, step solve time median {g['median_step_solve_time_s'] * 1e3:.1f} ms, max {g['max_step_solve_time_s'] * 1e3:.1f} ms")
 
 
 def plot(rows: list[dict], path: Path):
