@@ -3,29 +3,13 @@
 //! and cold gas active), on the plant's Rust API (no FMI overhead; see examples/ for fmpy).
 
 use fmu_plant::aerodynamics::tables::AeroData;
-use fmu_plant::environment::earth::{Geodetic, PadFrame};
 use fmu_plant::environment::wind::{MeanWind, Turbulence, WindField};
-use fmu_plant::vehicle_model::{AttitudeMode, Commands, Gravity, Initial, Plant, PlantConfig};
+use fmu_plant::vehicle_model::{AttitudeMode, Commands, Initial, Plant, PlantConfig};
 use nalgebra::Vector3;
 use std::time::Instant;
 
 fn config(mode: AttitudeMode, dt: f64, turbulence: Turbulence) -> PlantConfig {
-    let site = Geodetic { lat: 5.2f64.to_radians(), lon: (-52.8f64).to_radians(), alt: 0.0 };
-    let lp = PadFrame::new(site, (-0.02f64).to_radians());
-    PlantConfig {
-        attitude_mode: mode,
-        thrust_max: 3e6,
-        thrust_min: 0.0,
-        isp: 282.0,
-        gravity: Gravity::ZonalJ2J4,
-        wind: WindField::new(MeanWind::KourouDesign, turbulence, 7),
-        dt,
-        lp: lp.clone(),
-        rp: lp,
-        lp_azimuth: (-0.02f64).to_radians(),
-        ground_alt: 0.0,
-        lp_alt: 0.0,
-    }
+    PlantConfig::nominal_rtls(mode, dt, WindField::new(MeanWind::KourouDesign, turbulence, 7))
 }
 
 fn run(label: &str, cfg: &PlantConfig, init: Initial, seconds: f64, cmd: impl Fn(f64) -> Commands) {

@@ -62,6 +62,30 @@ pub struct PlantConfig {
     pub lp_alt: f64,
 }
 
+impl PlantConfig {
+    /// The nominal RTLS configuration of the FMU's start values (Kourou, RP = LP, engine and
+    /// Isp of crate::scenario), for tools and tests that use the plant without the FMI layer.
+    pub fn nominal_rtls(attitude_mode: AttitudeMode, dt: f64, wind: WindField) -> PlantConfig {
+        use crate::scenario as sc;
+        let site = Geodetic { lat: sc::LP_LAT_DEG.to_radians(), lon: sc::LP_LON_DEG.to_radians(), alt: sc::LP_ALT_M };
+        let lp = PadFrame::new(site, sc::LP_AZIMUTH_DEG.to_radians());
+        PlantConfig {
+            attitude_mode,
+            thrust_max: sc::ENGINE_THRUST_MAX_N,
+            thrust_min: sc::ENGINE_THRUST_MIN_N,
+            isp: sc::ENGINE_ISP_S,
+            gravity: Gravity::ZonalJ2J4,
+            wind,
+            dt,
+            lp: lp.clone(),
+            rp: lp,
+            lp_azimuth: sc::LP_AZIMUTH_DEG.to_radians(),
+            ground_alt: sc::LP_ALT_M,
+            lp_alt: sc::LP_ALT_M,
+        }
+    }
+}
+
 /// Inputs held over one communication step.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Commands {
@@ -349,22 +373,7 @@ mod tests {
     use crate::environment::wind::{MeanWind, Turbulence};
 
     fn config(mode: AttitudeMode, dt: f64) -> PlantConfig {
-        let site = Geodetic { lat: 5.2f64.to_radians(), lon: (-52.8f64).to_radians(), alt: 0.0 };
-        let lp = PadFrame::new(site, (-0.02f64).to_radians());
-        PlantConfig {
-            attitude_mode: mode,
-            thrust_max: 3e6,
-            thrust_min: 0.0,
-            isp: 282.0,
-            gravity: Gravity::ZonalJ2J4,
-            wind: WindField::new(MeanWind::None, Turbulence::None, 1),
-            dt,
-            lp: lp.clone(),
-            rp: lp,
-            lp_azimuth: (-0.02f64).to_radians(),
-            ground_alt: 0.0,
-            lp_alt: 0.0,
-        }
+        PlantConfig::nominal_rtls(mode, dt, WindField::new(MeanWind::None, Turbulence::None, 1))
     }
 
     fn pad_cmd(thrust: f64) -> Commands {
