@@ -658,6 +658,7 @@ mod tests {
         for nodes in [50, 100] {
             let mut f = |tf: f64| one_d(tf, nodes).map(|t| t.propellant());
             let (tf, fuel) = minimise_scalar(&mut f, 14.0, 24.0, 20, 0.005).unwrap();
+            eprintln!("N = {nodes}: t_f = {tf:.3} s, propellant {fuel:.2} kg (analytic 16.951 s, 3693.93 kg)");
             assert!(((fuel - 3693.93) / 3693.93).abs() < 1e-3, "N = {nodes}: propellant {fuel} kg vs 3693.93");
             assert!((tf - 16.951).abs() < 0.1, "N = {nodes}: t_f {tf} vs 16.951");
             let tr = one_d(tf, nodes).unwrap();
