@@ -71,6 +71,7 @@ def print_report(r: dict):
 
 
 def plot(rows: list[dict], path: Path):
+    """The panels of the paper's Fig. 5 plus a ground track and the recovery in the RP frame."""
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -78,16 +79,54 @@ def plot(rows: list[dict], path: Path):
     except ImportError:
         print("matplotlib not installed: no plots written", file=sys.stderr)
         return False
-    t = [r["time"] for r in rows]
-    fig, ax = plt.subplots(2, 2, figsize=(11, 7))
-    ax[0, 0].plot(t, [r["plant.altitude"] / 1e3 for r in rows]); ax[0, 0].set_ylabel("altitude [km]")
-    ax[0, 1].plot(t, [r["plant.mass"] for r in rows]); ax[0, 1].set_ylabel("mass [kg]")
-    ax[1, 0].plot(t, [r["guidance.thrust_cmd"] / 1e3 for r in rows]); ax[1, 0].set_ylabel("thrust command [kN]")
-    ax[1, 1].plot(t, [r["guidance.phase"] for r in rows]); ax[1, 1].set_ylabel("guidance phase")
+    col = lambda k: [r[k] for r in rows]  # noqa: E731
+    t = col("time")
+    deg = lambda k: [math.degrees(x) for x in col(k)]  # noqa: E731
+    vh = [math.hypot(r["plant.lp.vx"], r["plant.lp.vy"]) for r in rows]
+    alt_km = [a / 1e3 for a in col("plant.altitude")]
+    fig, ax = plt.subplots(3, 3, figsize=(15, 12))
+    a = ax[0, 0]
+    a.plot(col("plant.lp.vz"), alt_km, label="vertical")
+    a.plot(vh, alt_km, label="horizontal")
+    a.set_xlabel("velocity [m/s]"); a.set_ylabel("altitude [km]"); a.set_title("velocity vs altitude"); a.legend()
+    a = ax[0, 1]
+    a.plot(col("plant.mach"), [q / 1e3 for q in col("plant.dynamic_pressure")], label="Q [kPa]")
+    a.plot(col("plant.mach"), [q / 1e3 for q in col("plant.heat_flux")], label="heat flux [kW/m²]")
+    a.set_xlabel("Mach"); a.set_title("dynamic pressure and heat flux vs Mach"); a.legend()
+    a = ax[0, 2]
+    a.plot(t, deg("guidance.pitch_cmd"), label="θ_ref"); a.plot(t, deg("guidance.yaw_cmd"), label="ψ_ref")
+    a.plot(t, deg("plant.alpha_eff"), label="α_eff")
+    a.set_xlabel("time [s]"); a.set_ylabel("[deg]"); a.set_title("attitude references and total angle of attack"); a.legend()
+    a = ax[1, 0]
+    a.plot(t, [x / 1e3 for x in col("guidance.thrust_cmd")], label="T_ref [kN]")
+    a.plot(t, [x / 1e3 for x in col("plant.aero_moment")], label="|M_aero| [kN m]")
+    a.set_xlabel("time [s]"); a.set_title("thrust and aerodynamic moment"); a.legend()
+    a = ax[1, 1]
+    a.semilogy(t, col("plant.mass")); a.set_xlabel("time [s]"); a.set_ylabel("mass [kg]"); a.set_title("mass")
+    a = ax[1, 2]
+    a.plot(t, col("plant.x_cp"), label="x_CP"); a.plot(t, col("plant.x_cg"), label="x_CG")
+    a.set_xlabel("time [s]"); a.set_ylabel("from the stage base [m]"); a.set_title("CP and CG travel"); a.legend()
+    a = ax[2, 0]
+    a.plot([math.degrees(x) for x in col("plant.longitude")], [math.degrees(x) for x in col("plant.latitude")])
+    a.set_xlabel("longitude [deg]"); a.set_ylabel("latitude [deg]"); a.set_title("ground track")
+    rec = [r for r in rows if r["guidance.phase"] >= 6]
+    a = ax[2, 1]
+    if rec:
+        a.plot([r["plant.rp.x"] for r in rec], [r["plant.rp.z"] / 1e3 for r in rec], label="x")
+        a.plot([r["plant.rp.y"] for r in rec], [r["plant.rp.z"] / 1e3 for r in rec], label="y")
+        a.legend()
+    a.set_xlabel("RP-frame position [m]"); a.set_ylabel("height [km]"); a.set_title("recovery in the RP frame")
+    a = ax[2, 2]
+    if rec:
+        tr = [r["time"] for r in rec]
+        a.plot(tr, [r["plant.rp.vz"] for r in rec], label="v_z")
+        a.plot(tr, [math.hypot(r["plant.rp.vx"], r["plant.rp.vy"]) for r in rec], label="v_h")
+        a.legend()
+    a.set_xlabel("time [s]"); a.set_ylabel("[m/s]"); a.set_title("recovery velocities (RP frame)")
     for a in ax.flat:
-        a.set_xlabel("time [s]"); a.grid(True)
+        a.grid(True)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=90)
     plt.close(fig)
     return True
 
