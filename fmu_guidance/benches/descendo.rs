@@ -3,8 +3,8 @@
 //! guidance step (SOCP 1 + NP × SOCP 2, acceptance included), median and max over the guidance
 //! steps of a recovery flown from h_s on the guidance's onboard point mass.
 
-use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, SEED_TILT_MAX, Settings, ballistic, drag_acceleration, linearised_drag, retrograde, steering_bounds};
-use fmu_guidance::descendo::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, solve};
+use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, Settings, drag_acceleration, seed_problem, socp2_about};
+use fmu_guidance::descendo::socp::{Trajectory, solve};
 use fmu_guidance::onboard::G0;
 use std::time::Instant;
 
@@ -25,37 +25,14 @@ fn main() {
     for nodes in [25usize, 50, 100] {
         let s = Settings { nodes, ..Settings::default() };
         let nav = RTLS_AT_H_S;
-        let veh = Descendo::vehicle(&s, nav.mass);
-        let dt = (s.t_f - nav.t) / (nodes - 1) as f64;
-        let times: Vec<f64> = (0..nodes).map(|k| nav.t + k as f64 * dt).collect();
-        let p1 = Problem {
-            r0: nav.r,
-            v0: nav.v,
-            w0: None,
-            t0: nav.t,
-            tf: s.t_f,
-            nodes,
-            vehicle: Vehicle { tilt_max: SEED_TILT_MAX, ..veh },
-            drag: AffineDrag::frozen(&ballistic(&s, &nav, &times).0),
-            z_expansion: max_thrust_mass_profile(&veh, nodes, dt),
-            v_td: s.v_td,
-            incidence: None,
-            lift: None,
-            stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
-        };
+        let p1 = seed_problem(&s, &nav);
         let (t1, (cp1, sol1)) = best_of(5, || {
             let cp = p1.build().unwrap();
             let sol = solve(&cp, s.max_iter).unwrap();
             (cp, sol)
         });
         let tr = Trajectory::from_solution(&p1, &cp1.layout, &sol1.x);
-        let mut p2 = p1.clone();
-        p2.vehicle = veh;
-        p2.drag = linearised_drag(&s, &tr);
-        p2.z_expansion = tr.mass.iter().map(|m| (m / nav.mass).ln()).collect();
-        p2.incidence = Some((retrograde(&s, &tr.r, &tr.v), s.incidence_max.cos()));
-        p2.lift = Some(steering_bounds(&s, &tr, &tr.v));
-        p2.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: tr.w.clone(), l_ref: tr.lift.clone(), cone_tan: (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min).tan() };
+        let p2 = socp2_about(&s, &nav, &p1, &tr);
         let (t2, (cp2, sol2)) = best_of(5, || {
             let cp = p2.build().unwrap();
             let sol = solve(&cp, s.max_iter).unwrap();

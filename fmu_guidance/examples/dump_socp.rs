@@ -3,8 +3,8 @@
 //! each with Clarabel-rs's solution, so another solver can be run on identical problem data
 //! (tests/test_descendo_cross_solver.py).
 
-use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, SEED_TILT_MAX, Settings, ballistic, linearised_drag, retrograde, steering_bounds};
-use fmu_guidance::descendo::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, solve};
+use fmu_guidance::descendo::guidance::{RTLS_AT_H_S, Settings, seed_problem, socp2_about};
+use fmu_guidance::descendo::socp::{Problem, Trajectory, solve};
 use std::path::PathBuf;
 
 fn main() -> Result<(), String> {
@@ -12,26 +12,7 @@ fn main() -> Result<(), String> {
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let s = Settings::default();
     let nav = RTLS_AT_H_S;
-    let veh = Descendo::vehicle(&s, nav.mass);
-    let n = s.nodes;
-    let dt = (s.t_f - nav.t) / (n - 1) as f64;
-    let times: Vec<f64> = (0..n).map(|k| nav.t + k as f64 * dt).collect();
-    let mut p = Problem {
-        r0: nav.r,
-        v0: nav.v,
-        w0: None,
-        t0: nav.t,
-        tf: s.t_f,
-        nodes: n,
-        vehicle: Vehicle { tilt_max: SEED_TILT_MAX, ..veh },
-        drag: AffineDrag::frozen(&ballistic(&s, &nav, &times).0),
-        z_expansion: max_thrust_mass_profile(&veh, n, dt),
-        v_td: s.v_td,
-        incidence: None,
-        lift: None,
-        stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
-    };
-    let mut write = |name: &str, p: &Problem| -> Result<Trajectory, String> {
+    let write = |name: &str, p: &Problem| -> Result<Trajectory, String> {
         let cp = p.build()?;
         let sol = solve(&cp, s.max_iter)?;
         let tr = Trajectory::from_solution(p, &cp.layout, &sol.x);
@@ -49,14 +30,8 @@ fn main() -> Result<(), String> {
         println!("{name}: n = {}, m = {}, {:?} in {} iterations, objective {:.8}, propellant {:.3} kg", cp.n, cp.b.len(), sol.status, sol.iterations, sol.objective, tr.propellant());
         Ok(tr)
     };
-    let first = write("socp1", &p)?;
-    p.vehicle = veh;
-    p.drag = linearised_drag(&s, &first);
-    p.z_expansion = first.mass.iter().map(|m| (m / nav.mass).ln()).collect();
-    let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2]).atan().max(s.gamma_min);
-    p.incidence = Some((retrograde(&s, &first.r, &first.v), s.incidence_max.cos()));
-    p.lift = Some(steering_bounds(&s, &first, &first.v));
-    p.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: first.w.clone(), l_ref: first.lift.clone(), cone_tan: gamma.tan() };
-    write("socp2", &p)?;
+    let p1 = seed_problem(&s, &nav);
+    let first = write("socp1", &p1)?;
+    write("socp2", &socp2_about(&s, &nav, &p1, &first))?;
     Ok(())
 }

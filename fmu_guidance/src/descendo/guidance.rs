@@ -253,6 +253,44 @@ fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
 /// in the RP frame: the recovery state the guidance tests and benchmarks start from.
 pub const RTLS_AT_H_S: Nav = Nav { t: 276.0, r: [9779.81, 1234.97, 25012.21], v: [-514.976, 0.977, -688.883], mass: 5135.25 };
 
+/// The SOCP 1 of a first guidance call from `nav` (no plan yet): drag frozen along a ballistic
+/// prediction, the max-thrust mass expansion, the relaxed seeding tilt.
+pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
+    let veh = Descendo::vehicle(s, nav.mass);
+    let dt = (s.t_f - nav.t) / (s.nodes - 1) as f64;
+    let times: Vec<f64> = (0..s.nodes).map(|k| nav.t + k as f64 * dt).collect();
+    Problem {
+        r0: nav.r,
+        v0: nav.v,
+        w0: None,
+        t0: nav.t,
+        tf: s.t_f,
+        nodes: s.nodes,
+        vehicle: Vehicle { tilt_max: s.tilt_max.max(SEED_TILT_MAX), ..veh },
+        drag: AffineDrag::frozen(&ballistic(s, nav, &times).0),
+        z_expansion: max_thrust_mass_profile(&veh, s.nodes, dt),
+        v_td: s.v_td,
+        incidence: None,
+        lift: None,
+        stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
+    }
+}
+
+/// One SOCP 2 pass about the iterate `best`, from the problem `p` (state, horizon, drag seed).
+pub fn socp2_about(s: &Settings, nav: &Nav, p: &Problem, best: &Trajectory) -> Problem {
+    let mut q = p.clone();
+    q.vehicle = Descendo::vehicle(s, nav.mass);
+    q.drag = linearised_drag(s, best);
+    q.z_expansion = best.mass.iter().map(|m| (m / nav.mass).ln()).collect();
+    let mut v_now = best.v.clone();
+    v_now[0] = nav.v;
+    q.incidence = Some((retrograde(s, &best.r, &v_now), s.incidence_max.cos()));
+    q.lift = Some(steering_bounds(s, best, &v_now));
+    let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2].max(1.0)).atan().max(s.gamma_min);
+    q.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), l_ref: best.lift.clone(), cone_tan: gamma.tan() };
+    q
+}
+
 /// The guidance state across steps.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Descendo {
@@ -343,17 +381,9 @@ impl Descendo {
         };
         let mut stage = "SOCP 1";
         if nav.r[2] > s.h_p {
-            let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2].max(1.0)).atan().max(s.gamma_min);
             let passes = if first { s.passes_first } else { s.passes };
             for pass in 0..passes {
-                problem.drag = linearised_drag(s, &best);
-                problem.z_expansion = best.mass.iter().map(|m| (m / nav.mass).ln()).collect();
-                problem.vehicle = veh;
-                let mut v_now = best.v.clone();
-                v_now[0] = nav.v;
-                problem.incidence = Some((retrograde(s, &best.r, &v_now), s.incidence_max.cos()));
-                problem.lift = Some(steering_bounds(s, &best, &v_now));
-                problem.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), l_ref: best.lift.clone(), cone_tan: gamma.tan() };
+                problem = socp2_about(s, nav, &problem, &best);
                 match run(&problem, &mut rep) {
                     Ok(t) => {
                         let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
