@@ -7,20 +7,31 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 from conftest import ROOT
 
 
-@pytest.fixture(scope="module")
-def report(tmp_path_factory):
-    out = tmp_path_factory.mktemp("rtls")
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(ROOT / "examples" / "scenarios" / "rtls.json"),
-                        "--out", str(out)], capture_output=True, text=True)
+def fly(scenario: Path, out: Path) -> dict:
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(scenario), "--out", str(out)],
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (out / "history.csv").exists() and (out / "trajectory.png").exists()
     return json.loads((out / "report.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def nominal_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rtls")
+    fly(ROOT / "examples" / "scenarios" / "rtls.json", out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def report(nominal_dir):
+    return json.loads((nominal_dir / "report.json").read_text())
 
 
 def test_rtls_lands_within_the_touchdown_criteria(report):
@@ -36,3 +47,32 @@ def test_rtls_lands_within_the_touchdown_criteria(report):
 def test_rtls_ascent_figures(report):
     assert report["max_altitude_m"] / 1e3 == pytest.approx(70.22, abs=0.05)
     assert report["max_dynamic_pressure_Pa"] / 1e3 == pytest.approx(65.4, abs=0.1)
+
+
+def columns_without_timing(path: Path):
+    """Every column of a history as text, except the measured wall-clock solve time."""
+    import csv
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    keep = [i for i, name in enumerate(rows[0]) if name != "guidance.socp.solve_time"]
+    assert len(keep) == len(rows[0]) - 1
+    return [[r[i] for i in keep] for r in rows]
+
+
+def test_same_scenario_same_seed_is_bit_identical(nominal_dir, tmp_path):
+    """DESIGN.md §9: deterministic — a second run of the nominal gives the same history, digit for
+    digit in every column (the guidance's measured solve time, a wall-clock figure, left out)."""
+    fly(ROOT / "examples" / "scenarios" / "rtls.json", tmp_path)
+    a, b = columns_without_timing(tmp_path / "history.csv"), columns_without_timing(nominal_dir / "history.csv")
+    assert len(a) == len(b) and a == b
+
+
+def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
+    """Moderate Dryden turbulence (MIL-F-8785C, frozen altitude field, wind.seed = 3)."""
+    sc = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
+    sc["parameters"].update({"wind.turbulence": 2, "wind.seed": 3})
+    path = tmp_path / "rtls_dryden.json"
+    path.write_text(json.dumps(sc))
+    td = fly(path, tmp_path / "out")["touchdown"]
+    assert td is not None
+    assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
