@@ -76,3 +76,19 @@ def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
     td = fly(path, tmp_path / "out")["touchdown"]
     assert td is not None
     assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
+
+
+@pytest.mark.parametrize("step", [0.005, 0.02])
+def test_touchdown_does_not_depend_on_the_communication_step(report, tmp_path, step):
+    """DESIGN.md §7: results must not change materially at 0.005 or 0.02 s. Stated tolerance:
+    touchdown time within 0.1 s, miss within 0.2 m, speeds within 0.1 m/s, propellant within 5 kg."""
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(ROOT / "examples" / "scenarios" / "rtls.json"),
+                        "--out", str(tmp_path), "--step", str(step)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-2000:]
+    a, b = report["touchdown"], json.loads((tmp_path / "report.json").read_text())["touchdown"]
+    assert b is not None
+    assert b["time_s"] == pytest.approx(a["time_s"], abs=0.1)
+    assert b["miss_m"] == pytest.approx(a["miss_m"], abs=0.2)
+    assert b["vz_m_s"] == pytest.approx(a["vz_m_s"], abs=0.1)
+    assert b["vh_m_s"] == pytest.approx(a["vh_m_s"], abs=0.1)
+    assert b["propellant_left_kg"] == pytest.approx(a["propellant_left_kg"], abs=5.0)
