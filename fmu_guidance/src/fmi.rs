@@ -204,7 +204,7 @@ impl RlvGuidance {
         self.settings = Settings {
             nodes: io.integer(p.gui_nodes) as usize,
             passes: io.integer(p.gui_iterations) as usize,
-            passes_first: (io.integer(p.gui_iterations) as usize).max(5),
+            passes_first: crate::descendo::guidance::first_step_passes(io.integer(p.gui_iterations) as usize),
             h_p: io.real(p.gui_h_p),
             w_eta: io.real(p.gui_trust_weight),
             thrust_min: t_min,

@@ -30,6 +30,11 @@ pub const GUI_THRUST_MAX_N: f64 = 3.0e5;
 pub const GUI_TILT_MAX_DEG: f64 = 45.0;
 /// Thrust-rate limit [N/s]: assumed 0.5 T_max,plan per second (spec/descendo.md §10, Ṫ_max ≈ 0.5 T_max/s).
 pub const GUI_THRUST_RATE_MAX_N_S: f64 = 1.5e5;
+/// Dry mass of the recovered stage as the plan knows it [kg]: the dry stage of paper Tab. 1b
+/// (spec/plant.md §2, 2 750 kg), the propellant floor of SOCP 1/2 (z ≥ ln(m_dry/m)).
+pub const DRY_MASS_KG: f64 = 2_750.0;
+/// Specific impulse as the plan knows it [s]. DESIGN.md §6 (282 s at every altitude).
+pub const ISP_S: f64 = 282.0;
 /// Boostback burn: 600 kN for 30 s at θ = 180°, ψ = 0. Paper §2 / spec/plant.md §8.
 pub const BOOSTBACK_THRUST_N: f64 = 600e3;
 pub const BOOSTBACK_DURATION_S: f64 = 30.0;

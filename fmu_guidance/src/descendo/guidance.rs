@@ -5,6 +5,7 @@
 use super::lut::Plan;
 use super::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm, solve};
 use crate::onboard::{self, G0};
+use crate::scenario as sc;
 use clarabel::solver::SolverStatus;
 
 /// The replay tolerances grow with the time to go: the first-order-hold plan and the continuous
@@ -16,7 +17,13 @@ pub const REPLAY_VELOCITY_PER_S: f64 = 0.02;
 /// Tilt bound of the seeding SOCP 1 above h_P [rad] (see `Descendo::step`).
 pub const SEED_TILT_MAX: f64 = 89.0 * std::f64::consts::PI / 180.0;
 
-/// Tunable settings (spec/descendo.md §10 defaults; DESIGN.md §6 bounds).
+/// SOCP 2 passes on the first guidance step: at least five, since the first step has no previous
+/// plan to linearise the drag about (spec/descendo.md §5).
+pub fn first_step_passes(passes: usize) -> usize {
+    passes.max(5)
+}
+
+/// Tunable settings; the defaults are RlvGuidance's start values (`scenario`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
     pub nodes: usize,
@@ -61,25 +68,25 @@ pub struct Settings {
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            nodes: 50,
-            passes: 3,
-            passes_first: 5,
-            h_p: 500.0,
-            w_eta: 1.0,
+            nodes: sc::GUI_NODES as usize,
+            passes: sc::GUI_ITERATIONS as usize,
+            passes_first: first_step_passes(sc::GUI_ITERATIONS as usize),
+            h_p: sc::GUI_H_P_M,
+            w_eta: sc::GUI_TRUST_WEIGHT,
             w_nu: 100.0,
             w_vz: 10.0,
             v_relax: 10.0,
             v_td: 0.5,
             gamma_min: 5f64.to_radians(),
             max_iter: 100,
-            dry_mass: 2750.0,
-            isp: 282.0,
-            thrust_min: 3e3,
-            thrust_max: 300e3,
-            tilt_max: 45f64.to_radians(),
-            thrust_rate_max: 1.5e5,
-            t_f: 390.0,
-            pad_alt: 0.0,
+            dry_mass: sc::DRY_MASS_KG,
+            isp: sc::ISP_S,
+            thrust_min: sc::GUI_THRUST_MIN_N,
+            thrust_max: sc::GUI_THRUST_MAX_N,
+            tilt_max: sc::GUI_TILT_MAX_DEG.to_radians(),
+            thrust_rate_max: sc::GUI_THRUST_RATE_MAX_N_S,
+            t_f: sc::T_F_S,
+            pad_alt: sc::LP_ALT_M, // RTLS: the recovery pad is the launch pad
             nu_tol: 0.05,
             gap_tol: 0.01,
             replay_position_tol: 10.0,
