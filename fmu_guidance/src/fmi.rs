@@ -123,7 +123,7 @@ fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
         yaw_cmd: d.real_var(discrete(d, "yaw_cmd").unit("rad").describe("yaw reference ψ relative to LP (eq. 3)"))?,
         separation_cmd: d.boolean_var(discrete(d, "separation_cmd").describe("release the upper stages"))?,
         phase: d.integer_var(discrete(d, "phase").describe("0 ascent, 1 coast to separation, 2 flip, 3 boostback, 4 second flip, 5 ballistic coast, 6 recovery burn, 7 landed"))?,
-        socp_status: d.integer_var(discrete(d, "socp.status").describe("status of the last guidance solve (0 = solved)"))?,
+        socp_status: d.integer_var(discrete(d, "socp.status").describe("status of the last guidance step: 0 solved, 1 almost solved, 2 infeasible, 3 iteration limit, 4 numerical trouble, 5 solved but rejected by the acceptance tests (previous plan kept), 6 problem or first solve failed, 7 plan frozen near touchdown"))?,
         socp_iterations: d.integer_var(discrete(d, "socp.iterations").describe("interior-point iterations of the last guidance step, all SOCPs"))?,
         socp_solve_time: d.real_var(discrete(d, "socp.solve_time").unit("s").describe("solve time of the last guidance step, all SOCPs"))?,
         socp_solves: d.integer_var(discrete(d, "socp.solves").describe("number of SOCPs solved so far"))?,
@@ -178,6 +178,9 @@ pub struct RlvGuidance {
     next_solve: f64,
     /// Length of the last communication step [s] (commands are for the next interval).
     h_last: f64,
+    /// `settings`, `profile` and `c_lr` match the parameters in the store. False after a restored
+    /// FMU state (they are rebuilt from the restored parameters at the next step, as the plant does).
+    configured: bool,
 }
 
 impl RlvGuidance {
@@ -218,6 +221,7 @@ impl RlvGuidance {
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
+        self.configured = true;
         Ok(())
     }
 
@@ -370,6 +374,7 @@ impl Model for RlvGuidance {
             report: idle_report(),
             next_solve: f64::NEG_INFINITY,
             h_last: 0.01,
+            configured: false,
         })
     }
 
@@ -388,6 +393,11 @@ impl Model for RlvGuidance {
     }
 
     fn do_step(&mut self, io: &mut Store, t: f64, h: f64, log: &Logger) -> StepResult {
+        if !self.configured {
+            if let Err(e) = self.configure(io) {
+                return StepResult::Error(format!("restored parameters are inconsistent: {e}"));
+            }
+        }
         self.h_last = h;
         // The outputs after this step are held over [t + h, t + 2h]: decide for its middle.
         self.decide(io, t, t + 1.5 * h, log);
@@ -453,7 +463,7 @@ impl Model for RlvGuidance {
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
         self.descendo = Descendo { plan, solves, steps };
-        self.settings = Settings::default();
+        self.configured = false;
         Ok(())
     }
 }
