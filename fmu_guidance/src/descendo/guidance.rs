@@ -311,7 +311,10 @@ impl Descendo {
         Vehicle { mass, dry_mass: s.dry_mass, isp: s.isp, thrust_min: s.thrust_min, thrust_max: s.thrust_max, tilt_max: s.tilt_max, thrust_rate_max: s.thrust_rate_max }
     }
 
-    /// One guidance step from the navigated state (spec/descendo.md §1).
+    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f, taken
+    /// when it passes the acceptance tests. (No t_f re-search on rejection: tried, it moved the
+    /// RTLS touchdown from 400.7 s to 393.1 s at h = 0.01 s but crashed the landing at h = 0.02 s,
+    /// and landed the DRL later — see issue #4's notes.)
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
         let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new() };
         let t_go = s.t_f - nav.t;
@@ -326,9 +329,18 @@ impl Descendo {
         }
         let first = self.steps == 0;
         self.steps += 1;
+        match self.plan_to(s, nav, s.t_f, first, &mut rep).and_then(|(tr, stage)| self.judge(s, nav, tr, stage, &mut rep)) {
+            Ok(tr) => self.plan = Some(Plan::from_trajectory(&tr)),
+            Err(why) => rep.message = format!("{why}; the previous plan is kept"),
+        }
+        rep
+    }
+
+    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at `tf`. Err: why no solution.
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, tf: f64, first: bool, rep: &mut Report) -> Result<(Trajectory, &'static str), String> {
         let nodes = s.nodes;
         let veh = Self::vehicle(s, nav.mass);
-        let dt = t_go / (nodes - 1) as f64;
+        let dt = (tf - nav.t) / (nodes - 1) as f64;
         let times: Vec<f64> = (0..nodes).map(|k| nav.t + k as f64 * dt).collect();
         let (kappa, z_e, w0) = match &self.plan {
             Some(p) => (
@@ -349,7 +361,7 @@ impl Descendo {
             v0: nav.v,
             w0,
             t0: nav.t,
-            tf: s.t_f,
+            tf,
             nodes,
             vehicle: if seeding { seed_vehicle } else { veh },
             drag: AffineDrag::frozen(&kappa),
@@ -361,13 +373,14 @@ impl Descendo {
             lift: None,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
+        let solves = &mut self.solves;
         let mut run = |p: &Problem, rep: &mut Report| -> Result<Trajectory, (i32, String)> {
             let cp = p.build().map_err(|e| (6, e))?;
             let sol = solve(&cp, s.max_iter).map_err(|e| (6, e))?;
             rep.iterations += sol.iterations;
             rep.solve_time += sol.solve_time;
             rep.solves += 1;
-            self.solves += 1;
+            *solves += 1;
             let code = status_code(&sol.status);
             if code > 1 {
                 return Err((code, format!("{:?}", sol.status)));
@@ -375,15 +388,14 @@ impl Descendo {
             rep.status = code;
             Ok(Trajectory::from_solution(p, &cp.layout, &sol.x))
         };
-        let mut best = match (run(&problem, &mut rep), &self.plan) {
+        let mut best = match (run(&problem, rep), &self.plan) {
             (Ok(t), _) => t,
             // SOCP 1 (frozen drag, no steering) can be infeasible where SOCP 2 is not: seed the
             // successive convexification from the held plan instead, above h_P.
             (Err(_), Some(held)) if nav.r[2] > s.h_p => resample(held, nav, &times),
             (Err((code, why)), _) => {
                 rep.status = code;
-                rep.message = format!("SOCP 1 failed: {why}");
-                return rep;
+                return Err(format!("SOCP 1 failed: {why}"));
             }
         };
         let mut stage = "SOCP 1";
@@ -391,7 +403,7 @@ impl Descendo {
             let passes = if first { s.passes_first } else { s.passes };
             for pass in 0..passes {
                 problem = socp2_about(s, nav, &problem, &best);
-                match run(&problem, &mut rep) {
+                match run(&problem, rep) {
                     Ok(t) => {
                         let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
                         let nu = t.virtual_control;
@@ -403,16 +415,20 @@ impl Descendo {
                     }
                     Err((code, why)) => {
                         rep.status = code;
-                        rep.message = format!("SOCP 2 pass {} failed: {why}", pass + 1);
-                        return rep;
+                        return Err(format!("SOCP 2 pass {} failed: {why}", pass + 1));
                     }
                 }
             }
         }
-        // Acceptance (spec/descendo.md §8). Hard: lossless relaxation and a final mass above the
-        // dry mass. Soft: negligible virtual control and a replay that reaches the pad; a solution
-        // that misses them is still taken when its replay beats the held plan's replay from the
-        // same state (a stale plan only gets worse as the flight leaves it).
+        Ok((best, stage))
+    }
+
+    /// Acceptance (spec/descendo.md §8). Hard: lossless relaxation and a final mass above the
+    /// dry mass. Soft: negligible virtual control and a replay that reaches the pad; a solution
+    /// that misses them is still taken when its replay beats the held plan's replay from the
+    /// same state (a stale plan only gets worse as the flight leaves it). Err: why rejected.
+    fn judge(&self, s: &Settings, nav: &Nav, best: Trajectory, stage: &str, rep: &mut Report) -> Result<Trajectory, String> {
+        let t_go = best.t.last().copied().unwrap_or(nav.t) - nav.t;
         let gap = best.relaxation_gap_above_minimum(s.thrust_min, s.thrust_max);
         let (miss, verr) = replay(s, nav, &best);
         let within = best.virtual_control <= s.nu_tol
@@ -436,18 +452,18 @@ impl Descendo {
         match reason {
             Some(r) => {
                 rep.status = 5;
-                rep.message = format!("{stage} solution rejected: {r}; the previous plan is kept");
+                Err(format!("{stage} solution rejected: {r}"))
             }
             None => {
                 rep.accepted = true;
                 rep.message = format!(
-                    "{stage} accepted: {:.1} kg of propellant to touchdown, replay miss {miss:.2} m / {verr:.2} m/s, gap {gap:.1e}",
-                    best.propellant()
+                    "{stage} accepted: {:.1} kg of propellant to touchdown at {:.1} s, replay miss {miss:.2} m / {verr:.2} m/s, gap {gap:.1e}",
+                    best.propellant(),
+                    best.t.last().copied().unwrap_or(nav.t)
                 );
-                self.plan = Some(Plan::from_trajectory(&best));
+                Ok(best)
             }
         }
-        rep
     }
 }
 
