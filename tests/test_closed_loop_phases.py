@@ -78,3 +78,50 @@ def test_descendo_takes_over_with_an_accepted_plan(flight):
     assert s["socp.status"] in (0, 1)
     # RTLS recovery propellant: DESIGN.md §6 feasibility study ≈ 650 kg at t_f = 390 s.
     assert 300.0 < s["plan.propellant"] < 900.0
+
+
+def test_a_restored_state_keeps_the_scenario_parameters(fmu_paths):
+    """fmi2DeSerializeFMUstate into a fresh instance initialised with the default parameters: the
+    restored instance flies on with the saved instance's parameters (here a 5 deg/s flip and the
+    DRL mission), not with the defaults of the instance it was restored into."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    path = str(fmu_paths["RlvGuidance"])
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    d = extract(path)
+
+    def new(name):
+        f = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        f.instantiate()
+        f.setupExperiment(startTime=0.0)
+        return f
+
+    def init(f):
+        f.enterInitializationMode()
+        f.exitInitializationMode()
+
+    a = new("saved")
+    a.setReal([vr["flip1.rate"]], [5.0])
+    a.setInteger([vr["mission"]], [1])
+    init(a)
+    h, t = 0.01, 0.0
+    while t < 113.0 - 1e-9:
+        a.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+    blob = a.serializeFMUstate(a.getFMUState())
+    b = new("restored")
+    init(b)
+    b.setFMUState(b.deSerializeFMUstate(blob))
+    for f in (a, b):
+        tt = t
+        while tt < 118.0 - 1e-9:
+            f.doStep(currentCommunicationPoint=tt, communicationStepSize=h)
+            tt += h
+    pa, pb = (f.getReal([vr["pitch_cmd"]])[0] for f in (a, b))
+    assert pb == pa
+    # the 5 deg/s flip is still under way at 118 s (a default 15 deg/s one would be over)
+    assert b.getInteger([vr["phase"]])[0] == 2 and b.getInteger([vr["mission"]])[0] == 1
+    for f in (a, b):
+        f.terminate()
+        f.freeInstance()
