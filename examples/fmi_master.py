@@ -6,11 +6,14 @@ from __future__ import annotations
 import math
 import sys
 import time
+from ctypes import byref
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
 
 
 class MasterError(RuntimeError):
@@ -60,9 +63,31 @@ class Connection:
     names: list = field(default_factory=list)
 
 
+STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+
+
+def file_callbacks(log):
+    """fmi2CallbackFunctions whose logger writes "[status] instance category: message" lines to the
+    open text file `log` (fmpy's logger proxy formats the variadic message first)."""
+    def logger(_component, instance, status, category, message):
+        label = STATUS[status] if 0 <= status < len(STATUS) else str(status)
+        log.write(f"[{label}] {instance.decode(errors='replace')} {category.decode(errors='replace')}: "
+                  f"{message.decode(errors='replace')}\n")
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(logger)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(cb))
+    return cb
+
+
 class Master:
-    def __init__(self, components: list[Component]):
+    def __init__(self, components: list[Component], log=None):
+        """`log`: an open text file for every FMU's log messages (instances get loggingOn = True);
+        None: fmpy's default logger with loggingOn = False (warnings and errors only)."""
         self.components = components
+        self.log = log
+        self.callbacks = file_callbacks(log) if log is not None else None
         self.connections = []
         for dst in components:
             for src in components:
@@ -87,7 +112,7 @@ class Master:
 
     def initialize(self, params: dict, start: float, stop: float):
         for c in self.components:
-            c.fmu.instantiate(loggingOn=False)
+            c.fmu.instantiate(callbacks=self.callbacks, loggingOn=self.log is not None)
             c.fmu.setupExperiment(startTime=start, stopTime=stop)
         self.apply_parameters(params)
         for c in self.components:

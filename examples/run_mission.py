@@ -4,7 +4,10 @@
     python examples/run_mission.py examples/scenarios/rtls.json [--out out/rtls] [--step 0.01]
 
 Writes <out>/history.csv (every plant and guidance output at every communication point),
-<out>/report.json and <out>/trajectory.png, and prints the mission report.
+<out>/report.json, <out>/trajectory.png and <out>/fmu.log (both FMUs' log: phase changes, every
+guidance solve, each rejected plan and why), and prints the mission report. Exit status: 0 landed
+within the DESIGN.md §8 criteria, 2 bad scenario or missing FMU, 3 an FMU call failed, 4 not landed
+within the criteria.
 """
 from __future__ import annotations
 
@@ -21,17 +24,98 @@ ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "target" / "fmu"
 
 
-def report(rows: list[dict], wall: float, scenario: dict) -> dict:
+PHASES = ["ascent", "coast to separation", "flip", "boostback", "second flip", "ballistic coast", "recovery burn", "landed"]
+# guidance.socp.status: 0 solved, 1 almost solved, 2 infeasible, 3 iteration limit, 4 other solver
+# failure, 5 solution rejected (previous plan kept), 6 problem not built or first solve failed, 7 plan frozen
+FAILED = {2, 3, 4, 5, 6}
+# DESIGN.md §8 touchdown criteria
+CRITERIA = {"miss_m": 1.0, "vz_m_s": 1.0, "vh_m_s": 0.5, "tilt_deg": 2.0}
+
+
+def touchdown_failures(td: dict | None) -> list[str]:
+    """The DESIGN.md §8 criteria a touchdown misses (all of them when there is none)."""
+    if td is None:
+        return ["no touchdown"]
+    out = [f"{k} = {td[k]:.3f} (limit {lim})" for k, lim in CRITERIA.items() if abs(td[k]) > lim]
+    if td["propellant_left_kg"] < 0:
+        out.append(f"propellant left {td['propellant_left_kg']:.1f} kg < 0")
+    return out
+
+
+def pad_axes(lat_deg: float, lon_deg: float, azimuth_deg: float):
+    """A pad frame's axes in ECEF (x along the azimuth from North towards East, z the WGS84
+    ellipsoid normal, y = z × x), as DESIGN.md §4 defines the LP and RP frames."""
+    la, lo, az = (math.radians(v) for v in (lat_deg, lon_deg, azimuth_deg))
+    north = (-math.sin(la) * math.cos(lo), -math.sin(la) * math.sin(lo), math.cos(la))
+    east = (-math.sin(lo), math.cos(lo), 0.0)
+    up = (math.cos(la) * math.cos(lo), math.cos(la) * math.sin(lo), math.sin(la))
+    x = tuple(n * math.cos(az) + e * math.sin(az) for n, e in zip(north, east))
+    y = (up[1] * x[2] - up[2] * x[1], up[2] * x[0] - up[0] * x[2], up[0] * x[1] - up[1] * x[0])
+    return x, y, up
+
+
+def tilt_from_rp_vertical_deg(pitch: float, yaw: float, pads: dict) -> float:
+    """Angle between the stage's long axis and the recovery pad's vertical [deg]. The plant's
+    attitude angles are relative to the LP frame (body axis (cos θ cos ψ, cos θ sin ψ, sin θ)); at a
+    downrange pad the local vertical differs from the LP's by the Earth's curvature (≈ 3° at 340 km)."""
+    lx, ly, lz = pad_axes(pads["lp.lat"], pads["lp.lon"], pads["lp.azimuth"])
+    up_rp = pad_axes(pads["rp.lat"], pads["rp.lon"], pads["rp.azimuth"])[2]
+    b = (math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw), math.sin(pitch))
+    axis = [b[0] * lx[i] + b[1] * ly[i] + b[2] * lz[i] for i in range(3)]
+    c = sum(a * u for a, u in zip(axis, up_rp))
+    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+
+
+def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
+    """The mission report of DESIGN.md §7 from the time history. `pads`: the LP and RP geodetic
+    parameters in effect (the FMU start values, overridden by the scenario)."""
     last = rows[-1]
     touchdown = next((r for r in rows if r.get("plant.touchdown")), None)
+    events, prev = [], None
+    for x in rows:
+        ph = int(x["guidance.phase"])
+        if ph != prev:
+            events.append({"time_s": x["time"], "phase": PHASES[ph] if 0 <= ph < len(PHASES) else str(ph), "altitude_m": x["plant.altitude"]})
+            prev = ph
+    if touchdown:
+        events.append({"time_s": touchdown["time"], "phase": "touchdown", "altitude_m": touchdown["plant.altitude"]})
+    first = lambda cond: next((x for x in rows if cond(x)), None)  # noqa: E731
+    sep = first(lambda x: x["guidance.separation_cmd"])
+    i_apo = max(range(len(rows)), key=lambda i: rows[i]["plant.altitude"])
+    # each burn from the row where its phase starts to the row where the next one starts
+    bb = first(lambda x: x["guidance.phase"] == 3)
+    bb_end = first(lambda x: x["guidance.phase"] > 3)
+    rec = first(lambda x: x["guidance.phase"] >= 6)
+    end = touchdown or last
+    p0 = rows[0]["plant.propellant_mass"]
+    used = lambda a, b: (a["plant.propellant_mass"] - b["plant.propellant_mass"]) if a and b else None  # noqa: E731
+    pct = lambda m: None if m is None else 100.0 * m / p0  # noqa: E731
+    split = {"launch": used(rows[0], sep), "boostback": used(bb, bb_end), "recovery": used(rec, end)}
+    ascent, descent = rows[: i_apo + 1], rows[i_apo:]
     r = {
         "scenario": scenario.get("name"),
         "communication_step_s": scenario["step_size"],
         "simulated_time_s": last["time"],
         "wall_clock_s": round(wall, 3),
-        "max_altitude_m": max(x["plant.altitude"] for x in rows),
+        "events": events,
+        "separation": None if sep is None else {
+            "time_s": sep["time"], "altitude_m": sep["plant.altitude"], "mach": sep["plant.mach"],
+            "speed_m_s": math.sqrt(sep["plant.lp.vx"] ** 2 + sep["plant.lp.vy"] ** 2 + sep["plant.lp.vz"] ** 2)},
+        "apogee": {"time_s": rows[i_apo]["time"], "altitude_m": rows[i_apo]["plant.altitude"]},
+        "max_altitude_m": rows[i_apo]["plant.altitude"],
         "max_dynamic_pressure_Pa": max(x["plant.dynamic_pressure"] for x in rows),
         "max_heat_flux_W_m2": max(x["plant.heat_flux"] for x in rows),
+        "ascent": {"max_dynamic_pressure_Pa": max(x["plant.dynamic_pressure"] for x in ascent),
+                   "max_heat_flux_W_m2": max(x["plant.heat_flux"] for x in ascent)},
+        "descent": {"max_dynamic_pressure_Pa": max(x["plant.dynamic_pressure"] for x in descent),
+                    "max_heat_flux_W_m2": max(x["plant.heat_flux"] for x in descent)},
+        "propellant": {
+            "initial_kg": p0,
+            **{f"{k}_kg": v for k, v in split.items()},
+            **{f"{k}_pct": pct(v) for k, v in split.items()},
+            "margin_kg": end["plant.propellant_mass"],
+            "margin_pct": pct(end["plant.propellant_mass"]),
+        },
         "final_mass_kg": last["plant.mass"],
         "touchdown": None,
     }
@@ -41,33 +125,55 @@ def report(rows: list[dict], wall: float, scenario: dict) -> dict:
             "miss_m": (touchdown["plant.rp.x"] ** 2 + touchdown["plant.rp.y"] ** 2) ** 0.5,
             "vz_m_s": touchdown["plant.rp.vz"],
             "vh_m_s": (touchdown["plant.rp.vx"] ** 2 + touchdown["plant.rp.vy"] ** 2) ** 0.5,
-            "tilt_deg": abs(90.0 - math.degrees(touchdown["plant.pitch"])),
+            "tilt_deg": tilt_from_rp_vertical_deg(touchdown["plant.pitch"], touchdown["plant.yaw"], pads),
             "propellant_left_kg": touchdown["plant.propellant_mass"],
             "t_f_s": scenario["parameters"].get("t_f"),
+            # the touchdown time of the guidance's last plan (t_f after any re-search)
+            "t_f_planned_s": touchdown["guidance.plan.touchdown_time"],
         }
-    solves = [x["guidance.socp.solve_time"] for x in rows if x["guidance.phase"] == 6 and x["guidance.socp.solve_time"] > 0]
+    # one guidance step per increase of the solve counter; its status and time are on that row
+    steps = [x for p, x in zip(rows, rows[1:]) if x["guidance.socp.solves"] > p["guidance.socp.solves"]]
+    times = sorted(x["guidance.socp.solve_time"] for x in steps)
     r["guidance"] = {
         "solves": int(last["guidance.socp.solves"]),
-        "median_step_solve_time_s": sorted(solves)[len(solves) // 2] if solves else None,
-        "max_step_solve_time_s": max(solves) if solves else None,
+        "steps": len(steps),
+        "failed_or_rejected_steps": sum(1 for x in steps if int(x["guidance.socp.status"]) in FAILED),
+        "median_step_solve_time_s": times[len(times) // 2] if times else None,
+        "max_step_solve_time_s": times[-1] if times else None,
     }
+    r["criteria_failures"] = touchdown_failures(r["touchdown"])
     return r
 
 
 def print_report(r: dict):
+    f = lambda v, scale=1.0, d=1: "n/a" if v is None else f"{v * scale:.{d}f}"  # noqa: E731
     print(f"\n=== Mission report: {r['scenario']} ===")
     print(f"simulated {r['simulated_time_s']:.2f} s at h = {r['communication_step_s']} s in {r['wall_clock_s']:.2f} s wall clock")
-    print(f"max altitude {r['max_altitude_m'] / 1e3:.2f} km, max Q {r['max_dynamic_pressure_Pa'] / 1e3:.2f} kPa, "
-          f"max heat flux {r['max_heat_flux_W_m2'] / 1e3:.2f} kW/m2, final mass {r['final_mass_kg']:.1f} kg")
+    print("events: " + ", ".join(f"{e['phase']} {e['time_s']:.2f} s" for e in r["events"]))
+    sp = r["separation"]
+    if sp:
+        print(f"separation at {sp['time_s']:.2f} s: {sp['altitude_m'] / 1e3:.2f} km, {sp['speed_m_s']:.0f} m/s, Mach {sp['mach']:.2f}")
+    print(f"apogee {r['apogee']['altitude_m'] / 1e3:.2f} km at {r['apogee']['time_s']:.1f} s")
+    for k in ("ascent", "descent"):
+        print(f"{k}: max Q {r[k]['max_dynamic_pressure_Pa'] / 1e3:.2f} kPa, max heat flux {r[k]['max_heat_flux_W_m2'] / 1e3:.2f} kW/m2")
+    p = r["propellant"]
+    print(f"propellant of {p['initial_kg']:.0f} kg: launch {f(p['launch_kg'], d=0)} kg ({f(p['launch_pct'], d=2)} %), "
+          f"boostback {f(p['boostback_kg'], d=0)} kg ({f(p['boostback_pct'], d=2)} %), recovery {f(p['recovery_kg'], d=0)} kg "
+          f"({f(p['recovery_pct'], d=2)} %), margin {p['margin_kg']:.0f} kg ({p['margin_pct']:.2f} %)")
     td = r["touchdown"]
     if td:
-        print(f"touchdown at {td['time_s']:.2f} s (t_f {td['t_f_s']} s): miss {td['miss_m']:.2f} m, v_z {td['vz_m_s']:.2f} m/s, "
+        print(f"touchdown at {td['time_s']:.2f} s (t_f {td['t_f_s']} s, last plan {td['t_f_planned_s']:.1f} s): miss {td['miss_m']:.2f} m, v_z {td['vz_m_s']:.2f} m/s, "
               f"v_h {td['vh_m_s']:.2f} m/s, tilt {td['tilt_deg']:.2f}°, propellant left {td['propellant_left_kg']:.0f} kg")
     else:
         print("touchdown: not reached")
     g = r["guidance"]
     if g["median_step_solve_time_s"] is not None:
-        print(f"guidance: {g['solves']} SOCPs, step solve time median {g['median_step_solve_time_s'] * 1e3:.1f} ms, max {g['max_step_solve_time_s'] * 1e3:.1f} ms")
+        print(f"guidance: {g['steps']} steps, {g['solves']} SOCPs, {g['failed_or_rejected_steps']} steps failed or rejected, "
+              f"step solve time median {g['median_step_solve_time_s'] * 1e3:.1f} ms, max {g['max_step_solve_time_s'] * 1e3:.1f} ms")
+    if r["criteria_failures"]:
+        print("NOT within the DESIGN.md §8 touchdown criteria: " + "; ".join(r["criteria_failures"]))
+    else:
+        print("within the DESIGN.md §8 touchdown criteria")
 
 
 def plot(rows: list[dict], path: Path):
@@ -147,7 +253,8 @@ def main(argv=None) -> int:
     try:
         plant = load(a.fmu_dir / "RlvPlant.fmu", "plant")
         guidance = load(a.fmu_dir / "RlvGuidance.fmu", "guidance")
-        m = Master([plant, guidance])
+        log = open(out / "fmu.log", "w")
+        m = Master([plant, guidance], log=log)
         m.initialize(scenario["parameters"], 0.0, stop)
         p_out = [n for n, v in plant.variables.items() if v.causality == "output"]
         g_out = [n for n, v in guidance.variables.items() if v.causality == "output"]
@@ -180,13 +287,19 @@ def main(argv=None) -> int:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    r = report(rows, wall, scenario)
+    pad_names = [f"{p}.{k}" for p in ("lp", "rp") for k in ("lat", "lon", "azimuth")]
+    pads = {n: float(scenario["parameters"].get(n, guidance.variables[n].start)) for n in pad_names}
+    r = report(rows, wall, scenario, pads)
     (out / "report.json").write_text(json.dumps(r, indent=2))
-    written = [out / "history.csv", out / "report.json"]
+    log.close()
+    written = [out / "history.csv", out / "report.json", out / "fmu.log"]
     if plot(rows, out / "trajectory.png"):
         written.append(out / "trajectory.png")
     print_report(r)
     print("\nwrote " + ", ".join(str(p) for p in written))
+    if r["criteria_failures"]:
+        print(f"run_mission: the vehicle did not land within the criteria: {'; '.join(r['criteria_failures'])}", file=sys.stderr)
+        return 4
     return 0
 
 

@@ -20,6 +20,18 @@ FMUS = {
 }
 
 
+def fly(scenario: Path, out: Path, *extra: str) -> dict:
+    """examples/run_mission.py on a scenario file: it must exit 0 (landed within the DESIGN.md §8
+    criteria) and write its outputs; returns the report."""
+    import json
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(scenario), "--out", str(out), *extra],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout[-1500:] + r.stderr[-1500:]
+    assert (out / "history.csv").exists() and (out / "trajectory.png").exists()
+    assert "logSolver" in (out / "fmu.log").read_text()
+    return json.loads((out / "report.json").read_text())
+
+
 def pytest_sessionstart(session):
     missing = [str(p) for p in FMUS.values() if not p.exists()]
     if missing:

@@ -1,7 +1,8 @@
 """The nominal RTLS flown closed loop by examples/run_mission.py (the README's main job) lands
 within the touchdown criteria of DESIGN.md §8: miss ≤ 1 m, |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s,
-tilt ≤ 2°, propellant ≥ 0. Not yet asserted: touchdown *at* t_f — the recovery guidance's plans are
-rejected in the last ≈ 8 s and its terminal descent lands ≈ 11 s after t_f (issue #4)."""
+tilt ≤ 2°, propellant ≥ 0. Not asserted: touchdown *at* t_f — the plans of the last ≈ 6 s are
+rejected (the vehicle has fallen behind a last-moment maximum-thrust burn), the held plan stops
+the stage ≈ 14 m up at t_f and the terminal descent lands it at 400.7 s (issue #4)."""
 from __future__ import annotations
 
 import json
@@ -11,15 +12,9 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, fly
 
 
-def fly(scenario: Path, out: Path) -> dict:
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(scenario), "--out", str(out)],
-                       capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr[-2000:]
-    assert (out / "history.csv").exists() and (out / "trajectory.png").exists()
-    return json.loads((out / "report.json").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +37,24 @@ def test_rtls_lands_within_the_touchdown_criteria(report):
     assert td["vh_m_s"] <= 0.5
     assert td["tilt_deg"] <= 2.0
     assert td["propellant_left_kg"] >= 0.0
+
+
+def test_report_has_the_design_sections(report):
+    """DESIGN.md §7: events, separation, apogee, Q and heat flux in ascent and descent, the
+    propellant split and margin, solve statistics; and the split adds up."""
+    assert [e["phase"] for e in report["events"]] == ["ascent", "coast to separation", "flip", "boostback", "second flip",
+                                                      "ballistic coast", "recovery burn", "touchdown"]
+    assert report["separation"]["altitude_m"] / 1e3 == pytest.approx(49.81, abs=0.05)
+    assert report["separation"]["mach"] == pytest.approx(5.07, abs=0.02)
+    p = report["propellant"]
+    assert p["launch_pct"] == pytest.approx(90.36, abs=0.02)          # MECO burn, spec/plant.md §8
+    total = p["launch_kg"] + p["boostback_kg"] + p["recovery_kg"] + p["margin_kg"]
+    assert total == pytest.approx(p["initial_kg"], abs=2.0)          # coasts burn nothing
+    assert report["ascent"]["max_dynamic_pressure_Pa"] == report["max_dynamic_pressure_Pa"]
+    assert report["descent"]["max_dynamic_pressure_Pa"] < report["ascent"]["max_dynamic_pressure_Pa"]
+    g = report["guidance"]
+    assert g["steps"] > 100 and g["solves"] >= g["steps"] and 0 < g["median_step_solve_time_s"] <= g["max_step_solve_time_s"]
+    assert report["criteria_failures"] == []
 
 
 def test_rtls_ascent_figures(report):
@@ -82,13 +95,38 @@ def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
 def test_touchdown_does_not_depend_on_the_communication_step(report, tmp_path, step):
     """DESIGN.md §7: results must not change materially at 0.005 or 0.02 s. Stated tolerance:
     touchdown time within 0.1 s, miss within 0.2 m, speeds within 0.1 m/s, propellant within 5 kg."""
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(ROOT / "examples" / "scenarios" / "rtls.json"),
-                        "--out", str(tmp_path), "--step", str(step)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr[-2000:]
-    a, b = report["touchdown"], json.loads((tmp_path / "report.json").read_text())["touchdown"]
+    a, b = report["touchdown"], fly(ROOT / "examples" / "scenarios" / "rtls.json", tmp_path, "--step", str(step))["touchdown"]
     assert b is not None
     assert b["time_s"] == pytest.approx(a["time_s"], abs=0.1)
     assert b["miss_m"] == pytest.approx(a["miss_m"], abs=0.2)
     assert b["vz_m_s"] == pytest.approx(a["vz_m_s"], abs=0.1)
     assert b["vh_m_s"] == pytest.approx(a["vh_m_s"], abs=0.1)
     assert b["propellant_left_kg"] == pytest.approx(a["propellant_left_kg"], abs=5.0)
+
+
+def test_criteria_failures_are_named():
+    """run_mission exits with status 4 and names the criteria a touchdown misses."""
+    sys.path.insert(0, str(ROOT / "examples"))
+    from run_mission import touchdown_failures
+    ok = {"miss_m": 0.4, "vz_m_s": -0.5, "vh_m_s": 0.1, "tilt_deg": 0.3, "propellant_left_kg": 10.0}
+    assert touchdown_failures(ok) == []
+    assert touchdown_failures(None) == ["no touchdown"]
+    bad = touchdown_failures({**ok, "vz_m_s": -7.2, "tilt_deg": 3.0, "propellant_left_kg": -1.0})
+    assert len(bad) == 3 and bad[0].startswith("vz_m_s = -7.200") and "tilt_deg" in bad[1] and "propellant" in bad[2]
+
+
+def test_tilt_is_measured_from_the_recovery_pad_vertical():
+    """At the launch pad a vertical stage (θ = 90°) has no tilt; at the DRL pad 340 km downrange a
+    stage upright there has θ ≈ 90° − 3.05° in LP angles (the Earth's curvature), and no tilt."""
+    from run_mission import pad_axes, tilt_from_rp_vertical_deg
+    import math
+    rtls = {"lp.lat": 5.2, "lp.lon": -52.8, "lp.azimuth": -0.02, "rp.lat": 5.2, "rp.lon": -52.8, "rp.azimuth": -0.02}
+    assert tilt_from_rp_vertical_deg(math.pi / 2, 0.0, rtls) == pytest.approx(0.0, abs=1e-6)
+    assert tilt_from_rp_vertical_deg(math.radians(88.0), 0.3, rtls) == pytest.approx(2.0, abs=1e-9)
+    drl = {**rtls, "rp.lat": 8.274434, "rp.lon": -52.8011}
+    lx, ly, lz = pad_axes(5.2, -52.8, -0.02)
+    up = pad_axes(8.274434, -52.8011, -0.02)[2]
+    b = [sum(up[i] * a[i] for i in range(3)) for a in (lx, ly, lz)]     # RP vertical in LP axes
+    pitch, yaw = math.asin(b[2]), math.atan2(b[1], b[0])
+    assert 90.0 - math.degrees(pitch) == pytest.approx(3.05, abs=0.05)
+    assert tilt_from_rp_vertical_deg(pitch, yaw, drl) == pytest.approx(0.0, abs=1e-6)
