@@ -1,0 +1,32 @@
+"""The nominal DRL (examples/scenarios/drl.json) flown closed loop by examples/run_mission.py
+lands within the touchdown criteria of DESIGN.md §8 at the downrange pad (miss ≤ 1 m, |v_z| ≤
+1 m/s, |v_h| ≤ 0.5 m/s, tilt from the pad's vertical ≤ 2°, propellant ≥ 0), with the DRL mission
+shape (no boostback) and its open-loop figures (spec/plant.md §8: apogee 72.0 km, descent
+Q_max 58.5 kPa). Not asserted: touchdown at t_f — about half of the guidance steps are rejected
+and the terminal descent lands the stage ≈ 11 s after t_f (issue #5)."""
+from __future__ import annotations
+
+import pytest
+
+from conftest import ROOT, fly
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    return fly(ROOT / "examples" / "scenarios" / "drl.json", tmp_path_factory.mktemp("drl"))
+
+
+def test_drl_lands_within_the_touchdown_criteria(report):
+    td = report["touchdown"]
+    assert td is not None, "no touchdown"
+    assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
+    assert td["propellant_left_kg"] >= 0.0
+    assert report["criteria_failures"] == []
+
+
+def test_drl_mission_shape_and_figures(report):
+    phases = [e["phase"] for e in report["events"]]
+    assert "boostback" not in phases and phases[-2:] == ["recovery burn", "touchdown"]
+    assert report["apogee"]["altitude_m"] / 1e3 == pytest.approx(72.07, abs=0.1)
+    assert report["descent"]["max_dynamic_pressure_Pa"] / 1e3 == pytest.approx(58.5, abs=0.2)
+    assert report["propellant"]["boostback_kg"] is None
