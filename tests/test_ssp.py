@@ -1,7 +1,7 @@
 """target/fmu/rtls.ssp and drl.ssp (DESIGN.md §3) run in fmpy's simulate_ssp and in libcosim
 (from_ssp_file), and agree with the fmpy master script of examples/ on the same fixed step.
-Compared at 130 s (through MECO, separation, the flip and into the boostback); the touchdown
-comparison waits for a landing recovery guidance (issue #5)."""
+Compared at 130 s (through MECO, separation, the flip and into the boostback) and at the RTLS
+touchdown (time, miss, vertical and horizontal speed)."""
 from __future__ import annotations
 
 import sys
@@ -65,6 +65,76 @@ def test_libcosim_runs_the_rtls_system_and_agrees_with_the_master(fmu_paths, mas
     assert out[("plant", "altitude")] == pytest.approx(master_at_t_end["altitude"], abs=1e-3)
     assert out[("plant", "mass")] == pytest.approx(master_at_t_end["mass"], abs=1e-3)
     assert out[("guidance", "phase")] == 3   # boostback
+
+
+TD_STOP = 410.0
+
+
+def touchdown_of(t, x, y, vx, vy, vz):
+    return {"time": t, "miss": (x * x + y * y) ** 0.5, "vz": vz, "vh": (vx * vx + vy * vy) ** 0.5}
+
+
+@pytest.fixture(scope="module")
+def master_touchdown(fmu_paths):
+    plant, guidance = load(fmu_paths["RlvPlant"], "plant"), load(fmu_paths["RlvGuidance"], "guidance")
+    m = Master([plant, guidance])
+    m.initialize({}, 0.0, TD_STOP)
+    names = ["rp.x", "rp.y", "rp.vx", "rp.vy", "rp.vz", "touchdown"]
+    try:
+        for k in range(round(TD_STOP / H)):
+            m.step(k * H, H)
+            o = plant.get(names)
+            if o["touchdown"]:
+                return touchdown_of((k + 1) * H, *(o[n] for n in names[:5]))
+    finally:
+        m.terminate()
+    pytest.fail("the master's RTLS run did not touch down")
+
+
+def test_libcosim_touchdown_agrees_with_the_master(fmu_paths, master_touchdown):
+    """Same stepping (Jacobi, fixed step): the same touchdown step. libcosim's communication points
+    are integer nanoseconds, the master's k·h in floating point; the last-bit time differences pass
+    through ≈ 440 interior-point solves to ≈ 1e-4 m at touchdown: tolerance 1 mm
+    and 1 mm/s."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    log_output_level(CosimLogLevel.WARNING)
+    ex = CosimExecution.from_ssp_file(ssp_path=str(fmu_paths["RlvPlant"].parent / "rtls.ssp"), step_size=int(H * 1e9))
+    obs = CosimObserver.create_last_value()
+    ex.add_observer(obs)
+    idx = {s.name.decode(): s.index for s in ex.slave_infos()}["plant"]
+    info = {v.name.decode(): v for v in ex.slave_variables(idx)}
+    refs = [info[n].reference for n in ["rp.x", "rp.y", "rp.vx", "rp.vy", "rp.vz"]]
+    t0 = master_touchdown["time"] - 5.0
+    assert ex.simulate_until(target_time=int(round(t0 * 1e9)))
+    steps = round(t0 / H)
+    while not obs.last_boolean_values(idx, [info["touchdown"].reference])[0]:
+        assert steps * H < TD_STOP, "libcosim's RTLS run did not touch down"
+        assert ex.step(1)
+        steps += 1
+    td = touchdown_of(steps * H, *obs.last_real_values(idx, refs))
+    assert td["time"] == pytest.approx(master_touchdown["time"], abs=1e-9)
+    for k in ("miss", "vz", "vh"):
+        assert td[k] == pytest.approx(master_touchdown[k], abs=1e-3), k
+
+
+def test_simulate_ssp_touchdown_agrees_with_the_master(fmu_paths, master_touchdown):
+    """fmpy's simulate_ssp steps plant then guidance and connects after both (a one-step
+    difference in when commands arrive). Stated tolerance 1 s, 0.5 m, 0.5 m/s, and it lands within
+    the DESIGN.md §8 criteria as well. Measured: 400.77 s against 400.65 s, miss 0.28 / 0.37 m,
+    v_z −0.48 / −0.48 m/s, v_h 0.12 / 0.15 m/s."""
+    res = simulate_ssp(str(fmu_paths["RlvPlant"].parent / "rtls.ssp"), stop_time=TD_STOP, step_size=H)
+    hit = np.flatnonzero(res["plant.touchdown"])
+    assert hit.size, "simulate_ssp's RTLS run did not touch down"
+    r = res[hit[0]]
+    # a row holds the outputs after the step that starts at its time
+    td = touchdown_of(r["time"] + H, *(r[f"plant.rp.{n}"] for n in ("x", "y", "vx", "vy", "vz")))
+    assert td["time"] == pytest.approx(master_touchdown["time"], abs=1.0)
+    assert td["miss"] == pytest.approx(master_touchdown["miss"], abs=0.5)
+    assert td["vz"] == pytest.approx(master_touchdown["vz"], abs=0.5)
+    assert td["vh"] == pytest.approx(master_touchdown["vh"], abs=0.5)
+    assert td["miss"] <= 1.0 and abs(td["vz"]) <= 1.0 and td["vh"] <= 0.5
 
 
 def test_libcosim_applies_the_drl_parameter_set(fmu_paths):
