@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -88,3 +89,21 @@ def test_solution_satisfies_the_cones(dumps):
                 assert blk[0] - np.linalg.norm(blk[1:]) > -1e-5
             row += dim
         assert row == p["m"]
+
+
+@pytest.mark.parametrize("solver", ["ECOS", "CLARABEL"])
+def test_independent_cvxpy_model_gives_the_same_fuel(dumps, solver):
+    """spec/descendo.md §14.1: SOCP 1 written again in cvxpy from the spec's equations
+    (examples/descendo_cvxpy.py: its own variables, dynamics and bounds, not our matrices) on the
+    same physical data gives the same propellant within 0.1 %, and its relaxation is lossless."""
+    sys.path.insert(0, str(ROOT / "examples"))
+    from descendo_cvxpy import propellant, socp1_model
+    ph = dumps["socp1"]["physics"]
+    prob, var = socp1_model(ph)
+    prob.solve(solver=solver)
+    assert prob.status == "optimal", prob.status
+    fuel = propellant(ph, var["z"].value[-1])
+    ours = dumps["socp1"]["clarabel_rs"]["propellant"]
+    assert fuel == pytest.approx(ours, rel=1e-3), (fuel, ours)
+    gap = var["sigma"].value - np.linalg.norm(var["w"].value, axis=1)
+    assert np.max(gap) < 1e-3          # σ = ‖w‖ within 0.01 m/s² (spec §8; the model's unit is 10 m/s²)

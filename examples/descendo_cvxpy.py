@@ -1,0 +1,153 @@
+#!/usr/bin/env python3
+"""DESCENDO's SOCP 1 written independently in cvxpy from spec/descendo.md §3–§4, and a timing of
+cvxpy + ECOS / cvxpy + Clarabel against Clarabel-rs on identical problem data.
+
+    python examples/descendo_cvxpy.py [--nodes 25 50 100] [--runs 5]
+
+For each N, `cargo run --example dump_socp` writes SOCP 1 and the first SOCP 2 of the RTLS state
+at h_s (Clarabel standard form, SOCP 1 also as physical data) with Clarabel-rs's solution and its
+build + setup + solve time. This script then times, end to end (problem construction, cvxpy's
+canonicalisation, solve; best of --runs):
+  * the independent model of SOCP 1 (`socp1_model`) with ECOS and with Clarabel;
+  * the dumped standard-form data of SOCP 1 and SOCP 2 (x free, b − A x ∈ K) with ECOS and Clarabel;
+and prints them beside Clarabel-rs, with a guidance step estimated as SOCP 1 + NP × SOCP 2 (NP = 3).
+tests/test_descendo_cross_solver.py uses `socp1_model` for the fuel cross-check.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+# Scaling for conditioning only (the same physics in any units): 1 km, 10 s.
+L, TS = 1000.0, 10.0
+V, A = L / TS, L / TS / TS
+
+
+def socp1_model(ph: dict):
+    """The lossless-convexified fuel-optimal problem of spec/descendo.md §4 with fixed t_f and the
+    frozen drag d[k] = −κ[k] v[k]; variables r, v (scaled), z = ln(m/m0), w = T/m, σ (scaled).
+    Returns (problem, variables)."""
+    import cvxpy as cp
+    n = ph["nodes"]
+    dt = (ph["tf"] - ph["t0"]) / (n - 1)
+    h = dt / TS
+    alpha = V / (ph["isp"] * ph["g0"])               # z' = −α σ in scaled units
+    g = np.array([0.0, 0.0, -ph["g0"] / A])
+    kappa = np.array(ph["kappa"]) * TS
+    m0 = ph["mass"]
+    rho1, rho2 = ph["thrust_min"] / m0, ph["thrust_max"] / m0
+    a_si = 1.0 / (ph["isp"] * ph["g0"])
+    r, v = cp.Variable((n, 3)), cp.Variable((n, 3))
+    z, w, sigma = cp.Variable(n), cp.Variable((n, 3)), cp.Variable(n)
+    acc = lambda k: w[k] + g - kappa[k] * v[k]        # noqa: E731  total acceleration, linear
+    cons = [r[0] == np.array(ph["r0"]) / L, v[0] == np.array(ph["v0"]) / V, z[0] == 0]
+    for k in range(n - 1):
+        # first-order hold on the acceleration, exact for the linear dynamics (spec §3)
+        cons += [v[k + 1] == v[k] + h / 2 * (acc(k) + acc(k + 1)),
+                 r[k + 1] == r[k] + h / 2 * (v[k] + v[k + 1]) - h * h / 12 * (acc(k + 1) - acc(k)),
+                 z[k + 1] == z[k] - alpha * h / 2 * (sigma[k] + sigma[k + 1])]
+    cons += [r[n - 1] == 0, v[n - 1, 0] == 0, v[n - 1, 1] == 0, v[n - 1, 2] <= 0, v[n - 1, 2] >= -ph["v_relax"] / V,
+             w[n - 1, 0] == 0, w[n - 1, 1] == 0]
+    z_min = math.log(ph["dry_mass"] / m0)
+    for k in range(n):
+        t = k * dt
+        z_lo = max(math.log(max(1 - a_si * rho2 * t, 1e-9)), z_min)
+        z_hi = math.log(max(1 - a_si * rho1 * t, 1e-9))
+        z_e = min(max(ph["z_expansion"][k], z_lo), max(z_hi, z_lo))
+        mu1, mu2 = rho1 * math.exp(-z_e) / A, rho2 * math.exp(-z_e) / A
+        d = z[k] - z_e
+        cons += [cp.norm(w[k]) <= sigma[k],
+                 sigma[k] <= mu2 * (1 - d),                       # upper thrust bound, linearised
+                 sigma[k] * math.cos(ph["tilt_max"]) <= w[k, 2]]  # thrust within the tilt cone
+        if mu1 > 0:
+            cons.append(mu1 * (1 - d + cp.square(d) / 2) <= sigma[k])   # lower bound, 2nd-order
+        if k > 0:
+            cons += [z[k] >= z_lo, z[k] <= z_hi]
+    if math.isfinite(ph["thrust_rate_max"]):
+        wdot = ph["thrust_rate_max"] / m0 * dt / A
+        cons += [cp.norm(w[k + 1] - w[k]) <= wdot for k in range(n - 1)]
+    obj = cp.Minimize(-z[n - 1] - ph["w_vz"] * v[n - 1, 2])
+    return cp.Problem(obj, cons), {"r": r, "v": v, "z": z, "w": w, "sigma": sigma}
+
+
+def propellant(ph: dict, z_final: float) -> float:
+    return ph["mass"] * (1.0 - math.exp(z_final))
+
+
+def standard_form_model(p: dict):
+    """The dumped (q, A, b, cones) as a cvxpy problem: min qᵀx s.t. b − A x ∈ K."""
+    import cvxpy as cp
+    import scipy.sparse as sp
+    a = sp.csc_matrix((p["A"]["nzval"], p["A"]["rowval"], p["A"]["colptr"]), shape=(p["m"], p["n"]))
+    b, q = np.array(p["b"]), np.array(p["q"])
+    x = cp.Variable(p["n"])
+    s = b - a @ x
+    cons, row = [], 0
+    for kind, dim in p["cones"]:
+        blk = s[row:row + dim]
+        cons.append(blk == 0 if kind == "zero" else blk >= 0 if kind == "nonneg" else cp.SOC(blk[0], blk[1:]))
+        row += dim
+    return cp.Problem(cp.Minimize(q @ x), cons), x
+
+
+def timed(build, solver: str, runs: int):
+    """Best end-to-end time, best solver-only time (the solver's own report), the last result."""
+    best, best_solve, out = math.inf, math.inf, None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        prob, var = build()
+        prob.solve(solver=solver)
+        best = min(best, time.perf_counter() - t0)
+        best_solve = min(best_solve, prob.solver_stats.solve_time or math.nan)
+        out = (prob, var)
+    return best, best_solve, out
+
+
+def dump(nodes: int, d: Path) -> dict:
+    subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu_guidance", "--example", "dump_socp", "--", str(d), str(nodes)],
+                   cwd=ROOT, check=True, capture_output=True)
+    return {k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2")}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--nodes", type=int, nargs="+", default=[25, 50, 100])
+    ap.add_argument("--runs", type=int, default=5)
+    a = ap.parse_args(argv)
+    print("DESCENDO, RTLS state at h_s, end to end (build + canonicalise + solve), best of", a.runs, "runs, ms:")
+    print("(in brackets: the solver's own solve time inside cvxpy)")
+    print(f"{'N':>4} {'problem':>26} {'Clarabel-rs':>12} {'cvxpy+ECOS':>20} {'cvxpy+Clarabel':>20}  propellant (rs / ECOS) kg")
+    for n in a.nodes:
+        with tempfile.TemporaryDirectory() as tmp:
+            dd = dump(n, Path(tmp))
+        ph = dd["socp1"]["physics"]
+        rs = {k: dd[k]["clarabel_rs"]["build_setup_solve_s"] for k in dd}
+        row = {}
+        for label, key, build in [("SOCP 1, independent model", "socp1", lambda: socp1_model(ph)),
+                                  ("SOCP 1, standard form", "socp1", lambda: standard_form_model(dd["socp1"]["problem"])),
+                                  ("SOCP 2, standard form", "socp2", lambda: standard_form_model(dd["socp2"]["problem"]))]:
+            te, se, (pe, ve) = timed(build, "ECOS", a.runs)
+            tc, sc, _ = timed(build, "CLARABEL", a.runs)
+            row[label] = (te, tc)
+            fuel = propellant(ph, ve["z"].value[-1]) if key == "socp1" and isinstance(ve, dict) else float("nan")
+            fuel_txt = f"{dd[key]['clarabel_rs']['propellant']:.2f} / {fuel:.2f}" if fuel == fuel else ""
+            print(f"{n:>4} {label:>26} {rs[key] * 1e3:12.2f} {te * 1e3:11.1f} ({se * 1e3:6.1f}) {tc * 1e3:11.1f} ({sc * 1e3:6.1f})  {fuel_txt}")
+        step_rs = rs["socp1"] + 3 * rs["socp2"]
+        step_ecos = row["SOCP 1, standard form"][0] + 3 * row["SOCP 2, standard form"][0]
+        step_cl = row["SOCP 1, standard form"][1] + 3 * row["SOCP 2, standard form"][1]
+        print(f"{n:>4} {'step: SOCP 1 + 3 x SOCP 2':>26} {step_rs * 1e3:12.2f} {step_ecos * 1e3:20.1f} {step_cl * 1e3:20.1f}"
+              f"  (cvxpy+ECOS / Clarabel-rs = {step_ecos / step_rs:.1f}x)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
