@@ -8,10 +8,10 @@ For each N, `cargo run --example dump_socp` writes SOCP 1 and the first SOCP 2 o
 at h_s (Clarabel standard form, SOCP 1 also as physical data) with Clarabel-rs's solution and its
 build + setup + solve time. This script then times, end to end (problem construction, cvxpy's
 canonicalisation, solve; best of --runs):
-  * the independent model of SOCP 1 (`socp1_model`) with ECOS and with Clarabel;
+  * the independent models of SOCP 1 and SOCP 2 (`socp1_model`, `socp2_model`) with ECOS and Clarabel;
   * the dumped standard-form data of SOCP 1 and SOCP 2 (x free, b − A x ∈ K) with ECOS and Clarabel;
 and prints them beside Clarabel-rs, with a guidance step estimated as SOCP 1 + NP × SOCP 2 (NP = 3).
-tests/test_descendo_cross_solver.py uses `socp1_model` for the fuel cross-check.
+tests/test_descendo_cross_solver.py uses the two models for the fuel cross-check.
 """
 from __future__ import annotations
 
@@ -79,6 +79,66 @@ def socp1_model(ph: dict):
     return cp.Problem(obj, cons), {"r": r, "v": v, "z": z, "w": w, "sigma": sigma}
 
 
+def socp2_model(ph: dict):
+    """One successive-convexification pass (spec/descendo.md §5, with our aerodynamic steering and
+    incidence limit, socp.rs): drag affine about the previous iterate, d = c0 + Jv v + jz z + jh r_z;
+    v_z[N] = −v_td; virtual control ν in the velocity update with an L1 penalty; the trust region
+    ‖(w − w*, ℓ − ℓ*)‖ ≤ η penalised with w_eta; the flight-path cone; thrust within the incidence
+    limit of the retrograde direction u where given; steering ℓ ⊥ u, ‖ℓ‖ ≤ R. Returns (problem,
+    variables)."""
+    import cvxpy as cp
+    n = ph["nodes"]
+    dt = (ph["tf"] - ph["t0"]) / (n - 1)
+    h = dt / TS
+    alpha = V / (ph["isp"] * ph["g0"])
+    g = np.array([0.0, 0.0, -ph["g0"] / A])
+    dr = ph["drag"]
+    c0 = np.array(dr["c0"]) / A
+    jv = np.array(dr["jv"]) * TS
+    jz = np.array(dr["jz"]) / A
+    jh = np.array(dr["jh"]) * L / A
+    m0 = ph["mass"]
+    rho1, rho2 = ph["thrust_min"] / m0, ph["thrust_max"] / m0
+    a_si = 1.0 / (ph["isp"] * ph["g0"])
+    r, v = cp.Variable((n, 3)), cp.Variable((n, 3))
+    z, w, sigma = cp.Variable(n), cp.Variable((n, 3)), cp.Variable(n)
+    lift, eta, nu = cp.Variable((n, 3)), cp.Variable(n), cp.Variable((n - 1, 3))
+    acc = lambda k: w[k] + lift[k] + g + c0[k] + jv[k] @ v[k] + jz[k] * z[k] + jh[k] * r[k, 2]  # noqa: E731
+    cons = [r[0] == np.array(ph["r0"]) / L, v[0] == np.array(ph["v0"]) / V, z[0] == 0]
+    for k in range(n - 1):
+        cons += [v[k + 1] == v[k] + h / 2 * (acc(k) + acc(k + 1)) + nu[k],
+                 r[k + 1] == r[k] + h / 2 * (v[k] + v[k + 1]) - h * h / 12 * (acc(k + 1) - acc(k)),
+                 z[k + 1] == z[k] - alpha * h / 2 * (sigma[k] + sigma[k + 1])]
+    cons += [r[n - 1] == 0, v[n - 1, 0] == 0, v[n - 1, 1] == 0, v[n - 1, 2] == -ph["v_td"] / V,
+             w[n - 1, 0] == 0, w[n - 1, 1] == 0]
+    z_min = math.log(ph["dry_mass"] / m0)
+    w_ref, l_ref = np.array(ph["w_ref"]) / A, np.array(ph["l_ref"]) / A
+    for k in range(n):
+        t = k * dt
+        z_lo = max(math.log(max(1 - a_si * rho2 * t, 1e-9)), z_min)
+        z_hi = math.log(max(1 - a_si * rho1 * t, 1e-9))
+        z_e = min(max(ph["z_expansion"][k], z_lo), max(z_hi, z_lo))
+        mu1, mu2 = rho1 * math.exp(-z_e) / A, rho2 * math.exp(-z_e) / A
+        d = z[k] - z_e
+        cons += [cp.norm(w[k]) <= sigma[k], sigma[k] <= mu2 * (1 - d), sigma[k] * math.cos(ph["tilt_max"]) <= w[k, 2],
+                 cp.norm(cp.hstack([w[k] - w_ref[k], lift[k] - l_ref[k]])) <= eta[k],
+                 cp.norm(r[k, :2]) <= ph["cone_tan"] * r[k, 2]]
+        if mu1 > 0:
+            cons.append(mu1 * (1 - d + cp.square(d) / 2) <= sigma[k])
+        if k > 0:
+            cons += [z[k] >= z_lo, z[k] <= z_hi]
+        u = ph["incidence"][k]
+        if u is not None:
+            cons.append(cp.norm(w[k]) * ph["incidence_cos"] <= np.array(u) @ w[k])
+        (ul, radius) = ph["lift"][k]
+        cons += [np.array(ul) @ lift[k] == 0, cp.norm(lift[k]) <= radius / A] if radius > 0 else [lift[k] == 0]
+    if math.isfinite(ph["thrust_rate_max"]):
+        wdot = ph["thrust_rate_max"] / m0 * dt / A
+        cons += [cp.norm(w[k + 1] - w[k]) <= wdot for k in range(n - 1)]
+    obj = cp.Minimize(-z[n - 1] + ph["w_eta"] * h * cp.sum(eta) + ph["w_nu"] * cp.sum(cp.abs(nu)))
+    return cp.Problem(obj, cons), {"r": r, "v": v, "z": z, "w": w, "sigma": sigma, "lift": lift, "nu": nu}
+
+
 def propellant(ph: dict, z_final: float) -> float:
     return ph["mass"] * (1.0 - math.exp(z_final))
 
@@ -132,13 +192,15 @@ def main(argv=None) -> int:
         ph = dd["socp1"]["physics"]
         rs = {k: dd[k]["clarabel_rs"]["build_setup_solve_s"] for k in dd}
         row = {}
+        ph2 = dd["socp2"]["physics"]
         for label, key, build in [("SOCP 1, independent model", "socp1", lambda: socp1_model(ph)),
+                                  ("SOCP 2, independent model", "socp2", lambda: socp2_model(ph2)),
                                   ("SOCP 1, standard form", "socp1", lambda: standard_form_model(dd["socp1"]["problem"])),
                                   ("SOCP 2, standard form", "socp2", lambda: standard_form_model(dd["socp2"]["problem"]))]:
             te, se, (pe, ve) = timed(build, "ECOS", a.runs)
             tc, sc, _ = timed(build, "CLARABEL", a.runs)
             row[label] = (te, tc)
-            fuel = propellant(ph, ve["z"].value[-1]) if key == "socp1" and isinstance(ve, dict) else float("nan")
+            fuel = propellant(ph, ve["z"].value[-1]) if isinstance(ve, dict) else float("nan")
             fuel_txt = f"{dd[key]['clarabel_rs']['propellant']:.2f} / {fuel:.2f}" if fuel == fuel else ""
             print(f"{n:>4} {label:>26} {rs[key] * 1e3:12.2f} {te * 1e3:11.1f} ({se * 1e3:6.1f}) {tc * 1e3:11.1f} ({sc * 1e3:6.1f})  {fuel_txt}")
         step_rs = rs["socp1"] + 3 * rs["socp2"]

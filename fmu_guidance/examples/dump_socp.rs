@@ -3,7 +3,8 @@
 //! standard-form data (JSON, CSC arrays), each with Clarabel-rs's solution and its setup + solve
 //! time, so another solver can be run on identical problem data (tests/test_descendo_cross_solver.py,
 //! examples/bench_descendo_cvxpy.py). SOCP 1 also carries its physical data (state, horizon,
-//! vehicle, frozen drag, mass expansion, weights) for a model written independently of ours.
+//! vehicle, frozen drag, mass expansion, weights) for a model written independently of ours; SOCP 2 its
+//! linearised drag, trust-region reference, steering, incidence and cone data.
 
 use fmu_guidance::descendo::guidance::{RTLS_AT_H_S, Settings, seed_problem, socp2_about};
 use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, solve};
@@ -11,19 +12,33 @@ use fmu_guidance::onboard::G0;
 use std::path::PathBuf;
 use std::time::Instant;
 
-/// SOCP 1's physical data in SI units (the frozen drag as κ[k]: d[k] = −κ[k] v[k]).
+/// A problem's physical data in SI units: state, horizon, vehicle, mass expansion, and the drag
+/// as the affine form d[k] = c0[k] + Jv[k] v[k] + jz[k] z[k] + jh[k] r_z[k]; for SOCP 1 also κ[k]
+/// (d[k] = −κ[k] v[k]) and its weights; for SOCP 2 the trust-region reference, the steering and
+/// incidence data, the flight-path cone and its weights.
 fn physics_json(p: &Problem) -> String {
     let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
+    let vecs = |v: &[[f64; 3]]| v.iter().map(|x| format!("[{}]", list(x))).collect::<Vec<_>>().join(",");
+    let mats = |v: &[[[f64; 3]; 3]]| v.iter().map(|m| format!("[{}]", vecs(m))).collect::<Vec<_>>().join(",");
     let kappa: Vec<f64> = p.drag.jv.iter().map(|j| -j[0][0]).collect();
-    let (v_relax, w_vz) = match p.stage {
-        Stage::Socp1 { v_relax, w_vz } => (v_relax, w_vz),
-        _ => (f64::NAN, f64::NAN),
-    };
     let veh = &p.vehicle;
+    let stage = match &p.stage {
+        Stage::Socp1 { v_relax, w_vz } => format!("\"stage\":\"socp1\",\"kappa\":[{}],\"v_relax\":{v_relax:e},\"w_vz\":{w_vz:e}", list(&kappa)),
+        Stage::Socp2 { w_eta, w_nu, w_ref, l_ref, cone_tan } => {
+            let lift = p.lift.as_ref().map(|l| l.iter().map(|(u, r)| format!("[{},{r:e}]", format!("[{}]", list(u)))).collect::<Vec<_>>().join(",")).unwrap_or_default();
+            let (inc, cos_max) = p.incidence.as_ref().map(|(d, c)| (d.iter().map(|u| u.map(|u| format!("[{}]", list(&u))).unwrap_or("null".into())).collect::<Vec<_>>().join(","), *c)).unwrap_or_default();
+            format!(
+                "\"stage\":\"socp2\",\"w_eta\":{w_eta:e},\"w_nu\":{w_nu:e},\"w_ref\":[{}],\"l_ref\":[{}],\"cone_tan\":{cone_tan:e},\"lift\":[{lift}],\"incidence\":[{inc}],\"incidence_cos\":{cos_max:e},\"v_td\":{:e}",
+                vecs(w_ref),
+                vecs(l_ref),
+                p.v_td
+            )
+        }
+    };
     format!(
         "{{\"r0\":[{}],\"v0\":[{}],\"t0\":{:e},\"tf\":{:e},\"nodes\":{},\"mass\":{:e},\"dry_mass\":{:e},\"isp\":{:e},\"g0\":{:e},\
-         \"thrust_min\":{:e},\"thrust_max\":{:e},\"tilt_max\":{:e},\"thrust_rate_max\":{:e},\"kappa\":[{}],\"z_expansion\":[{}],\
-         \"v_relax\":{:e},\"w_vz\":{:e},\"velocity_unit\":{:e}}}",
+         \"thrust_min\":{:e},\"thrust_max\":{:e},\"tilt_max\":{:e},\"thrust_rate_max\":{:e},\"z_expansion\":[{}],\
+         \"drag\":{{\"c0\":[{}],\"jv\":[{}],\"jz\":[{}],\"jh\":[{}]}},{stage}}}",
         list(&p.r0),
         list(&p.v0),
         p.t0,
@@ -37,11 +52,11 @@ fn physics_json(p: &Problem) -> String {
         veh.thrust_max,
         veh.tilt_max,
         veh.thrust_rate_max,
-        list(&kappa),
         list(&p.z_expansion),
-        v_relax,
-        w_vz,
-        fmu_guidance::descendo::socp::V
+        vecs(&p.drag.c0),
+        mats(&p.drag.jv),
+        vecs(&p.drag.jz),
+        vecs(&p.drag.jh)
     )
 }
 
@@ -67,7 +82,7 @@ fn main() -> Result<(), String> {
         let sol = sol.unwrap();
         let tr = Trajectory::from_solution(p, &cp.layout, &sol.x);
         let x = sol.x.iter().map(|v| format!("{v:e}")).collect::<Vec<_>>().join(",");
-        let physics = if matches!(p.stage, Stage::Socp1 { .. }) { physics_json(p) } else { "null".into() };
+        let physics = physics_json(p);
         let text = format!(
             "{{\"problem\":{},\"physics\":{physics},\"clarabel_rs\":{{\"status\":\"{:?}\",\"objective\":{:e},\"iterations\":{},\"propellant\":{:e},\"build_setup_solve_s\":{best:e},\"x\":[{x}]}},\"z_final_index\":{}}}",
             cp.to_json(),
