@@ -216,6 +216,7 @@ impl RlvGuidance {
             thrust_rate_max: io.real(p.gui_thrust_rate_max),
             t_f: io.real(p.t_f),
             pad_alt: io.real(p.rp.alt),
+            guidance_period: 1.0 / io.real(p.gui_rate),
             ..Settings::default()
         };
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
@@ -275,6 +276,12 @@ impl RlvGuidance {
             }
             Some(plan) => {
                 let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, self.settings.thrust_min, self.settings.thrust_max);
+                // Coast-arc planning (spec/descendo.md §7): where the plan has the engine off, it is
+                // off (below half the minimum thrust; the default 3 kN minimum idles instead).
+                let w = plan.w_at(t_cmd);
+                let engine_off = self.settings.thrust_min >= crate::descendo::guidance::IGNITION_LOGIC_THRUST_MIN
+                    && nav.mass * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() < 0.5 * self.settings.thrust_min;
+                let thrust = if engine_off { 0.0 } else { thrust };
                 let lift = plan.lift_at(t_cmd);
                 let steering = lift.iter().map(|x| x * x).sum::<f64>().sqrt() > 1e-3;
                 if thrust < crate::descendo::socp::COAST_THRUST_FACTOR * self.settings.thrust_min && !steering {
@@ -291,7 +298,7 @@ impl RlvGuidance {
                     // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering.
                     let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * lift[i]);
                     let (thrust, dir_rp) = crate::descendo::lut::allocate_thrust_and_attitude(force, nav.v, k, self.settings.steering_tilt_max);
-                    let thrust = thrust.clamp(self.settings.thrust_min, self.settings.thrust_max);
+                    let thrust = if engine_off { 0.0 } else { thrust.clamp(self.settings.thrust_min, self.settings.thrust_max) };
                     let d = onboard::apply(&self.c_lr, &dir_rp);
                     let horizontal = d[0].hypot(d[1]);
                     let yaw = if horizontal > 1e-6 { d[1].atan2(d[0]) } else { self.command.yaw };
@@ -417,6 +424,7 @@ impl Model for RlvGuidance {
         w.f64(self.report.solve_time);
         w.u32(self.descendo.solves);
         w.u32(self.descendo.steps);
+        w.bool(self.descendo.ignited);
         w.bool(self.descendo.plan.is_some());
         if let Some(p) = &self.descendo.plan {
             w.f64s(&p.t);
@@ -436,6 +444,7 @@ impl Model for RlvGuidance {
         let iterations = r.u32()?;
         let solve_time = r.f64()?;
         let (solves, steps) = (r.u32()?, r.u32()?);
+        let ignited = r.bool()?;
         let plan = if r.bool()? {
             let n = r.u64()? as usize;
             let mut t = Vec::with_capacity(n);
@@ -462,7 +471,7 @@ impl Model for RlvGuidance {
         self.next_solve = f[6];
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
-        self.descendo = Descendo { plan, solves, steps };
+        self.descendo = Descendo { plan, solves, steps, ignited };
         self.configured = false;
         Ok(())
     }

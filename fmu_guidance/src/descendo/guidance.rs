@@ -63,6 +63,8 @@ pub struct Settings {
     pub incidence_min_q: f64,
     /// Largest body tilt from retrograde used for aerodynamic steering [rad].
     pub steering_tilt_max: f64,
+    /// Guidance period 1/f_gui [s] (an ignition within it is committed).
+    pub guidance_period: f64,
 }
 
 impl Default for Settings {
@@ -94,6 +96,7 @@ impl Default for Settings {
             incidence_max: 2f64.to_radians(),
             incidence_min_q: 1e3,
             steering_tilt_max: 10f64.to_radians(),
+            guidance_period: 1.0 / sc::GUI_RATE_HZ,
         }
     }
 }
@@ -279,6 +282,7 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
         v_td: s.v_td,
         incidence: None,
         lift: None,
+        ignition: 0,
         stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
     }
 }
@@ -286,7 +290,8 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
 /// One SOCP 2 pass about the iterate `best`, from the problem `p` (state, horizon, drag seed).
 pub fn socp2_about(s: &Settings, nav: &Nav, p: &Problem, best: &Trajectory) -> Problem {
     let mut q = p.clone();
-    q.vehicle = Descendo::vehicle(s, nav.mass);
+    // the real tilt bound (SOCP 1 may have seeded with a relaxed one); the stage's minimum thrust
+    q.vehicle = Vehicle { thrust_min: p.vehicle.thrust_min, ..Descendo::vehicle(s, nav.mass) };
     q.drag = linearised_drag(s, best);
     q.z_expansion = best.mass.iter().map(|m| (m / nav.mass).ln()).collect();
     let mut v_now = best.v.clone();
@@ -304,6 +309,21 @@ pub struct Descendo {
     pub plan: Option<Plan>,
     pub solves: u32,
     pub steps: u32,
+    /// The landing burn has been committed (coast-arc planning only, see `plan_with_ignition`).
+    pub ignited: bool,
+}
+
+/// At or above this planned minimum thrust [N] the engine cannot idle through the coast (DESIGN.md
+/// §6: the default 3 kN acts as a coast; a realistic ≥ 60 kN does not), and DESCENDO plans coast
+/// arcs with an ignition node (spec/descendo.md §7). Assumed: 10 kN, 0.2 m/s² on the 5 t stage.
+pub const IGNITION_LOGIC_THRUST_MIN: f64 = 10e3;
+
+/// Ignition node of a relaxed-stage trajectory (spec/descendo.md §7): the first node of the last
+/// window of nodes whose thrust exceeds half the minimum thrust (0 when the whole horizon burns).
+pub fn ignition_node(tr: &Trajectory, thrust_min: f64) -> usize {
+    let burning = |k: usize| norm(&tr.w[k]) * tr.mass[k] > 0.5 * thrust_min;
+    let Some(last) = (0..tr.w.len()).rev().find(|&k| burning(k)) else { return 0 };
+    (0..=last).rev().take_while(|&k| burning(k)).last().unwrap_or(0)
 }
 
 impl Descendo {
@@ -329,17 +349,89 @@ impl Descendo {
         }
         let first = self.steps == 0;
         self.steps += 1;
-        match self.plan_to(s, nav, s.t_f, first, &mut rep).and_then(|(tr, stage)| self.judge(s, nav, tr, stage, &mut rep)) {
+        let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.ignited {
+            self.plan_to(s, nav, s.t_f, first, 0, s.thrust_min, &mut rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, &mut rep))
+        } else {
+            self.plan_with_ignition(s, nav, first, &mut rep)
+        };
+        match outcome {
             Ok(tr) => self.plan = Some(Plan::from_trajectory(&tr)),
             Err(why) => rep.message = format!("{why}; the previous plan is kept"),
         }
         rep
     }
 
-    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at `tf`. Err: why no solution.
-    fn plan_to(&mut self, s: &Settings, nav: &Nav, tf: f64, first: bool, rep: &mut Report) -> Result<(Trajectory, &'static str), String> {
+    /// Coast arcs and ignition (spec/descendo.md §7) for an engine whose minimum thrust cannot act
+    /// as a coast: a relaxed stage (minimum thrust 0) places the landing burn; its ignition node
+    /// k_ig is the first node of the last window with T > ½ T_min; the lossless stage then keeps
+    /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
+    /// falls within the next guidance period; from then on the engine burns to touchdown.
+    fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        let (relaxed, _, relaxed_problem) = self.plan_to(s, nav, s.t_f, first, 0, 0.0, rep).map_err(|e| format!("relaxed stage: {e}"))?;
+        let k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
+        let lossless = if nav.r[2] > s.h_p {
+            // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
+            let p = Problem { ignition: k_ig, vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
+            self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), rep).map(|(_, tr)| (tr, "SOCP 2"))
+        } else {
+            self.plan_to(s, nav, s.t_f, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage))
+        };
+        let (tr, stage) = lossless.map_err(|e| format!("lossless stage (ignition at node {k_ig}): {e}"))?;
+        let t_ig = tr.t[k_ig];
+        let tr = self.judge(s, nav, tr, stage, rep)?;
+        rep.message = format!("{} — ignition at {t_ig:.2} s", rep.message);
+        if t_ig - nav.t < s.guidance_period {
+            self.ignited = true;
+            rep.message.push_str(" (committed)");
+        }
+        Ok(tr)
+    }
+
+    /// Build and solve one problem; Err((status code, why)).
+    fn solve_one(&mut self, s: &Settings, p: &Problem, rep: &mut Report) -> Result<Trajectory, (i32, String)> {
+        let cp = p.build().map_err(|e| (6, e))?;
+        let sol = solve(&cp, s.max_iter).map_err(|e| (6, e))?;
+        rep.iterations += sol.iterations;
+        rep.solve_time += sol.solve_time;
+        rep.solves += 1;
+        self.solves += 1;
+        let code = status_code(&sol.status);
+        if code > 1 {
+            return Err((code, format!("{:?}", sol.status)));
+        }
+        rep.status = code;
+        Ok(Trajectory::from_solution(p, &cp.layout, &sol.x))
+    }
+
+    /// Up to `passes` SOCP 2 passes about `best`, each linearised about the previous one, with the
+    /// stopping rule of spec/descendo.md §5. Returns the last problem and its solution.
+    fn socp2_passes(&mut self, s: &Settings, nav: &Nav, mut problem: Problem, mut best: Trajectory, passes: usize, rep: &mut Report) -> Result<(Problem, Trajectory), String> {
+        for pass in 0..passes {
+            problem = socp2_about(s, nav, &problem, &best);
+            match self.solve_one(s, &problem, rep) {
+                Ok(t) => {
+                    let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
+                    let nu = t.virtual_control;
+                    best = t;
+                    if pass > 0 && dw < 0.05 && nu < 0.01 {
+                        break;
+                    }
+                }
+                Err((code, why)) => {
+                    rep.status = code;
+                    return Err(format!("SOCP 2 pass {} failed: {why}", pass + 1));
+                }
+            }
+        }
+        Ok((problem, best))
+    }
+
+    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at `tf`, with the engine off before
+    /// node `ignition` and the given minimum thrust. Err: why no solution.
+    #[allow(clippy::too_many_arguments)]
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, tf: f64, first: bool, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
         let nodes = s.nodes;
-        let veh = Self::vehicle(s, nav.mass);
+        let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };
         let dt = (tf - nav.t) / (nodes - 1) as f64;
         let times: Vec<f64> = (0..nodes).map(|k| nav.t + k as f64 * dt).collect();
         let (kappa, z_e, w0) = match &self.plan {
@@ -371,24 +463,10 @@ impl Descendo {
             // a ballistic or stale one is not (its final nodes are far from vertical): SOCP 2 only.
             incidence: None,
             lift: None,
+            ignition,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
-        let solves = &mut self.solves;
-        let mut run = |p: &Problem, rep: &mut Report| -> Result<Trajectory, (i32, String)> {
-            let cp = p.build().map_err(|e| (6, e))?;
-            let sol = solve(&cp, s.max_iter).map_err(|e| (6, e))?;
-            rep.iterations += sol.iterations;
-            rep.solve_time += sol.solve_time;
-            rep.solves += 1;
-            *solves += 1;
-            let code = status_code(&sol.status);
-            if code > 1 {
-                return Err((code, format!("{:?}", sol.status)));
-            }
-            rep.status = code;
-            Ok(Trajectory::from_solution(p, &cp.layout, &sol.x))
-        };
-        let mut best = match (run(&problem, rep), &self.plan) {
+        let mut best = match (self.solve_one(s, &problem, rep), &self.plan) {
             (Ok(t), _) => t,
             // SOCP 1 (frozen drag, no steering) can be infeasible where SOCP 2 is not: seed the
             // successive convexification from the held plan instead, above h_P.
@@ -401,26 +479,10 @@ impl Descendo {
         let mut stage = "SOCP 1";
         if nav.r[2] > s.h_p {
             let passes = if first { s.passes_first } else { s.passes };
-            for pass in 0..passes {
-                problem = socp2_about(s, nav, &problem, &best);
-                match run(&problem, rep) {
-                    Ok(t) => {
-                        let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
-                        let nu = t.virtual_control;
-                        best = t;
-                        stage = "SOCP 2";
-                        if pass > 0 && dw < 0.05 && nu < 0.01 {
-                            break;
-                        }
-                    }
-                    Err((code, why)) => {
-                        rep.status = code;
-                        return Err(format!("SOCP 2 pass {} failed: {why}", pass + 1));
-                    }
-                }
-            }
+            (problem, best) = self.socp2_passes(s, nav, problem, best, passes, rep)?;
+            stage = "SOCP 2";
         }
-        Ok((best, stage))
+        Ok((best, stage, problem))
     }
 
     /// Acceptance (spec/descendo.md §8). Hard: lossless relaxation and a final mass above the

@@ -94,6 +94,10 @@ pub struct Problem {
     /// acceleration R[k] [m/s²] that tilting the base-first stage can produce (its normal force
     /// net of the tilted thrust). Adds ℓ[k] ⊥ u[k], ‖ℓ[k]‖ ≤ R[k], to the acceleration.
     pub lift: Option<Vec<([f64; 3], f64)>>,
+    /// Ignition node k_ig (spec/descendo.md §7): the engine is off (w = σ = 0) at the nodes before
+    /// it and burns within the full lossless bounds from it on, the burn time counted from it.
+    /// 0: burning from now.
+    pub ignition: usize,
     pub stage: Stage,
 }
 
@@ -167,15 +171,19 @@ impl Block {
     }
 }
 
-/// Thrust-bound data at one node (spec/descendo.md §4).
+/// Thrust-bound data at one burn node (spec/descendo.md §4, §7): (z_lo, z_hi, z_e, μ1, μ2). The burn
+/// time runs from the ignition node; after a coast the bounds use t⁺ = t + Δt/2 for z_lo and
+/// t⁻ = max(t − Δt/2, 0) for z_hi, which the trapezoidal mass update across the coast-to-burn node
+/// needs to stay feasible.
 fn bound_terms(p: &Problem, k: usize, dt: f64) -> (f64, f64, f64, f64, f64) {
     let veh = &p.vehicle;
     let alpha = 1.0 / (veh.isp * crate::onboard::G0);
     let (rho1, rho2) = (veh.thrust_min / veh.mass, veh.thrust_max / veh.mass);
-    let t = k as f64 * dt;
+    let t = k.saturating_sub(p.ignition) as f64 * dt;
+    let (t_plus, t_minus) = if p.ignition > 0 { (t + 0.5 * dt, (t - 0.5 * dt).max(0.0)) } else { (t, t) };
     let z_min = (veh.dry_mass / veh.mass).ln();
-    let z_lo = (1.0 - alpha * rho2 * t).max(1e-9).ln().max(z_min);
-    let z_hi = (1.0 - alpha * rho1 * t).max(1e-9).ln();
+    let z_lo = (1.0 - alpha * rho2 * t_plus).max(1e-9).ln().max(z_min);
+    let z_hi = (1.0 - alpha * rho1 * t_minus).max(1e-9).ln();
     let z_e = p.z_expansion[k].max(z_lo).min(z_hi.max(z_lo));
     (z_lo, z_hi, z_e, rho1 * (-z_e).exp() / A, rho2 * (-z_e).exp() / A)
 }
@@ -275,7 +283,17 @@ impl Problem {
         // --- thrust bounds, pointing, mass bounds per node
         let cos_tilt = veh.tilt_max.cos();
         let mut lower_cones = Vec::new();
-        for k in 0..nn {
+        if self.ignition >= nn - 1 {
+            return Err(format!("ignition node {} leaves no burn in {nn} nodes", self.ignition));
+        }
+        for k in 0..self.ignition {
+            // engine off: w = 0, σ = 0
+            for i in 0..3 {
+                zero.row(&[(lay.w(k, i), 1.0)], 0.0);
+            }
+            zero.row(&[(lay.sigma(k), 1.0)], 0.0);
+        }
+        for k in self.ignition..nn {
             let (z_lo, z_hi, z_e, mu1, mu2) = bound_terms(self, k, dt);
             // σ ≤ μ2 (1 − (z − z_e))
             nonneg.row(&[(lay.sigma(k), 1.0), (lay.z(k), mu2)], mu2 * (1.0 + z_e));
@@ -303,7 +321,7 @@ impl Problem {
             }
         }
         // --- ‖w‖ ≤ σ
-        for k in 0..nn {
+        for k in self.ignition..nn {
             let mut c = Block::default();
             c.row(&[(lay.sigma(k), -1.0)], 0.0);
             for i in 0..3 {
@@ -328,7 +346,7 @@ impl Problem {
         // --- thrust rate ‖w[k+1] − w[k]‖ ≤ ẇ_max Δt, with ẇ_max = Ṫ_max / m_now
         if veh.thrust_rate_max.is_finite() {
             let wdot = veh.thrust_rate_max / veh.mass * dt / A;
-            if let Some(w0) = self.w0 {
+            if let (Some(w0), 0) = (self.w0, self.ignition) {
                 let mut c = Block::default();
                 c.row(&[], wdot);
                 for i in 0..3 {
@@ -336,7 +354,7 @@ impl Problem {
                 }
                 socs.push(c);
             }
-            for k in 0..nn - 1 {
+            for k in self.ignition..nn - 1 {
                 let mut c = Block::default();
                 c.row(&[], wdot);
                 for i in 0..3 {
@@ -653,6 +671,7 @@ mod tests {
             v_td: 0.0,
             incidence: None,
             lift: None,
+            ignition: 0,
             stage: Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 },
         };
         let cp = p.build().ok()?;
@@ -681,6 +700,66 @@ mod tests {
         }
     }
 
+    /// spec/descendo.md §7 on a vertical landing with a deep-throttle-free engine (T ∈ [60, 150]
+    /// kN, 5 t, no drag): 3 km at −100 m/s with 25 s to go (the earliest landing, coast then full
+    /// thrust, is at ≈ 22.5 s) cannot burn all the way (at ≥ 60 kN the stage stops within 2.3 km),
+    /// so the relaxed stage (T_min = 0) places the burn, the
+    /// ignition node follows from it, and the lossless stage coasts engine-off before it and
+    /// burns within the bounds after it, to the pad.
+    #[test]
+    fn coast_then_ignition_lands_within_the_thrust_bounds() {
+        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 150e3, tilt_max: 0.3, thrust_rate_max: f64::INFINITY };
+        let nodes = 50;
+        let tf = 25.0;
+        let dt = tf / (nodes - 1) as f64;
+        let problem = |vehicle: Vehicle, ignition: usize, z_expansion: Vec<f64>| Problem {
+            r0: [0.0, 0.0, 3000.0],
+            v0: [0.0, 0.0, -100.0],
+            w0: None,
+            t0: 0.0,
+            tf,
+            nodes,
+            vehicle,
+            drag: AffineDrag::none(nodes),
+            z_expansion,
+            v_td: 0.0,
+            incidence: None,
+            lift: None,
+            ignition,
+            stage: Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 },
+        };
+        let solved = |p: &Problem| {
+            let cp = p.build().unwrap();
+            let s = solve(&cp, 100).unwrap();
+            (s.status, Trajectory::from_solution(p, &cp.layout, &s.x))
+        };
+        // burning from now at ≥ 60 kN is infeasible
+        let (status, _) = solved(&problem(veh, 0, max_thrust_mass_profile(&veh, nodes, dt)));
+        assert!(!matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved), "{status:?}");
+        let relaxed_vehicle = Vehicle { thrust_min: 0.0, ..veh };
+        let (status, relaxed) = solved(&problem(relaxed_vehicle, 0, max_thrust_mass_profile(&relaxed_vehicle, nodes, dt)));
+        assert_eq!(status, SolverStatus::Solved);
+        let k_ig = crate::descendo::guidance::ignition_node(&relaxed, veh.thrust_min);
+        assert!(k_ig > 10 && k_ig < nodes - 3, "ignition node {k_ig}");
+        let z_e = relaxed.mass.iter().map(|m| (m / veh.mass).ln()).collect();
+        let (status, tr) = solved(&problem(veh, k_ig, z_e));
+        assert_eq!(status, SolverStatus::Solved);
+        for k in 0..nodes {
+            let thrust = norm(&tr.w[k]) * tr.mass[k];
+            if k < k_ig {
+                assert!(thrust < 1.0 && tr.sigma[k].abs() < 1e-6, "node {k}: {thrust} N before ignition");
+            } else {
+                assert!(thrust > 0.99 * veh.thrust_min && thrust < 1.001 * veh.thrust_max, "node {k}: {thrust} N");
+                assert!(tr.sigma[k] - norm(&tr.w[k]) < 1e-3, "node {k}: not lossless");
+            }
+        }
+        let last = nodes - 1;
+        // SOCP 1 with v_relax = 0: at rest on the pad
+        assert!(norm(&tr.r[last]) < 1e-6 * L && norm(&tr.v[last]) < 1e-6 * V);
+        // the lossless burn costs at least the relaxed one, and not much more (one node of timing)
+        assert!(tr.propellant() >= relaxed.propellant() - 0.5 && tr.propellant() < 1.1 * relaxed.propellant());
+    }
+
     #[test]
     fn infeasible_problem_is_reported() {
         // 1000 m/s down at 500 m: no thrust can stop it.
@@ -698,6 +777,7 @@ mod tests {
             v_td: 0.5,
             incidence: None,
             lift: None,
+            ignition: 0,
             stage: Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 },
         };
         let s = solve(&p.build().unwrap(), 100).unwrap();
