@@ -297,8 +297,17 @@ impl Problem {
             let (z_lo, z_hi, z_e, mu1, mu2) = bound_terms(self, k, dt);
             // σ ≤ μ2 (1 − (z − z_e))
             nonneg.row(&[(lay.sigma(k), 1.0), (lay.z(k), mu2)], mu2 * (1.0 + z_e));
-            // thrust within the tilt cone: σ cos θ − w_z ≤ 0
-            nonneg.row(&[(lay.sigma(k), cos_tilt), (lay.w(k, 2), -1.0)], 0.0);
+            // thrust within the tilt cone: σ cos θ − w_z ≤ 0. Where the incidence limit holds the
+            // thrust near retrograde, the cone widens to admit it (a shallow re-entry flies more
+            // than θ_max from vertical, and the two bounds would otherwise leave no thrust at all).
+            let cos_k = match &self.incidence {
+                Some((dirs, cos_max)) => match dirs.get(k).copied().flatten() {
+                    Some(u) => cos_tilt.min((u[2].clamp(-1.0, 1.0).acos() + cos_max.clamp(-1.0, 1.0).acos()).min(std::f64::consts::FRAC_PI_2).cos()),
+                    None => cos_tilt,
+                },
+                None => cos_tilt,
+            };
+            nonneg.row(&[(lay.sigma(k), cos_k), (lay.w(k, 2), -1.0)], 0.0);
             if k > 0 {
                 nonneg.row(&[(lay.z(k), -1.0)], -z_lo);
                 nonneg.row(&[(lay.z(k), 1.0)], z_hi);
@@ -758,6 +767,46 @@ mod tests {
         assert!(norm(&tr.r[last]) < 1e-6 * L && norm(&tr.v[last]) < 1e-6 * V);
         // the lossless burn costs at least the relaxed one, and not much more (one node of timing)
         assert!(tr.propellant() >= relaxed.propellant() - 0.5 && tr.propellant() < 1.1 * relaxed.propellant());
+    }
+
+    /// A shallow re-entry: the retrograde direction is 62° from vertical, beyond the 45° tilt bound.
+    /// Where the incidence limit holds the thrust within 2° of retrograde, the tilt cone widens to
+    /// admit it (with both bounds as given no thrust would satisfy them, and the lossless lower
+    /// bound forbids zero thrust): the problem solves and the first thrust is within 2° of u.
+    #[test]
+    fn incidence_limit_beyond_the_tilt_bound_is_feasible() {
+        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 3e3, thrust_max: 150e3, tilt_max: 45f64.to_radians(), thrust_rate_max: f64::INFINITY };
+        let nodes = 30;
+        let (r0, v0) = ([-2000.0, 0.0, 3000.0], [150.0, 0.0, -80.0]);
+        let speed = norm(&v0);
+        let u = [-v0[0] / speed, -v0[1] / speed, -v0[2] / speed];
+        let mut dirs = vec![None; nodes];
+        dirs[0] = Some(u);
+        let dt = 40.0 / (nodes - 1) as f64;
+        let p = Problem {
+            r0,
+            v0,
+            w0: None,
+            t0: 0.0,
+            tf: 40.0,
+            nodes,
+            vehicle: veh,
+            drag: AffineDrag::none(nodes),
+            z_expansion: max_thrust_mass_profile(&veh, nodes, dt),
+            v_td: 0.0,
+            incidence: Some((dirs, 2f64.to_radians().cos())),
+            lift: None,
+            ignition: 0,
+            stage: Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 },
+        };
+        assert!(u[2].acos().to_degrees() > 60.0);
+        let cp = p.build().unwrap();
+        let s = solve(&cp, 100).unwrap();
+        assert_eq!(s.status, SolverStatus::Solved);
+        let tr = Trajectory::from_solution(&p, &cp.layout, &s.x);
+        let w = tr.w[0];
+        let angle = ((w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) / norm(&w)).clamp(-1.0, 1.0).acos().to_degrees();
+        assert!(angle <= 2.0 + 1e-3, "first thrust {angle}° from retrograde");
     }
 
     #[test]
