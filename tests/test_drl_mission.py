@@ -1,9 +1,10 @@
 """The nominal DRL (examples/scenarios/drl.json) flown closed loop by examples/run_mission.py
 lands within the touchdown criteria of DESIGN.md §8 at the downrange pad (miss ≤ 1 m, |v_z| ≤
 1 m/s, |v_h| ≤ 0.5 m/s, tilt from the pad's vertical ≤ 2°, propellant ≥ 0), with the DRL mission
-shape (no boostback) and its open-loop figures (spec/plant.md §8: apogee 72.0 km, descent
-Q_max 58.5 kPa). Not asserted: touchdown at t_f — about half of the guidance steps are rejected
-and the terminal descent lands the stage ≈ 11 s after t_f (issue #5)."""
+shape (no boostback), its open-loop apogee (spec/plant.md §8: 72.07 km) and a descent Q_max at
+or below the unguided 58.5 kPa (the re-entry burn from h_s can only lower it; measured 58.15 kPa).
+Not asserted: touchdown at t_f — about 40 % of the guidance steps are rejected and the terminal
+descent lands the stage ≈ 16 s after t_f (issue #5)."""
 from __future__ import annotations
 
 import pytest
@@ -28,5 +29,6 @@ def test_drl_mission_shape_and_figures(report):
     phases = [e["phase"] for e in report["events"]]
     assert "boostback" not in phases and phases[-2:] == ["recovery burn", "touchdown"]
     assert report["apogee"]["altitude_m"] / 1e3 == pytest.approx(72.07, abs=0.1)
-    assert report["descent"]["max_dynamic_pressure_Pa"] / 1e3 == pytest.approx(58.5, abs=0.2)
+    assert 57.0 <= report["descent"]["max_dynamic_pressure_Pa"] / 1e3 <= 58.5 + 0.1
+    assert report["events"][-2]["time_s"] == pytest.approx(283.9, abs=0.2)   # recovery from h_s
     assert report["propellant"]["boostback_kg"] is None
