@@ -17,8 +17,10 @@ from fmi_master import file_callbacks  # noqa: E402
 # RTLS at h_s from the plant's reference run (guidance.rs RTLS_AT_H_S), RP = LP frame.
 FEASIBLE = {"rp.x": 9779.81, "rp.y": 1234.97, "rp.z": 25012.21, "rp.vx": -514.976, "rp.vy": 0.977, "rp.vz": -688.883,
             "mass": 5135.25}
-# 1000 m/s straight down at 2 km: no thrust within the bounds stops it before the ground.
-IMPOSSIBLE = {"rp.x": 0.0, "rp.y": 0.0, "rp.z": 2000.0, "rp.vx": 0.0, "rp.vy": 0.0, "rp.vz": -1000.0, "mass": 5135.25}
+# 10 kg of propellant left (Δv ≈ 10 m/s) at 2 km, falling at 100 m/s: no soft landing exists, and
+# the mass floor z ≥ ln(m_dry/m) makes every SOCP infeasible. (A fast fall alone is not enough:
+# 1000 m/s at 2 km is stopped by the drag at 500 kPa of dynamic pressure.)
+IMPOSSIBLE = {"rp.x": 0.0, "rp.y": 0.0, "rp.z": 2000.0, "rp.vx": 0.0, "rp.vy": 0.0, "rp.vz": -100.0, "mass": 2760.0}
 COMMANDS = ["thrust_cmd", "roll_cmd", "pitch_cmd", "yaw_cmd"]
 
 
