@@ -32,31 +32,38 @@ L, TS = 1000.0, 10.0
 V, A = L / TS, L / TS / TS
 
 
-def socp1_model(ph: dict):
-    """The lossless-convexified fuel-optimal problem of spec/descendo.md §4 with fixed t_f and the
-    frozen drag d[k] = −κ[k] v[k]; variables r, v (scaled), z = ln(m/m0), w = T/m, σ (scaled).
-    Returns (problem, variables)."""
+def lossless_landing(ph: dict, drag, cos_tilt, lift=None, nu=None, node_constraints=None):
+    """The parts SOCP 1 and SOCP 2 share (spec/descendo.md §3–§4): state r, v (scaled),
+    z = ln(m/m0), thrust acceleration w and its bound σ; initial state; first-order-hold dynamics
+    with the total acceleration w + ℓ + g + drag(k) (+ ν[k] on the velocity); r[N] = 0,
+    v_h[N] = 0, w_h[N] = 0; per node ‖w‖ ≤ σ, the linearised upper and second-order lower thrust
+    bounds about the mass expansion, the mass bounds, σ cos θ_k ≤ w_z with cos θ_k = cos_tilt(k);
+    the stage's own per-node constraints `node_constraints(k, x)` → (after the tilt cone, after the
+    mass bounds); the thrust-rate limit. Returns
+    (variables, constraints, Δt scaled)."""
     import cvxpy as cp
     n = ph["nodes"]
     dt = (ph["tf"] - ph["t0"]) / (n - 1)
     h = dt / TS
     alpha = V / (ph["isp"] * ph["g0"])               # z' = −α σ in scaled units
     g = np.array([0.0, 0.0, -ph["g0"] / A])
-    kappa = np.array(ph["kappa"]) * TS
     m0 = ph["mass"]
     rho1, rho2 = ph["thrust_min"] / m0, ph["thrust_max"] / m0
     a_si = 1.0 / (ph["isp"] * ph["g0"])
-    r, v = cp.Variable((n, 3)), cp.Variable((n, 3))
-    z, w, sigma = cp.Variable(n), cp.Variable((n, 3)), cp.Variable(n)
-    acc = lambda k: w[k] + g - kappa[k] * v[k]        # noqa: E731  total acceleration, linear
+    x = {"r": cp.Variable((n, 3)), "v": cp.Variable((n, 3)), "z": cp.Variable(n), "w": cp.Variable((n, 3)), "sigma": cp.Variable(n)}
+    r, v, z, w, sigma = x["r"], x["v"], x["z"], x["w"], x["sigma"]
+
+    def acc(k):  # total acceleration, affine in the node's variables
+        return (w[k] + lift[k] if lift is not None else w[k]) + g + drag(k, r, v, z)
+
     cons = [r[0] == np.array(ph["r0"]) / L, v[0] == np.array(ph["v0"]) / V, z[0] == 0]
     for k in range(n - 1):
-        # first-order hold on the acceleration, exact for the linear dynamics (spec §3)
-        cons += [v[k + 1] == v[k] + h / 2 * (acc(k) + acc(k + 1)),
+        # first-order hold on the acceleration, exact for linear dynamics (spec §3)
+        dv = h / 2 * (acc(k) + acc(k + 1)) + (nu[k] if nu is not None else 0)
+        cons += [v[k + 1] == v[k] + dv,
                  r[k + 1] == r[k] + h / 2 * (v[k] + v[k + 1]) - h * h / 12 * (acc(k + 1) - acc(k)),
                  z[k + 1] == z[k] - alpha * h / 2 * (sigma[k] + sigma[k + 1])]
-    cons += [r[n - 1] == 0, v[n - 1, 0] == 0, v[n - 1, 1] == 0, v[n - 1, 2] <= 0, v[n - 1, 2] >= -ph["v_relax"] / V,
-             w[n - 1, 0] == 0, w[n - 1, 1] == 0]
+    cons += [r[n - 1] == 0, v[n - 1, 0] == 0, v[n - 1, 1] == 0, w[n - 1, 0] == 0, w[n - 1, 1] == 0]
     z_min = math.log(ph["dry_mass"] / m0)
     for k in range(n):
         t = k * dt
@@ -67,16 +74,29 @@ def socp1_model(ph: dict):
         d = z[k] - z_e
         cons += [cp.norm(w[k]) <= sigma[k],
                  sigma[k] <= mu2 * (1 - d),                       # upper thrust bound, linearised
-                 sigma[k] * math.cos(ph["tilt_max"]) <= w[k, 2]]  # thrust within the tilt cone
+                 sigma[k] * cos_tilt(k) <= w[k, 2]]               # thrust within the tilt cone
+        stage_first, stage_last = node_constraints(k, x) if node_constraints is not None else ([], [])
+        cons += stage_first
         if mu1 > 0:
             cons.append(mu1 * (1 - d + cp.square(d) / 2) <= sigma[k])   # lower bound, 2nd-order
         if k > 0:
             cons += [z[k] >= z_lo, z[k] <= z_hi]
+        cons += stage_last
     if math.isfinite(ph["thrust_rate_max"]):
         wdot = ph["thrust_rate_max"] / m0 * dt / A
         cons += [cp.norm(w[k + 1] - w[k]) <= wdot for k in range(n - 1)]
-    obj = cp.Minimize(-z[n - 1] - ph["w_vz"] * v[n - 1, 2])
-    return cp.Problem(obj, cons), {"r": r, "v": v, "z": z, "w": w, "sigma": sigma}
+    return x, cons, h
+
+
+def socp1_model(ph: dict):
+    """The lossless-convexified fuel-optimal problem of spec/descendo.md §4 with fixed t_f, the
+    frozen drag d[k] = −κ[k] v[k] and −v_relax ≤ v_z[N] ≤ 0. Returns (problem, variables)."""
+    import cvxpy as cp
+    kappa = np.array(ph["kappa"]) * TS
+    x, cons, _ = lossless_landing(ph, lambda k, r, v, z: -kappa[k] * v[k], lambda k: math.cos(ph["tilt_max"]))
+    vz = x["v"][ph["nodes"] - 1, 2]
+    cons += [vz <= 0, vz >= -ph["v_relax"] / V]
+    return cp.Problem(cp.Minimize(-x["z"][-1] - ph["w_vz"] * vz), cons), x
 
 
 def socp2_model(ph: dict):
@@ -84,59 +104,38 @@ def socp2_model(ph: dict):
     incidence limit, socp.rs): drag affine about the previous iterate, d = c0 + Jv v + jz z + jh r_z;
     v_z[N] = −v_td; virtual control ν in the velocity update with an L1 penalty; the trust region
     ‖(w − w*, ℓ − ℓ*)‖ ≤ η penalised with w_eta; the flight-path cone; thrust within the incidence
-    limit of the retrograde direction u where given; steering ℓ ⊥ u, ‖ℓ‖ ≤ R. Returns (problem,
-    variables)."""
+    limit of the retrograde direction u where given, the tilt cone widened to admit it; steering
+    ℓ ⊥ u, ‖ℓ‖ ≤ R. Returns (problem, variables)."""
     import cvxpy as cp
     n = ph["nodes"]
-    dt = (ph["tf"] - ph["t0"]) / (n - 1)
-    h = dt / TS
-    alpha = V / (ph["isp"] * ph["g0"])
-    g = np.array([0.0, 0.0, -ph["g0"] / A])
     dr = ph["drag"]
-    c0 = np.array(dr["c0"]) / A
-    jv = np.array(dr["jv"]) * TS
-    jz = np.array(dr["jz"]) / A
-    jh = np.array(dr["jh"]) * L / A
-    m0 = ph["mass"]
-    rho1, rho2 = ph["thrust_min"] / m0, ph["thrust_max"] / m0
-    a_si = 1.0 / (ph["isp"] * ph["g0"])
-    r, v = cp.Variable((n, 3)), cp.Variable((n, 3))
-    z, w, sigma = cp.Variable(n), cp.Variable((n, 3)), cp.Variable(n)
+    c0, jv = np.array(dr["c0"]) / A, np.array(dr["jv"]) * TS
+    jz, jh = np.array(dr["jz"]) / A, np.array(dr["jh"]) * L / A
     lift, eta, nu = cp.Variable((n, 3)), cp.Variable(n), cp.Variable((n - 1, 3))
-    acc = lambda k: w[k] + lift[k] + g + c0[k] + jv[k] @ v[k] + jz[k] * z[k] + jh[k] * r[k, 2]  # noqa: E731
-    cons = [r[0] == np.array(ph["r0"]) / L, v[0] == np.array(ph["v0"]) / V, z[0] == 0]
-    for k in range(n - 1):
-        cons += [v[k + 1] == v[k] + h / 2 * (acc(k) + acc(k + 1)) + nu[k],
-                 r[k + 1] == r[k] + h / 2 * (v[k] + v[k + 1]) - h * h / 12 * (acc(k + 1) - acc(k)),
-                 z[k + 1] == z[k] - alpha * h / 2 * (sigma[k] + sigma[k + 1])]
-    cons += [r[n - 1] == 0, v[n - 1, 0] == 0, v[n - 1, 1] == 0, v[n - 1, 2] == -ph["v_td"] / V,
-             w[n - 1, 0] == 0, w[n - 1, 1] == 0]
-    z_min = math.log(ph["dry_mass"] / m0)
-    w_ref, l_ref = np.array(ph["w_ref"]) / A, np.array(ph["l_ref"]) / A
-    for k in range(n):
-        t = k * dt
-        z_lo = max(math.log(max(1 - a_si * rho2 * t, 1e-9)), z_min)
-        z_hi = math.log(max(1 - a_si * rho1 * t, 1e-9))
-        z_e = min(max(ph["z_expansion"][k], z_lo), max(z_hi, z_lo))
-        mu1, mu2 = rho1 * math.exp(-z_e) / A, rho2 * math.exp(-z_e) / A
-        d = z[k] - z_e
-        cons += [cp.norm(w[k]) <= sigma[k], sigma[k] <= mu2 * (1 - d), sigma[k] * math.cos(ph["tilt_max"]) <= w[k, 2],
-                 cp.norm(cp.hstack([w[k] - w_ref[k], lift[k] - l_ref[k]])) <= eta[k],
-                 cp.norm(r[k, :2]) <= ph["cone_tan"] * r[k, 2]]
-        if mu1 > 0:
-            cons.append(mu1 * (1 - d + cp.square(d) / 2) <= sigma[k])
-        if k > 0:
-            cons += [z[k] >= z_lo, z[k] <= z_hi]
+
+    def cos_tilt(k):
         u = ph["incidence"][k]
-        if u is not None:
-            cons.append(cp.norm(w[k]) * ph["incidence_cos"] <= np.array(u) @ w[k])
+        if u is None:
+            return math.cos(ph["tilt_max"])
+        return math.cos(min(max(ph["tilt_max"], math.acos(u[2]) + math.acos(ph["incidence_cos"])), math.pi / 2))
+
+    w_ref, l_ref = np.array(ph["w_ref"]) / A, np.array(ph["l_ref"]) / A
+
+    def node_constraints(k, x):
+        r, w = x["r"], x["w"]
+        first = [cp.norm(cp.hstack([w[k] - w_ref[k], lift[k] - l_ref[k]])) <= eta[k],   # trust region
+                 cp.norm(r[k, :2]) <= ph["cone_tan"] * r[k, 2]]                          # flight-path cone
+        u = ph["incidence"][k]
+        last = [] if u is None else [cp.norm(w[k]) * ph["incidence_cos"] <= np.array(u) @ w[k]]
         (ul, radius) = ph["lift"][k]
-        cons += [np.array(ul) @ lift[k] == 0, cp.norm(lift[k]) <= radius / A] if radius > 0 else [lift[k] == 0]
-    if math.isfinite(ph["thrust_rate_max"]):
-        wdot = ph["thrust_rate_max"] / m0 * dt / A
-        cons += [cp.norm(w[k + 1] - w[k]) <= wdot for k in range(n - 1)]
-    obj = cp.Minimize(-z[n - 1] + ph["w_eta"] * h * cp.sum(eta) + ph["w_nu"] * cp.sum(cp.abs(nu)))
-    return cp.Problem(obj, cons), {"r": r, "v": v, "z": z, "w": w, "sigma": sigma, "lift": lift, "nu": nu}
+        last += [np.array(ul) @ lift[k] == 0, cp.norm(lift[k]) <= radius / A] if radius > 0 else [lift[k] == 0]
+        return first, last
+
+    x, cons, h = lossless_landing(ph, lambda k, r, v, z: c0[k] + jv[k] @ v[k] + jz[k] * z[k] + jh[k] * r[k, 2], cos_tilt,
+                                  lift=lift, nu=nu, node_constraints=node_constraints)
+    cons.append(x["v"][n - 1, 2] == -ph["v_td"] / V)
+    obj = cp.Minimize(-x["z"][-1] + ph["w_eta"] * h * cp.sum(eta) + ph["w_nu"] * cp.sum(cp.abs(nu)))
+    return cp.Problem(obj, cons), {**x, "lift": lift, "nu": nu}
 
 
 def propellant(ph: dict, z_final: float) -> float:
