@@ -350,7 +350,7 @@ impl Descendo {
         let first = self.steps == 0;
         self.steps += 1;
         let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.ignited {
-            self.plan_to(s, nav, s.t_f, first, 0, s.thrust_min, &mut rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, &mut rep))
+            self.plan_to(s, nav, first, 0, s.thrust_min, &mut rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, &mut rep))
         } else {
             self.plan_with_ignition(s, nav, first, &mut rep)
         };
@@ -367,14 +367,14 @@ impl Descendo {
     /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
     /// falls within the next guidance period; from then on the engine burns to touchdown.
     fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        let (relaxed, _, relaxed_problem) = self.plan_to(s, nav, s.t_f, first, 0, 0.0, rep).map_err(|e| format!("relaxed stage: {e}"))?;
+        let (relaxed, _, relaxed_problem) = self.plan_to(s, nav, first, 0, 0.0, rep).map_err(|e| format!("relaxed stage: {e}"))?;
         let k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
         let lossless = if nav.r[2] > s.h_p {
             // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
             let p = Problem { ignition: k_ig, vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
             self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), rep).map(|(_, tr)| (tr, "SOCP 2"))
         } else {
-            self.plan_to(s, nav, s.t_f, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage))
+            self.plan_to(s, nav, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage))
         };
         let (tr, stage) = lossless.map_err(|e| format!("lossless stage (ignition at node {k_ig}): {e}"))?;
         let t_ig = tr.t[k_ig];
@@ -426,11 +426,10 @@ impl Descendo {
         Ok((problem, best))
     }
 
-    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at `tf`, with the engine off before
+    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine off before
     /// node `ignition` and the given minimum thrust. Err: why no solution.
-    #[allow(clippy::too_many_arguments)]
-    fn plan_to(&mut self, s: &Settings, nav: &Nav, tf: f64, first: bool, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
-        let nodes = s.nodes;
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
+        let (nodes, tf) = (s.nodes, s.t_f);
         let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };
         let dt = (tf - nav.t) / (nodes - 1) as f64;
         let times: Vec<f64> = (0..nodes).map(|k| nav.t + k as f64 * dt).collect();

@@ -300,13 +300,11 @@ impl Problem {
             // thrust within the tilt cone: σ cos θ − w_z ≤ 0. Where the incidence limit holds the
             // thrust near retrograde, the cone widens to admit it (a shallow re-entry flies more
             // than θ_max from vertical, and the two bounds would otherwise leave no thrust at all).
-            let cos_k = match &self.incidence {
-                Some((dirs, cos_max)) => match dirs.get(k).copied().flatten() {
-                    Some(u) => cos_tilt.min((u[2].clamp(-1.0, 1.0).acos() + cos_max.clamp(-1.0, 1.0).acos()).min(std::f64::consts::FRAC_PI_2).cos()),
-                    None => cos_tilt,
-                },
-                None => cos_tilt,
-            };
+            let widened = self.incidence.as_ref().and_then(|(dirs, cos_max)| {
+                let u = dirs.get(k).copied().flatten()?;
+                Some((u[2].clamp(-1.0, 1.0).acos() + cos_max.clamp(-1.0, 1.0).acos()).min(std::f64::consts::FRAC_PI_2).cos())
+            });
+            let cos_k = widened.map_or(cos_tilt, |c| cos_tilt.min(c));
             nonneg.row(&[(lay.sigma(k), cos_k), (lay.w(k, 2), -1.0)], 0.0);
             if k > 0 {
                 nonneg.row(&[(lay.z(k), -1.0)], -z_lo);
@@ -661,15 +659,13 @@ pub fn minimise_scalar(f: &mut impl FnMut(f64) -> Option<f64>, lo: f64, hi: f64,
 mod tests {
     use super::*;
 
-    /// spec/descendo.md §14.2: the 1-D fuel-optimal landing (no drag, constant g, T ∈ [300, 900]
-    /// kN, Isp 300 s, 28 t from 3000 m at −250 m/s, t_f free). The analytic optimum is one
-    /// min→max switch at 7.313 s, t_f = 16.951 s, 3693.93 kg of propellant.
-    fn one_d(tf: f64, nodes: usize) -> Option<Trajectory> {
-        let veh = Vehicle { mass: 28_000.0, dry_mass: 10_000.0, isp: 300.0, thrust_min: 300e3, thrust_max: 900e3, tilt_max: 0.0, thrust_rate_max: f64::INFINITY };
+    /// A drag-free SOCP 1 from (r0, v0) at t = 0 to the pad at `tf`, burning from now, with the
+    /// max-thrust mass expansion; the tests change what they need with struct-update syntax.
+    fn drag_free(veh: Vehicle, r0: [f64; 3], v0: [f64; 3], tf: f64, nodes: usize, stage: Stage) -> Problem {
         let dt = tf / (nodes - 1) as f64;
-        let p = Problem {
-            r0: [0.0, 0.0, 3000.0],
-            v0: [0.0, 0.0, -250.0],
+        Problem {
+            r0,
+            v0,
             w0: None,
             t0: 0.0,
             tf,
@@ -681,8 +677,16 @@ mod tests {
             incidence: None,
             lift: None,
             ignition: 0,
-            stage: Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 },
-        };
+            stage,
+        }
+    }
+
+    /// spec/descendo.md §14.2: the 1-D fuel-optimal landing (no drag, constant g, T ∈ [300, 900]
+    /// kN, Isp 300 s, 28 t from 3000 m at −250 m/s, t_f free). The analytic optimum is one
+    /// min→max switch at 7.313 s, t_f = 16.951 s, 3693.93 kg of propellant.
+    fn one_d(tf: f64, nodes: usize) -> Option<Trajectory> {
+        let veh = Vehicle { mass: 28_000.0, dry_mass: 10_000.0, isp: 300.0, thrust_min: 300e3, thrust_max: 900e3, tilt_max: 0.0, thrust_rate_max: f64::INFINITY };
+        let p = drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -250.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 });
         let cp = p.build().ok()?;
         let s = solve(&cp, 100).ok()?;
         matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then(|| Trajectory::from_solution(&p, &cp.layout, &s.x))
@@ -720,22 +724,9 @@ mod tests {
         let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 150e3, tilt_max: 0.3, thrust_rate_max: f64::INFINITY };
         let nodes = 50;
         let tf = 25.0;
-        let dt = tf / (nodes - 1) as f64;
-        let problem = |vehicle: Vehicle, ignition: usize, z_expansion: Vec<f64>| Problem {
-            r0: [0.0, 0.0, 3000.0],
-            v0: [0.0, 0.0, -100.0],
-            w0: None,
-            t0: 0.0,
-            tf,
-            nodes,
-            vehicle,
-            drag: AffineDrag::none(nodes),
-            z_expansion,
-            v_td: 0.0,
-            incidence: None,
-            lift: None,
-            ignition,
-            stage: Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 },
+        let problem = |vehicle: Vehicle, ignition: usize, z_expansion: Option<Vec<f64>>| {
+            let p = drag_free(vehicle, [0.0, 0.0, 3000.0], [0.0, 0.0, -100.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 });
+            Problem { ignition, z_expansion: z_expansion.unwrap_or(p.z_expansion.clone()), ..p }
         };
         let solved = |p: &Problem| {
             let cp = p.build().unwrap();
@@ -743,15 +734,15 @@ mod tests {
             (s.status, Trajectory::from_solution(p, &cp.layout, &s.x))
         };
         // burning from now at ≥ 60 kN is infeasible
-        let (status, _) = solved(&problem(veh, 0, max_thrust_mass_profile(&veh, nodes, dt)));
+        let (status, _) = solved(&problem(veh, 0, None));
         assert!(!matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved), "{status:?}");
         let relaxed_vehicle = Vehicle { thrust_min: 0.0, ..veh };
-        let (status, relaxed) = solved(&problem(relaxed_vehicle, 0, max_thrust_mass_profile(&relaxed_vehicle, nodes, dt)));
+        let (status, relaxed) = solved(&problem(relaxed_vehicle, 0, None));
         assert_eq!(status, SolverStatus::Solved);
         let k_ig = crate::descendo::guidance::ignition_node(&relaxed, veh.thrust_min);
         assert!(k_ig > 10 && k_ig < nodes - 3, "ignition node {k_ig}");
         let z_e = relaxed.mass.iter().map(|m| (m / veh.mass).ln()).collect();
-        let (status, tr) = solved(&problem(veh, k_ig, z_e));
+        let (status, tr) = solved(&problem(veh, k_ig, Some(z_e)));
         assert_eq!(status, SolverStatus::Solved);
         for k in 0..nodes {
             let thrust = norm(&tr.w[k]) * tr.mass[k];
@@ -782,22 +773,9 @@ mod tests {
         let u = [-v0[0] / speed, -v0[1] / speed, -v0[2] / speed];
         let mut dirs = vec![None; nodes];
         dirs[0] = Some(u);
-        let dt = 40.0 / (nodes - 1) as f64;
         let p = Problem {
-            r0,
-            v0,
-            w0: None,
-            t0: 0.0,
-            tf: 40.0,
-            nodes,
-            vehicle: veh,
-            drag: AffineDrag::none(nodes),
-            z_expansion: max_thrust_mass_profile(&veh, nodes, dt),
-            v_td: 0.0,
             incidence: Some((dirs, 2f64.to_radians().cos())),
-            lift: None,
-            ignition: 0,
-            stage: Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 },
+            ..drag_free(veh, r0, v0, 40.0, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 })
         };
         assert!(u[2].acos().to_degrees() > 60.0);
         let cp = p.build().unwrap();
@@ -814,20 +792,9 @@ mod tests {
         // 1000 m/s down at 500 m: no thrust can stop it.
         let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 3e3, thrust_max: 300e3, tilt_max: 0.7, thrust_rate_max: f64::INFINITY };
         let p = Problem {
-            r0: [0.0, 0.0, 500.0],
-            v0: [0.0, 0.0, -1000.0],
-            w0: None,
-            t0: 0.0,
-            tf: 5.0,
-            nodes: 20,
-            vehicle: veh,
-            drag: AffineDrag::none(20),
             z_expansion: vec![0.0; 20],
             v_td: 0.5,
-            incidence: None,
-            lift: None,
-            ignition: 0,
-            stage: Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 },
+            ..drag_free(veh, [0.0, 0.0, 500.0], [0.0, 0.0, -1000.0], 5.0, 20, Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 })
         };
         let s = solve(&p.build().unwrap(), 100).unwrap();
         assert!(!matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved), "{:?}", s.status);
