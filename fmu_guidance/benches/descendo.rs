@@ -3,9 +3,8 @@
 //! guidance step (SOCP 1 + NP × SOCP 2, acceptance included), median and max over the guidance
 //! steps of a recovery flown from h_s on the guidance's onboard point mass.
 
-use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, Settings, drag_acceleration, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, Settings, fly_onboard, seed_problem, socp2_about};
 use fmu_guidance::descendo::socp::{Trajectory, solve};
-use fmu_guidance::onboard::G0;
 use std::time::Instant;
 
 fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
@@ -51,17 +50,7 @@ fn main() {
             let rep = g.step(&s, &nav);
             steps.push((t0.elapsed().as_secs_f64(), rep.solves, rep.accepted));
             let Some(plan) = g.plan.clone() else { break };
-            for _ in 0..10 {
-                let (thrust, dir) = plan.thrust_command(nav.t + 0.05, nav.mass, s.thrust_min, s.thrust_max);
-                let d = drag_acceleration(&s, &nav.r, &nav.v, nav.mass);
-                let a: [f64; 3] = std::array::from_fn(|i| thrust / nav.mass * dir[i] + d[i] - if i == 2 { G0 } else { 0.0 });
-                for i in 0..3 {
-                    nav.r[i] += 0.1 * nav.v[i] + 0.005 * a[i];
-                    nav.v[i] += 0.1 * a[i];
-                }
-                nav.mass -= thrust / (s.isp * G0) * 0.1;
-                nav.t += 0.1;
-            }
+            fly_onboard(&s, &plan, &mut nav, 1.0);
         }
         let mut times: Vec<f64> = steps.iter().map(|s| s.0).collect();
         times.sort_by(f64::total_cmp);

@@ -1,7 +1,8 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
-use crate::descendo::guidance::{Descendo, Nav, Report, Settings};
+use crate::descendo::guidance::{Descendo, Nav, Report, Settings, plan_frozen};
+use crate::descendo::socp::norm;
 use crate::descendo::lut::Plan;
 use crate::onboard;
 use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
@@ -68,6 +69,7 @@ pub struct Parameters {
     pub flip1_rate: RealVar,
     pub flip2_rate: RealVar,
     pub init_phase: IntegerVar,
+    pub gui_warm_start: BooleanVar,
 }
 
 #[derive(Clone)]
@@ -161,6 +163,12 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
         flip1_rate: real(d, "flip1.rate", sc::FLIP1_RATE_DEG_S, "deg/s", 0.01, 100.0, "pitch rate of the flip after separation")?,
         flip2_rate: real(d, "flip2.rate", sc::FLIP2_RATE_DEG_S, "deg/s", 0.01, 100.0, "pitch rate of the flip to retrograde")?,
         init_phase: int(d, "init.phase", 0, 0.0, 7.0, "phase at the experiment's start time (start mid-mission)")?,
+        // declared last, so the value references of the earlier variables stay as they were
+        gui_warm_start: d.boolean_var(
+            d.real("gui.warm_start", Causality::Parameter, Variability::Fixed)
+                .start(sc::GUI_WARM_START)
+                .describe("above h_P, start the SOCP 2 passes from the held plan (SOCP 1 only when there is none or they fail); false: SOCP 1 seeds every step, as the paper's Fig. 4"),
+        )?,
     })
 }
 
@@ -217,6 +225,7 @@ impl RlvGuidance {
             t_f: io.real(p.t_f),
             pad_alt: io.real(p.rp.alt),
             guidance_period: 1.0 / io.real(p.gui_rate),
+            warm_start: io.boolean(p.gui_warm_start),
             ..Settings::default()
         };
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
@@ -295,8 +304,21 @@ impl RlvGuidance {
                     let h = self.settings.pad_alt + nav.r[2].max(0.0);
                     let speed = nav.v.iter().map(|x| x * x).sum::<f64>().sqrt();
                     let k = 0.5 * onboard::density(h) * speed * speed * onboard::S_REF * onboard::CN_ALPHA;
-                    // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering.
-                    let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * lift[i]);
+                    // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering;
+                    // in the frozen last seconds, plus a PD correction towards the plan's state
+                    // (no replan corrects the open-loop drift there any more), when the stage
+                    // is still near that plan (a stale plan is flown open loop, and the
+                    // terminal descent after t_f finishes the landing).
+                    let (r_p, v_p, _) = plan.state_at(t); // the navigated state is at t
+                    let dr: [f64; 3] = std::array::from_fn(|i| r_p[i] - nav.r[i]);
+                    let dv: [f64; 3] = std::array::from_fn(|i| v_p[i] - nav.v[i]);
+                    let near = norm(&dr) <= FROZEN_TRACK_MAX_M;
+                    let track: [f64; 3] = if near && plan_frozen(&self.settings, &nav) {
+                        std::array::from_fn(|i| FROZEN_KP * dr[i] + FROZEN_KV * dv[i])
+                    } else {
+                        [0.0; 3]
+                    };
+                    let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
                     let (thrust, dir_rp) = crate::descendo::lut::allocate_thrust_and_attitude(force, nav.v, k, self.settings.steering_tilt_max);
                     let thrust = if engine_off { 0.0 } else { thrust.clamp(self.settings.thrust_min, self.settings.thrust_max) };
                     let d = onboard::apply(&self.c_lr, &dir_rp);
@@ -329,6 +351,15 @@ impl RlvGuidance {
         io.set_real(o.plan_touchdown_time, td);
     }
 }
+
+/// Tracking of the frozen plan (`decide`): position and velocity gains [1/s², 1/s] and the
+/// largest position error it is applied at [m]. Assumed: a critically damped loop with a 0.5 s
+/// time constant, well inside the ≈ 3 s the last plan is flown frozen; 10 m, since the RTLS stage
+/// is within about a metre of its last plan there, while a plan held through rejections can be
+/// 100 m away (DRL, t_f = 370 s), where tracking it crashes the landing (−38 m/s).
+const FROZEN_KP: f64 = 4.0;
+const FROZEN_KV: f64 = 4.0;
+const FROZEN_TRACK_MAX_M: f64 = 10.0;
 
 /// Terminal descent after t_f (plan exhausted): velocity and position gains [1/s], [1/s²] and the
 /// largest tilt [rad]. Assumed: a critically damped ≈ 2 s loop, well inside the 1 Hz replanning.

@@ -23,6 +23,10 @@ pub const GUI_ITERATIONS: i32 = 3;
 pub const GUI_H_P_M: f64 = 500.0;
 /// Trust-region weight w_eta (scaled). spec/descendo.md §10.
 pub const GUI_TRUST_WEIGHT: f64 = 1.0;
+/// Start the SOCP 2 passes of a guidance step from the held plan (assumed: the paper's Fig. 4
+/// seeds them with SOCP 1 at every step; the held plan is the previous step's converged
+/// solution, which halves the SOCPs per step and lands closer to t_f — issue #4's notes).
+pub const GUI_WARM_START: bool = true;
 /// Planned thrust bounds [N]. DESIGN.md §6.
 pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;

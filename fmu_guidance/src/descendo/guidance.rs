@@ -23,6 +23,12 @@ pub fn first_step_passes(passes: usize) -> usize {
     passes.max(5)
 }
 
+/// spec/descendo.md §8: the plan is frozen (no more solves) once t_go < 2 s or h < 20 m, where
+/// re-solving with Δt → 0 is ill-conditioned.
+pub fn plan_frozen(s: &Settings, nav: &Nav) -> bool {
+    s.t_f - nav.t < 2.0 || nav.r[2] < 20.0
+}
+
 /// Tunable settings; the defaults are RlvGuidance's start values (`scenario`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -65,6 +71,8 @@ pub struct Settings {
     pub steering_tilt_max: f64,
     /// Guidance period 1/f_gui [s] (an ignition within it is committed).
     pub guidance_period: f64,
+    /// Above h_P, start the SOCP 2 passes from the held plan instead of from SOCP 1.
+    pub warm_start: bool,
 }
 
 impl Default for Settings {
@@ -97,6 +105,7 @@ impl Default for Settings {
             incidence_min_q: 1e3,
             steering_tilt_max: 10f64.to_radians(),
             guidance_period: 1.0 / sc::GUI_RATE_HZ,
+            warm_start: sc::GUI_WARM_START,
         }
     }
 }
@@ -338,7 +347,7 @@ impl Descendo {
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
         let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new() };
         let t_go = s.t_f - nav.t;
-        if self.plan.is_some() && (t_go < 2.0 || nav.r[2] < 20.0) {
+        if self.plan.is_some() && plan_frozen(s, nav) {
             rep.status = 7;
             rep.message = format!("plan frozen (t_go = {t_go:.2} s, h = {:.1} m)", nav.r[2]);
             return rep;
@@ -350,7 +359,7 @@ impl Descendo {
         let first = self.steps == 0;
         self.steps += 1;
         let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.ignited {
-            self.plan_to(s, nav, first, 0, s.thrust_min, &mut rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, &mut rep))
+            self.plan_and_judge(s, nav, first, &mut rep)
         } else {
             self.plan_with_ignition(s, nav, first, &mut rep)
         };
@@ -361,20 +370,36 @@ impl Descendo {
         rep
     }
 
+    /// A plan for a burn from now to t_f, judged. Above h_P with a plan held, the successive
+    /// convexification first starts from that plan (resampled on the new nodes): it is the
+    /// previous step's converged SOCP 2 solution, one or two passes from convergence, where
+    /// SOCP 1's frozen drag and relaxed tilt put its solution ≈ 60 m/s² away from it (`cargo
+    /// bench`). When those passes fail or their solution is rejected, SOCP 1 seeds them afresh.
+    fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        let cold = |g: &mut Self, rep: &mut Report| g.plan_to(s, nav, first, false, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep));
+        if !(s.warm_start && !first && self.plan.is_some() && nav.r[2] > s.h_p) {
+            return cold(self, rep);
+        }
+        match self.plan_to(s, nav, first, true, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, rep)) {
+            Ok(tr) => Ok(tr),
+            Err(warm_why) => cold(self, rep).map_err(|why| format!("from the held plan: {warm_why}; from SOCP 1: {why}")),
+        }
+    }
+
     /// Coast arcs and ignition (spec/descendo.md §7) for an engine whose minimum thrust cannot act
     /// as a coast: a relaxed stage (minimum thrust 0) places the landing burn; its ignition node
     /// k_ig is the first node of the last window with T > ½ T_min; the lossless stage then keeps
     /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
     /// falls within the next guidance period; from then on the engine burns to touchdown.
     fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        let (relaxed, _, relaxed_problem) = self.plan_to(s, nav, first, 0, 0.0, rep).map_err(|e| format!("relaxed stage: {e}"))?;
+        let (relaxed, _, relaxed_problem) = self.plan_to(s, nav, first, false, 0, 0.0, rep).map_err(|e| format!("relaxed stage: {e}"))?;
         let k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
         let lossless = if nav.r[2] > s.h_p {
             // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
             let p = Problem { ignition: k_ig, vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
-            self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), rep).map(|(_, tr)| (tr, "SOCP 2"))
+            self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), false, rep).map(|(_, tr)| (tr, "SOCP 2"))
         } else {
-            self.plan_to(s, nav, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage))
+            self.plan_to(s, nav, false, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage))
         };
         let (tr, stage) = lossless.map_err(|e| format!("lossless stage (ignition at node {k_ig}): {e}"))?;
         let t_ig = tr.t[k_ig];
@@ -405,7 +430,9 @@ impl Descendo {
 
     /// Up to `passes` SOCP 2 passes about `best`, each linearised about the previous one, with the
     /// stopping rule of spec/descendo.md §5. Returns the last problem and its solution.
-    fn socp2_passes(&mut self, s: &Settings, nav: &Nav, mut problem: Problem, mut best: Trajectory, passes: usize, rep: &mut Report) -> Result<(Problem, Trajectory), String> {
+    /// `warm`: `best` is a converged plan of an earlier step, so the first pass may already meet
+    /// the stopping rule (against SOCP 1's solution it never does).
+    fn socp2_passes(&mut self, s: &Settings, nav: &Nav, mut problem: Problem, mut best: Trajectory, passes: usize, warm: bool, rep: &mut Report) -> Result<(Problem, Trajectory), String> {
         for pass in 0..passes {
             problem = socp2_about(s, nav, &problem, &best);
             match self.solve_one(s, &problem, rep) {
@@ -413,7 +440,7 @@ impl Descendo {
                     let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
                     let nu = t.virtual_control;
                     best = t;
-                    if pass > 0 && dw < 0.05 && nu < 0.01 {
+                    if (warm || pass > 0) && dw < 0.05 && nu < 0.01 {
                         break;
                     }
                 }
@@ -428,7 +455,7 @@ impl Descendo {
 
     /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine off before
     /// node `ignition` and the given minimum thrust. Err: why no solution.
-    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, warm: bool, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
         let (nodes, tf) = (s.nodes, s.t_f);
         let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };
         let dt = (tf - nav.t) / (nodes - 1) as f64;
@@ -465,20 +492,29 @@ impl Descendo {
             ignition,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
+        // Above h_P with a plan held, the successive convexification starts from that plan
+        // (resampled on the new nodes): it is the previous step's converged SOCP 2 solution, where
+        // SOCP 1's frozen drag and relaxed tilt put its solution ≈ 60 m/s² away from it
+        // (`cargo bench`). SOCP 1 seeds it only when there is no plan or the warm passes fail.
+        if warm {
+            let held = self.plan.as_ref().ok_or("no held plan to start from")?;
+            let seed = resample(held, nav, &times);
+            return self.socp2_passes(s, nav, problem, seed, s.passes, true, rep).map(|(p, tr)| (tr, "SOCP 2", p));
+        }
         let mut best = match (self.solve_one(s, &problem, rep), &self.plan) {
             (Ok(t), _) => t,
             // SOCP 1 (frozen drag, no steering) can be infeasible where SOCP 2 is not: seed the
             // successive convexification from the held plan instead, above h_P.
-            (Err(_), Some(held)) if nav.r[2] > s.h_p => resample(held, nav, &times),
+            (Err(_), Some(held)) if seeding => resample(held, nav, &times),
             (Err((code, why)), _) => {
                 rep.status = code;
                 return Err(format!("SOCP 1 failed: {why}"));
             }
         };
         let mut stage = "SOCP 1";
-        if nav.r[2] > s.h_p {
+        if seeding {
             let passes = if first { s.passes_first } else { s.passes };
-            (problem, best) = self.socp2_passes(s, nav, problem, best, passes, rep)?;
+            (problem, best) = self.socp2_passes(s, nav, problem, best, passes, false, rep)?;
             stage = "SOCP 2";
         }
         Ok((best, stage, problem))
@@ -525,6 +561,26 @@ impl Descendo {
                 Ok(best)
             }
         }
+    }
+}
+
+/// Fly the guidance's onboard point mass (onboard drag, constant gravity) under a plan's thrust
+/// commands and planned steering for `duration` seconds: steps of 0.1 s, commands held over each
+/// step at its middle, second-order position update. The model of the closed-loop unit tests
+/// and of `cargo bench`.
+pub fn fly_onboard(s: &Settings, plan: &Plan, nav: &mut Nav, duration: f64) {
+    let h = 0.1;
+    for _ in 0..(duration / h).round() as usize {
+        let (thrust, dir) = plan.thrust_command(nav.t + 0.5 * h, nav.mass, s.thrust_min, s.thrust_max);
+        let d = drag_acceleration(s, &nav.r, &nav.v, nav.mass);
+        let l = plan.lift_at(nav.t + 0.5 * h); // steering realised as planned
+        let a: [f64; 3] = std::array::from_fn(|i| thrust / nav.mass * dir[i] + d[i] + l[i] - if i == 2 { G0 } else { 0.0 });
+        for i in 0..3 {
+            nav.r[i] += h * nav.v[i] + 0.5 * h * h * a[i];
+            nav.v[i] += h * a[i];
+        }
+        nav.mass -= thrust / (s.isp * G0) * h;
+        nav.t += h;
     }
 }
 
@@ -634,7 +690,6 @@ mod closed_loop_tests {
         let s = Settings::default();
         let mut g = Descendo::default();
         let mut nav = tests::rtls_at_h_s();
-        let alpha = 1.0 / (s.isp * G0);
         let mut accepted = 0;
         let mut worst: (f64, f64) = (0.0, 0.0);
         for _ in 0..40 {
@@ -649,20 +704,44 @@ mod closed_loop_tests {
             let t_go = s.t_f - nav.t;
             assert!(miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go), "t = {}: held plan misses by {miss} m", nav.t);
             worst = (worst.0.max(miss), worst.1.max(verr));
-            for _ in 0..10 {
-                let (thrust, dir) = plan.thrust_command(nav.t + 0.05, nav.mass, s.thrust_min, s.thrust_max);
-                let d = drag_acceleration(&s, &nav.r, &nav.v, nav.mass);
-                let l = plan.lift_at(nav.t + 0.05); // steering realised as planned
-                let a: [f64; 3] = std::array::from_fn(|i| thrust / nav.mass * dir[i] + d[i] + l[i] - if i == 2 { G0 } else { 0.0 });
-                for i in 0..3 {
-                    nav.r[i] += 0.1 * nav.v[i] + 0.005 * a[i];
-                    nav.v[i] += 0.1 * a[i];
-                }
-                nav.mass -= alpha * thrust * 0.1;
-                nav.t += 0.1;
-            }
+            fly_onboard(&s, &plan, &mut nav, 1.0);
         }
         eprintln!("{accepted} of 40 accepted; worst held-plan replay {:.1} m / {:.2} m/s", worst.0, worst.1);
         assert!(accepted >= 10, "{accepted} of 40 steps accepted");
+    }
+
+    /// The successive convexification started from the held plan (`Settings::warm_start`)
+    /// against the paper's Fig. 4 (SOCP 1 seeds every step): the same recovery flown on the
+    /// onboard model from h_s to t_f under each. The warm start needs under 70 % of the SOCPs,
+    /// burns no more propellant (within 1 %), has at least 90 % of its steps accepted, and is
+    /// within 2 m of the pad at t_f. (Measured: 229 against 439 SOCPs, 494.5 against 543.1 kg,
+    /// 109 and 84 of 114 steps accepted, 1.1 m and 28.5 m above the pad at t_f: SOCP 1's seed,
+    /// ≈ 60 m/s² from the converged plan, leaves three passes short of convergence.)
+    #[test]
+    fn warm_start_flies_the_recovery_on_fewer_socps_and_no_more_propellant() {
+        let fly = |s: &Settings| {
+            let mut g = Descendo::default();
+            let mut nav = tests::rtls_at_h_s();
+            let (mut steps, mut socps, mut accepted) = (0, 0, 0);
+            while nav.t < s.t_f - 0.05 {
+                let rep = g.step(s, &nav);
+                steps += 1;
+                socps += rep.solves;
+                accepted += rep.accepted as usize;
+                let plan = g.plan.clone().expect("a plan");
+                let dt = 1.0f64.min(s.t_f - nav.t);
+                fly_onboard(s, &plan, &mut nav, dt);
+            }
+            eprintln!("warm {}: {steps} steps, {socps} SOCPs, {accepted} accepted; at t_f {:.2} s: r = {:?} m, v = {:?} m/s, propellant {:.1} kg", s.warm_start, nav.t, nav.r, nav.v, RTLS_AT_H_S.mass - nav.mass);
+            (socps, RTLS_AT_H_S.mass - nav.mass, nav, accepted as f64 / steps as f64)
+        };
+        let warm = Settings::default();
+        assert!(warm.warm_start);
+        let (socps_w, prop_w, end_w, accepted_w) = fly(&warm);
+        let (socps_c, prop_c, _, _) = fly(&Settings { warm_start: false, ..warm.clone() });
+        assert!((socps_w as f64) < 0.7 * socps_c as f64, "{socps_w} against {socps_c} SOCPs");
+        assert!(prop_w <= 1.01 * prop_c, "{prop_w:.1} against {prop_c:.1} kg");
+        assert!(accepted_w >= 0.9, "{:.0} % of the steps accepted", accepted_w * 100.0);
+        assert!(norm(&end_w.r) < 2.0, "{:?} m from the pad at t_f", end_w.r);
     }
 }
