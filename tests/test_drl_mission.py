@@ -1,10 +1,11 @@
 """The nominal DRL (examples/scenarios/drl.json) flown closed loop by examples/run_mission.py
 lands within the touchdown criteria of DESIGN.md §8 at the downrange pad (miss ≤ 1 m, |v_z| ≤
-1 m/s, |v_h| ≤ 0.5 m/s, tilt from the pad's vertical ≤ 2°, propellant ≥ 0), with the DRL mission
-shape (no boostback), its open-loop apogee (spec/plant.md §8: 72.07 km) and a descent Q_max at
-or below the unguided 58.5 kPa (the re-entry burn from h_s can only lower it; measured 58.15 kPa).
-Not asserted: touchdown at t_f — about 40 % of the guidance steps are rejected and the terminal
-descent lands the stage ≈ 16 s after t_f (issue #5)."""
+1 m/s, |v_h| ≤ 0.5 m/s, tilt from the pad's vertical ≤ 2°, propellant ≥ 0) and at t_f = 380 s
+(stated tolerance 1 s; measured 380.29 s), with the DRL mission shape (no boostback), its
+open-loop apogee (spec/plant.md §8: 72.07 km) and a descent Q_max at or below the unguided
+58.5 kPa (the re-entry burn from h_s can only lower it; measured 58.50 kPa).
+Not covered: the DRL at a 0.02 s communication step lands within the criteria but 11.5 s after
+t_f (12 steps rejected in the coast before the landing burn, against 6 at 0.01 s; issue #5)."""
 from __future__ import annotations
 
 import pytest
@@ -23,6 +24,12 @@ def test_drl_lands_within_the_touchdown_criteria(report):
     assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
     assert td["propellant_left_kg"] >= 0.0
     assert report["criteria_failures"] == []
+
+
+def test_drl_touches_down_at_t_f(report):
+    td = report["touchdown"]
+    assert td["t_f_s"] == 380.0
+    assert td["time_s"] == pytest.approx(td["t_f_s"], abs=1.0)
 
 
 def test_drl_mission_shape_and_figures(report):

@@ -1,8 +1,8 @@
 """The nominal RTLS flown closed loop by examples/run_mission.py (the README's main job) lands
 within the touchdown criteria of DESIGN.md §8: miss ≤ 1 m, |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s,
-tilt ≤ 2°, propellant ≥ 0. Not asserted: touchdown *at* t_f — the plans of the last ≈ 6 s are
-rejected (the vehicle has fallen behind a last-moment maximum-thrust burn), the held plan stops
-the stage ≈ 14 m up at t_f and the terminal descent lands it at 400.7 s (issue #4)."""
+tilt ≤ 2°, propellant ≥ 0; and touches down at t_f (§8), stated tolerance 1 s (measured 0.28 s
+after it at every communication step: the last plan is tracked to the pad, then the terminal
+descent sets it down from a few decimetres)."""
 from __future__ import annotations
 
 import json
@@ -37,6 +37,12 @@ def test_rtls_lands_within_the_touchdown_criteria(report):
     assert td["vh_m_s"] <= 0.5
     assert td["tilt_deg"] <= 2.0
     assert td["propellant_left_kg"] >= 0.0
+
+
+def test_rtls_touches_down_at_t_f(report):
+    td = report["touchdown"]
+    assert td["t_f_s"] == 390.0 and td["t_f_planned_s"] == 390.0
+    assert td["time_s"] == pytest.approx(td["t_f_s"], abs=1.0)
 
 
 def test_report_has_the_design_sections(report):

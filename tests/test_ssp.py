@@ -122,8 +122,8 @@ def test_libcosim_touchdown_agrees_with_the_master(fmu_paths, master_touchdown):
 def test_simulate_ssp_touchdown_agrees_with_the_master(fmu_paths, master_touchdown):
     """fmpy's simulate_ssp steps plant then guidance and connects after both (a one-step
     difference in when commands arrive). Stated tolerance 1 s, 0.5 m, 0.5 m/s, and it lands within
-    the DESIGN.md §8 criteria as well. Measured: 400.77 s against 400.65 s, miss 0.28 / 0.37 m,
-    v_z −0.48 / −0.48 m/s, v_h 0.12 / 0.15 m/s."""
+    the DESIGN.md §8 criteria as well. Measured: 390.20 s against 390.28 s, miss 0.00 / 0.01 m,
+    v_z −0.09 / −0.15 m/s, v_h 0.00 / 0.02 m/s."""
     res = simulate_ssp(str(fmu_paths["RlvPlant"].parent / "rtls.ssp"), stop_time=TD_STOP, step_size=H)
     hit = np.flatnonzero(res["plant.touchdown"])
     assert hit.size, "simulate_ssp's RTLS run did not touch down"
