@@ -97,6 +97,32 @@ def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
     assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
 
 
+def test_rtls_lands_with_a_60_kN_minimum_thrust_after_a_coast_and_one_ignition(tmp_path):
+    """DESIGN.md §6: a realistic minimum thrust (≥ 60 kN) with true coast arcs and ignition logic
+    (spec/descendo.md §7) must work too. With gui.thrust_min = 60 kN the engine stays off from h_s
+    until one ignition, burns at ≥ 60 kN until the cut-off just above the pad (at that thrust the
+    stage cannot hover), and lands within the criteria at t_f (tolerance 1 s). Measured: engine off
+    276.0–383.4 s, cut-off at 389.9 s, touchdown at 389.96 s, 0.02 m, −0.75 m/s, 0.09 m/s, 1.5°."""
+    import csv
+    sc = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
+    sc["parameters"]["gui.thrust_min"] = 60e3
+    path = tmp_path / "rtls_60kN.json"
+    path.write_text(json.dumps(sc))
+    report = fly(path, tmp_path / "out")
+    td = report["touchdown"]
+    assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
+    assert td["time_s"] == pytest.approx(390.0, abs=1.0)
+    with open(tmp_path / "out" / "history.csv", newline="") as f:
+        recovery = [r for r in csv.DictReader(f) if int(float(r["guidance.phase"])) == 6]
+    thrust = [float(r["guidance.thrust_cmd"]) for r in recovery]
+    switches = [i for i in range(1, len(thrust)) if (thrust[i] > 0) != (thrust[i - 1] > 0)]
+    assert thrust[0] == 0.0 and len(switches) == 2, "off, one ignition, one cut-off"
+    ignition, cut_off = (float(recovery[i]["time"]) for i in switches)
+    assert ignition - float(recovery[0]["time"]) > 60.0          # a real coast arc from h_s
+    assert all(x >= 60e3 for x in thrust[switches[0]:switches[1]])
+    assert td["time_s"] - cut_off < 0.5                          # cut off just above the pad
+
+
 @pytest.mark.parametrize("step", [0.005, 0.02])
 def test_touchdown_does_not_depend_on_the_communication_step(report, tmp_path, step):
     """DESIGN.md §7: results must not change materially at 0.005 or 0.02 s. Stated tolerance:

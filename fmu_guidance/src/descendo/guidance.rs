@@ -370,6 +370,11 @@ impl Descendo {
         rep
     }
 
+    /// Whether this step's successive convexification may start from the held plan.
+    fn warm_startable(&self, s: &Settings, nav: &Nav, first: bool) -> bool {
+        s.warm_start && !first && self.plan.is_some() && nav.r[2] > s.h_p
+    }
+
     /// A plan for a burn from now to t_f, judged. Above h_P with a plan held, the successive
     /// convexification first starts from that plan (resampled on the new nodes): it is the
     /// previous step's converged SOCP 2 solution, one or two passes from convergence, where
@@ -377,7 +382,7 @@ impl Descendo {
     /// bench`). When those passes fail or their solution is rejected, SOCP 1 seeds them afresh.
     fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
         let cold = |g: &mut Self, rep: &mut Report| g.plan_to(s, nav, first, false, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep));
-        if !(s.warm_start && !first && self.plan.is_some() && nav.r[2] > s.h_p) {
+        if !self.warm_startable(s, nav, first) {
             return cold(self, rep);
         }
         match self.plan_to(s, nav, first, true, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, rep)) {
@@ -392,7 +397,14 @@ impl Descendo {
     /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
     /// falls within the next guidance period; from then on the engine burns to touchdown.
     fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        let (relaxed, _, relaxed_problem) = self.plan_to(s, nav, first, false, 0, 0.0, rep).map_err(|e| format!("relaxed stage: {e}"))?;
+        // The relaxed stage starts from the held plan too (see `plan_and_judge`), from SOCP 1
+        // when there is none or those passes fail.
+        let warm = self.warm_startable(s, nav, first);
+        let relaxed = match warm.then(|| self.plan_to(s, nav, first, true, 0, 0.0, rep)) {
+            Some(Ok(r)) => Ok(r),
+            _ => self.plan_to(s, nav, first, false, 0, 0.0, rep),
+        };
+        let (relaxed, _, relaxed_problem) = relaxed.map_err(|e| format!("relaxed stage: {e}"))?;
         let k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
         let lossless = if nav.r[2] > s.h_p {
             // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
