@@ -90,12 +90,13 @@ def lossless_landing(ph: dict, drag, cos_tilt, lift=None, nu=None, node_constrai
 
 def socp1_model(ph: dict):
     """The lossless-convexified fuel-optimal problem of spec/descendo.md §4 with fixed t_f, the
-    frozen drag d[k] = −κ[k] v[k] and −v_relax ≤ v_z[N] ≤ 0. Returns (problem, variables)."""
+    frozen drag d[k] = −κ[k] v[k], −v_relax ≤ v_z[N] ≤ 0 and the stage above the ground, r_z ≥ 0.
+    Returns (problem, variables)."""
     import cvxpy as cp
     kappa = np.array(ph["kappa"]) * TS
     x, cons, _ = lossless_landing(ph, lambda k, r, v, z: -kappa[k] * v[k], lambda k: math.cos(ph["tilt_max"]))
     vz = x["v"][ph["nodes"] - 1, 2]
-    cons += [vz <= 0, vz >= -ph["v_relax"] / V]
+    cons += [vz <= 0, vz >= -ph["v_relax"] / V, x["r"][1:-1, 2] >= 0]
     return cp.Problem(cp.Minimize(-x["z"][-1] - ph["w_vz"] * vz), cons), x
 
 

@@ -24,6 +24,13 @@ def dumps(tmp_path_factory):
     return {k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2")}
 
 
+# The independent cvxpy models are solved at Clarabel-rs's own tolerances (spec/descendo.md §10:
+# 1e-6). At ECOS's 1e-8 defaults the SOCP 2 model stalls at iteration 19 as "optimal_inaccurate",
+# with the same objective (2.7570239 either way).
+TOLERANCES = {"ECOS": {"abstol": 1e-6, "reltol": 1e-6, "feastol": 1e-6},
+              "CLARABEL": {"tol_gap_abs": 1e-6, "tol_gap_rel": 1e-6, "tol_feas": 1e-6}}
+
+
 def matrices(p):
     a = sp.csc_matrix((p["A"]["nzval"], p["A"]["rowval"], p["A"]["colptr"]), shape=(p["m"], p["n"]))
     return np.array(p["q"]), a, np.array(p["b"])
@@ -100,7 +107,7 @@ def test_independent_cvxpy_model_gives_the_same_fuel(dumps, solver):
     from descendo_cvxpy import propellant, socp1_model
     ph = dumps["socp1"]["physics"]
     prob, var = socp1_model(ph)
-    prob.solve(solver=solver)
+    prob.solve(solver=solver, **TOLERANCES[solver])
     assert prob.status == "optimal", prob.status
     fuel = propellant(ph, var["z"].value[-1])
     ours = dumps["socp1"]["clarabel_rs"]["propellant"]
@@ -119,7 +126,7 @@ def test_independent_cvxpy_model_of_socp2_gives_the_same_fuel(dumps, solver):
     from descendo_cvxpy import propellant, socp2_model
     ph = dumps["socp2"]["physics"]
     prob, var = socp2_model(ph)
-    prob.solve(solver=solver)
+    prob.solve(solver=solver, **TOLERANCES[solver])
     assert prob.status == "optimal", prob.status
     rs = dumps["socp2"]["clarabel_rs"]
     assert prob.value == pytest.approx(rs["objective"], rel=1e-3)

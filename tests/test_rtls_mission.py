@@ -102,7 +102,8 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_a_coast_and_one_ignition(t
     (spec/descendo.md §7) must work too. With gui.thrust_min = 60 kN the engine stays off from h_s
     until one ignition, burns at ≥ 60 kN until the cut-off just above the pad (at that thrust the
     stage cannot hover), and lands within the criteria at t_f (tolerance 1 s). Measured: engine off
-    276.0–383.4 s, cut-off at 389.9 s, touchdown at 389.96 s, 0.02 m, −0.75 m/s, 0.09 m/s, 1.5°."""
+    from 276.0 s to one ignition, cut-off within 0.1 s of touchdown at 389.97 s, 0.02 m, −0.73 m/s,
+    0.08 m/s, 1.5°."""
     import csv
     sc = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
     sc["parameters"]["gui.thrust_min"] = 60e3

@@ -405,13 +405,31 @@ impl Descendo {
             _ => self.plan_to(s, nav, first, false, 0, 0.0, rep),
         };
         let (relaxed, _, relaxed_problem) = relaxed.map_err(|e| format!("relaxed stage: {e}"))?;
-        let k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
+        let mut k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
         let lossless = if nav.r[2] > s.h_p {
             // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
             let p = Problem { ignition: k_ig, vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
             self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), false, rep).map(|(_, tr)| (tr, "SOCP 2"))
         } else {
-            self.plan_to(s, nav, false, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage))
+            // Below h_P (SOCP 1 only, a fraction of a second per node): the relaxed burn seldom
+            // starts exactly on a node, and an engine that cannot throttle below T_min has a
+            // narrow window of feasible ignition nodes; try the neighbours of k_ig, nearest first,
+            // then igniting now.
+            let detected = k_ig as i64;
+            let mut out = Err(String::new());
+            let mut tried = Vec::new();
+            for k in [detected, detected - 1, detected + 1, detected - 2, detected + 2, 0] {
+                if k < 0 || k > s.nodes as i64 - 2 || tried.contains(&k) {
+                    continue;
+                }
+                tried.push(k);
+                k_ig = k as usize;
+                out = self.plan_to(s, nav, false, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
+                if out.is_ok() {
+                    break;
+                }
+            }
+            out
         };
         let (tr, stage) = lossless.map_err(|e| format!("lossless stage (ignition at node {k_ig}): {e}"))?;
         let t_ig = tr.t[k_ig];

@@ -277,6 +277,11 @@ impl Problem {
             Stage::Socp1 { v_relax, .. } => {
                 nonneg.row(&[(lay.v(last, 2), 1.0)], 0.0);
                 nonneg.row(&[(lay.v(last, 2), -1.0)], v_relax / V);
+                // above the ground: r_z[k] ≥ 0 (SOCP 2's flight-path cone implies it). Without it a
+                // plan with more time than it needs can fly through the ground and back.
+                for k in 1..last {
+                    nonneg.row(&[(lay.r(k, 2), -1.0)], 0.0);
+                }
             }
             Stage::Socp2 { .. } => zero.row(&[(lay.v(last, 2), 1.0)], -self.v_td / V),
         }
@@ -785,6 +790,28 @@ mod tests {
         let w = tr.w[0];
         let angle = ((w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) / norm(&w)).clamp(-1.0, 1.0).acos().to_degrees();
         assert!(angle <= 2.0 + 1e-3, "first thrust {angle}° from retrograde");
+    }
+
+    /// SOCP 1 keeps the stage above the ground (r_z ≥ 0 at every node). A stage at 5 m falling
+    /// at 30 m/s with 20 s to go cannot stop above the ground (at 600 kN on 10.7 t it needs
+    /// 9.8 m): SOCP 1 is infeasible, where without the bound its plan dips below the pad and climbs
+    /// back (a closed-loop DRL plan went 87 m under it). From 20 m the same stage gets a plan that
+    /// stays above the ground.
+    #[test]
+    fn socp1_plans_stay_above_the_ground() {
+        let veh = Vehicle { mass: 10_700.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 600e3, tilt_max: 0.7, thrust_rate_max: f64::INFINITY };
+        let from = |h: f64| {
+            let p = Problem { drag: AffineDrag::frozen(&[0.04; 50]), ..drag_free(veh, [0.0, 0.0, h], [0.0, 0.0, -30.0], 20.0, 50, Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 }) };
+            let cp = p.build().unwrap();
+            let s = solve(&cp, 100).unwrap();
+            (s.status, Trajectory::from_solution(&p, &cp.layout, &s.x))
+        };
+        let (status, _) = from(5.0);
+        assert!(matches!(status, SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible), "{status:?}");
+        let (status, tr) = from(20.0);
+        assert!(matches!(status, SolverStatus::Solved), "{status:?}");
+        let lowest = tr.r[1..tr.r.len() - 1].iter().map(|r| r[2]).fold(f64::INFINITY, f64::min);
+        assert!(lowest > -1e-3, "{lowest} m");     // the solver's feasibility tolerance (1e-6 km)
     }
 
     #[test]
