@@ -30,6 +30,11 @@ ROOT = Path(__file__).resolve().parent.parent
 # Scaling for conditioning only (the same physics in any units): 1 km, 10 s.
 L, TS = 1000.0, 10.0
 V, A = L / TS, L / TS / TS
+# The independent models are solved at Clarabel-rs's own tolerances (spec/descendo.md §10: 1e-6).
+# At ECOS's 1e-8 defaults the SOCP 2 model stalls at iteration 19 as "optimal_inaccurate", with the
+# same objective.
+TOLERANCES = {"ECOS": {"abstol": 1e-6, "reltol": 1e-6, "feastol": 1e-6},
+              "CLARABEL": {"tol_gap_abs": 1e-6, "tol_gap_rel": 1e-6, "tol_feas": 1e-6}}
 
 
 def lossless_landing(ph: dict, drag, cos_tilt, lift=None, nu=None, node_constraints=None):
@@ -165,7 +170,7 @@ def timed(build, solver: str, runs: int):
     for _ in range(runs):
         t0 = time.perf_counter()
         prob, var = build()
-        prob.solve(solver=solver)
+        prob.solve(solver=solver, **TOLERANCES[solver])
         best = min(best, time.perf_counter() - t0)
         best_solve = min(best_solve, prob.solver_stats.solve_time or math.nan)
         out = (prob, var)

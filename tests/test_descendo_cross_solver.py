@@ -24,13 +24,6 @@ def dumps(tmp_path_factory):
     return {k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2")}
 
 
-# The independent cvxpy models are solved at Clarabel-rs's own tolerances (spec/descendo.md §10:
-# 1e-6). At ECOS's 1e-8 defaults the SOCP 2 model stalls at iteration 19 as "optimal_inaccurate",
-# with the same objective (2.7570239 either way).
-TOLERANCES = {"ECOS": {"abstol": 1e-6, "reltol": 1e-6, "feastol": 1e-6},
-              "CLARABEL": {"tol_gap_abs": 1e-6, "tol_gap_rel": 1e-6, "tol_feas": 1e-6}}
-
-
 def matrices(p):
     a = sp.csc_matrix((p["A"]["nzval"], p["A"]["rowval"], p["A"]["colptr"]), shape=(p["m"], p["n"]))
     return np.array(p["q"]), a, np.array(p["b"])
@@ -104,7 +97,7 @@ def test_independent_cvxpy_model_gives_the_same_fuel(dumps, solver):
     (examples/descendo_cvxpy.py: its own variables, dynamics and bounds, not our matrices) on the
     same physical data gives the same propellant within 0.1 %, and its relaxation is lossless."""
     sys.path.insert(0, str(ROOT / "examples"))
-    from descendo_cvxpy import propellant, socp1_model
+    from descendo_cvxpy import TOLERANCES, propellant, socp1_model
     ph = dumps["socp1"]["physics"]
     prob, var = socp1_model(ph)
     prob.solve(solver=solver, **TOLERANCES[solver])
@@ -123,7 +116,7 @@ def test_independent_cvxpy_model_of_socp2_gives_the_same_fuel(dumps, solver):
     on the same physical data: objective and propellant within 0.1 % (measured: 6e-5 and 7e-5),
     σ = ‖w‖ within 0.01 m/s² wherever the thrust is above its minimum, and no virtual control."""
     sys.path.insert(0, str(ROOT / "examples"))
-    from descendo_cvxpy import propellant, socp2_model
+    from descendo_cvxpy import TOLERANCES, propellant, socp2_model
     ph = dumps["socp2"]["physics"]
     prob, var = socp2_model(ph)
     prob.solve(solver=solver, **TOLERANCES[solver])
