@@ -1,8 +1,8 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
-use crate::descendo::guidance::{Descendo, Nav, Report, Settings, plan_frozen};
-use crate::descendo::socp::norm;
+use crate::descendo::command::recovery_command;
+use crate::descendo::guidance::{Descendo, Nav, Report, Settings};
 use crate::descendo::lut::Plan;
 use crate::onboard;
 use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
@@ -262,106 +262,7 @@ impl RlvGuidance {
             let status = if self.report.accepted { Status::Ok } else { Status::Warning };
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms)", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
-        // Engine cut-off with the ignition logic (an engine that may not throttle below the
-        // stage's weight): once a free fall from here meets the ground at ≤ CUTOFF_IMPACT_SPEED,
-        // the engine is shut down, as a landing-leg contact switch would (at its minimum thrust
-        // the stage would otherwise climb away from a burn that stops it just above the pad).
-        // The impact speed of the fall stays the same as it falls, so the command holds.
-        let ignition_logic = self.settings.thrust_min >= crate::descendo::guidance::IGNITION_LOGIC_THRUST_MIN;
-        let impact_speed = (nav.v[2] * nav.v[2] + 2.0 * onboard::G0 * nav.r[2].max(0.0)).sqrt();
-        if ignition_logic && self.descendo.ignited && impact_speed <= CUTOFF_IMPACT_SPEED {
-            self.command = Command { thrust: 0.0, ..self.command };
-            return;
-        }
-        match &self.descendo.plan {
-            Some(plan) if t_cmd > plan.touchdown_time() => {
-                // The plan is exhausted without touchdown: terminal descent at v_td with the
-                // horizontal position and velocity nulled (a PD law on the onboard model).
-                // Sink rate: v_td near the ground, faster above (h/4 per second).
-                let sink = self.settings.v_td.max(TERMINAL_SINK_PER_M * nav.r[2].max(0.0));
-                let (kv, kp) = (TERMINAL_KV, TERMINAL_KP);
-                let a: [f64; 3] = [
-                    -kp * nav.r[0] - kv * nav.v[0],
-                    -kp * nav.r[1] - kv * nav.v[1],
-                    onboard::G0 + kv * (-sink - nav.v[2]),
-                ];
-                let horizontal = a[0].hypot(a[1]).min(a[2].max(0.0) * TERMINAL_TILT_MAX.tan());
-                let scale = if a[0].hypot(a[1]) > 0.0 { horizontal / a[0].hypot(a[1]) } else { 0.0 };
-                let a = [a[0] * scale, a[1] * scale, a[2].max(0.0)];
-                let thrust = (nav.mass * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()).clamp(self.settings.thrust_min, self.settings.thrust_max);
-                self.command = self.burn_command(thrust, a, nav.r[2]);
-            }
-            Some(plan) => {
-                let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, self.settings.thrust_min, self.settings.thrust_max);
-                // Coast-arc planning (spec/descendo.md §7): where the plan has the engine off, it is
-                // off (below half the minimum thrust; the default 3 kN minimum idles instead).
-                let w = plan.w_at(t_cmd);
-                let engine_off = ignition_logic && nav.mass * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() < 0.5 * self.settings.thrust_min;
-                let thrust = if engine_off { 0.0 } else { thrust };
-                let lift = plan.lift_at(t_cmd);
-                let steering = lift.iter().map(|x| x * x).sum::<f64>().sqrt() > 1e-3;
-                // A coast: the engine off (coast-arc planning), or idling near the minimum thrust;
-                // with the ignition logic, the minimum thrust is a burn.
-                let coast = if ignition_logic { engine_off } else { thrust < crate::descendo::socp::COAST_THRUST_FACTOR * self.settings.thrust_min };
-                if coast && !steering {
-                    // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
-                    // as in the ballistic phase, where the stage has no lift the plan does not model.
-                    let pitch = crate::phases::retrograde_pitch(v_lp, self.command.pitch);
-                    self.command = Command { thrust, roll: PI, pitch, yaw: 0.0, separation: true };
-                } else {
-                    // Realise the planned force with thrust plus the normal force of the tilted
-                    // stage (the plan models drag only).
-                    let h = self.settings.pad_alt + nav.r[2].max(0.0);
-                    let speed = nav.v.iter().map(|x| x * x).sum::<f64>().sqrt();
-                    let k = 0.5 * onboard::density(h) * speed * speed * onboard::S_REF * onboard::CN_ALPHA;
-                    // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering;
-                    // in the frozen last seconds, plus a PD correction towards the plan's state
-                    // (no replan corrects the open-loop drift there any more), when the stage
-                    // is still near that plan (a stale plan is flown open loop, and the
-                    // terminal descent after t_f finishes the landing).
-                    let (r_p, v_p, _) = plan.state_at(t); // the navigated state is at t
-                    let dr: [f64; 3] = std::array::from_fn(|i| r_p[i] - nav.r[i]);
-                    let dv: [f64; 3] = std::array::from_fn(|i| v_p[i] - nav.v[i]);
-                    let near = norm(&dr) <= FROZEN_TRACK_MAX_M;
-                    let mut track: [f64; 3] = if near && plan_frozen(&self.settings, &nav) {
-                        std::array::from_fn(|i| FROZEN_KP * dr[i] + FROZEN_KV * dv[i])
-                    } else {
-                        [0.0; 3]
-                    };
-                    // Its horizontal part tilts the force by at most FROZEN_TRACK_TILT_MAX (near the
-                    // ground, and where the engine cannot throttle below the force asked for, a
-                    // position correction would otherwise tilt the stage for touchdown).
-                    let up = thrust * dir_rp[2] + nav.mass * (lift[2] + track[2]);
-                    let side = track[0].hypot(track[1]);
-                    let side_max = FROZEN_TRACK_TILT_MAX.tan() * up.max(0.0) / nav.mass;
-                    if side > side_max {
-                        track = [track[0] * side_max / side, track[1] * side_max / side, track[2]];
-                    }
-                    let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
-                    let (thrust, dir_rp) = crate::descendo::lut::allocate_thrust_and_attitude(force, nav.v, k, self.settings.steering_tilt_max);
-                    let thrust = if engine_off { 0.0 } else { thrust.clamp(self.settings.thrust_min, self.settings.thrust_max) };
-                    self.command = self.burn_command(thrust, dir_rp, nav.r[2]);
-                }
-            }
-            None => {
-                // No accepted plan yet: coast retrograde with the engine off.
-                self.command = Command { thrust: 0.0, pitch: crate::phases::retrograde_pitch(v_lp, self.command.pitch), ..self.command };
-            }
-        }
-    }
-
-    /// The command for a thrust along `dir` (RP frame, any length) at height `h` above the pad:
-    /// LP-referenced pitch and yaw (yaw held when the thrust is vertical). Below
-    /// LANDING_UPRIGHT_HEIGHT the tilt from the pad's vertical is capped at LANDING_TILT_MAX, so
-    /// the stage touches down upright.
-    fn burn_command(&self, thrust: f64, dir: [f64; 3], h: f64) -> Command {
-        let side = dir[0].hypot(dir[1]);
-        let side_max = LANDING_TILT_MAX.tan() * dir[2].max(0.0);
-        let dir = if h < LANDING_UPRIGHT_HEIGHT && side > side_max { [dir[0] * side_max / side, dir[1] * side_max / side, dir[2]] } else { dir };
-        let d = onboard::apply(&self.c_lr, &dir);
-        let horizontal = d[0].hypot(d[1]);
-        let yaw = if horizontal > 1e-6 { d[1].atan2(d[0]) } else { self.command.yaw };
-        Command { thrust, roll: PI, pitch: d[2].atan2(horizontal), yaw, separation: true }
+        self.command = recovery_command(&self.settings, self.descendo.plan.as_ref(), self.descendo.ignited, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
     fn write_outputs(&self, io: &mut Store) {
@@ -381,39 +282,6 @@ impl RlvGuidance {
         io.set_real(o.plan_touchdown_time, td);
     }
 }
-
-/// Tracking of the frozen plan (`decide`): position and velocity gains [1/s², 1/s] and the
-/// largest position error it is applied at [m]. Assumed: a critically damped loop with a 0.5 s
-/// time constant, well inside the ≈ 3 s the last plan is flown frozen; 10 m, since the RTLS stage
-/// is within about a metre of its last plan there, while a plan held through rejections can be
-/// 100 m away (DRL, t_f = 370 s), where tracking it crashes the landing (−38 m/s).
-const FROZEN_KP: f64 = 4.0;
-const FROZEN_KV: f64 = 4.0;
-const FROZEN_TRACK_MAX_M: f64 = 10.0;
-/// Largest tilt the tracking correction adds [rad]. Assumed: within the 2° touchdown criterion
-/// (DESIGN.md §8) by itself; with 60 kN minimum thrust an uncapped correction of a 0.7 m miss
-/// tilted the stage 16° at touchdown.
-const FROZEN_TRACK_TILT_MAX: f64 = 2.0 * PI / 180.0;
-
-/// Below this height above the pad [m] the commanded thrust tilt is capped at LANDING_TILT_MAX
-/// [rad], so the stage touches down upright. Assumed, from closed-loop runs: with a 60 kN minimum
-/// thrust the plan's last second tilts 2.1° to null the last 0.4 m/s of horizontal speed (the
-/// 2° criterion of DESIGN.md §8 missed); a 1.5° cap over the last 0.5 m lands it at 1.5°, 0.09 m/s;
-/// capping from 5 m, or at 1°, leaves horizontal speed uncorrected (0.33–0.44 m/s at touchdown).
-const LANDING_UPRIGHT_HEIGHT: f64 = 0.5;
-const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
-
-/// Free-fall impact speed below which the engine is cut with the ignition logic [m/s]. Assumed:
-/// within the 1 m/s touchdown criterion (DESIGN.md §8) with margin; a fall from 3 cm at rest.
-const CUTOFF_IMPACT_SPEED: f64 = 0.8;
-
-/// Terminal descent after t_f (plan exhausted): velocity and position gains [1/s], [1/s²] and the
-/// largest tilt [rad]. Assumed: a critically damped ≈ 2 s loop, well inside the 1 Hz replanning.
-const TERMINAL_KV: f64 = 1.0;
-const TERMINAL_KP: f64 = 0.25;
-const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
-/// Terminal sink rate per metre of height [1/s] (above the v_td floor).
-const TERMINAL_SINK_PER_M: f64 = 0.25;
 
 fn idle_report() -> Report {
     Report { status: -1, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: "not run yet".into() }

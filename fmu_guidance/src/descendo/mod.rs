@@ -1,5 +1,6 @@
 //! DESCENDO (the paper's Fig. 4 and §3.3; spec/descendo.md): online two-stage successive
 //! convexification SOCP landing guidance.
+pub mod command;
 pub mod guidance;
 pub mod lut;
 pub mod socp;
