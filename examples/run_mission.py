@@ -250,10 +250,10 @@ def main(argv=None) -> int:
     out = a.out or ROOT / "out" / a.scenario.stem
     out.mkdir(parents=True, exist_ok=True)
     h, stop = scenario["step_size"], scenario["stop_time"]
+    log = open(out / "fmu.log", "w")
     try:
         plant = load(a.fmu_dir / "RlvPlant.fmu", "plant")
         guidance = load(a.fmu_dir / "RlvGuidance.fmu", "guidance")
-        log = open(out / "fmu.log", "w")
         m = Master([plant, guidance], log=log)
         m.initialize(scenario["parameters"], 0.0, stop)
         p_out = [n for n, v in plant.variables.items() if v.causality == "output"]
@@ -278,9 +278,11 @@ def main(argv=None) -> int:
         wall = bar.done()
         m.terminate()
     except MasterError as e:
+        log.close()
         print(f"run_mission: {e}", file=sys.stderr)
         return 2
     except Exception as e:  # an FMU call failed (fmpy raises on status > Warning)
+        log.close()
         print(f"run_mission: FMU call failed: {e}", file=sys.stderr)
         return 3
     with open(out / "history.csv", "w", newline="") as f:

@@ -32,6 +32,29 @@ def fly(scenario: Path, out: Path, *extra: str) -> dict:
     return json.loads((out / "report.json").read_text())
 
 
+def assert_within_the_touchdown_criteria(td: dict | None):
+    """DESIGN.md §8, written here independently of run_mission.py's own check: miss ≤ 1 m,
+    |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°, propellant ≥ 0."""
+    assert td is not None, "no touchdown"
+    assert td["miss_m"] <= 1.0, td
+    assert abs(td["vz_m_s"]) <= 1.0, td
+    assert td["vh_m_s"] <= 0.5, td
+    assert td["tilt_deg"] <= 2.0, td
+    assert td["propellant_left_kg"] >= 0.0, td
+
+
+def assert_same_touchdown(a: dict, b: dict | None):
+    """DESIGN.md §7: results must not change materially with the communication step. Stated
+    tolerance: touchdown time within 0.1 s, miss within 0.2 m, speeds within 0.1 m/s, propellant
+    within 5 kg."""
+    assert b is not None, "no touchdown"
+    assert b["time_s"] == pytest.approx(a["time_s"], abs=0.1)
+    assert b["miss_m"] == pytest.approx(a["miss_m"], abs=0.2)
+    assert b["vz_m_s"] == pytest.approx(a["vz_m_s"], abs=0.1)
+    assert b["vh_m_s"] == pytest.approx(a["vh_m_s"], abs=0.1)
+    assert b["propellant_left_kg"] == pytest.approx(a["propellant_left_kg"], abs=5.0)
+
+
 def pytest_sessionstart(session):
     missing = [str(p) for p in FMUS.values() if not p.exists()]
     if missing:

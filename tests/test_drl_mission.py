@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import ROOT, fly
+from conftest import ROOT, assert_same_touchdown, assert_within_the_touchdown_criteria, fly
 
 
 @pytest.fixture(scope="module")
@@ -19,10 +19,7 @@ def report(tmp_path_factory):
 
 
 def test_drl_lands_within_the_touchdown_criteria(report):
-    td = report["touchdown"]
-    assert td is not None, "no touchdown"
-    assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
-    assert td["propellant_left_kg"] >= 0.0
+    assert_within_the_touchdown_criteria(report["touchdown"])
     assert report["criteria_failures"] == []
 
 
@@ -43,12 +40,5 @@ def test_drl_mission_shape_and_figures(report):
 
 @pytest.mark.parametrize("step", [0.005, 0.02])
 def test_drl_touchdown_does_not_depend_on_the_communication_step(report, tmp_path, step):
-    """DESIGN.md §7, as for the RTLS: touchdown time within 0.1 s, miss within 0.2 m, speeds within
-    0.1 m/s, propellant within 5 kg (measured: 384.17 / 384.17 / 384.18 s, 6389 / 6389 / 6390 kg)."""
-    a, b = report["touchdown"], fly(ROOT / "examples" / "scenarios" / "drl.json", tmp_path, "--step", str(step))["touchdown"]
-    assert b is not None
-    assert b["time_s"] == pytest.approx(a["time_s"], abs=0.1)
-    assert b["miss_m"] == pytest.approx(a["miss_m"], abs=0.2)
-    assert b["vz_m_s"] == pytest.approx(a["vz_m_s"], abs=0.1)
-    assert b["vh_m_s"] == pytest.approx(a["vh_m_s"], abs=0.1)
-    assert b["propellant_left_kg"] == pytest.approx(a["propellant_left_kg"], abs=5.0)
+    """DESIGN.md §7, as for the RTLS (measured: 384.17 / 384.17 / 384.18 s, 6389 / 6389 / 6390 kg)."""
+    assert_same_touchdown(report["touchdown"], fly(ROOT / "examples" / "scenarios" / "drl.json", tmp_path, "--step", str(step))["touchdown"])

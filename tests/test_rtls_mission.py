@@ -6,15 +6,12 @@ descent sets it down from a few decimetres)."""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, fly
-
-
+from conftest import ROOT, assert_same_touchdown, assert_within_the_touchdown_criteria, fly
 
 
 @pytest.fixture(scope="module")
@@ -30,13 +27,7 @@ def report(nominal_dir):
 
 
 def test_rtls_lands_within_the_touchdown_criteria(report):
-    td = report["touchdown"]
-    assert td is not None, "no touchdown"
-    assert td["miss_m"] <= 1.0
-    assert abs(td["vz_m_s"]) <= 1.0
-    assert td["vh_m_s"] <= 0.5
-    assert td["tilt_deg"] <= 2.0
-    assert td["propellant_left_kg"] >= 0.0
+    assert_within_the_touchdown_criteria(report["touchdown"])
 
 
 def test_rtls_touches_down_at_t_f(report):
@@ -92,9 +83,7 @@ def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
     sc["parameters"].update({"wind.turbulence": 2, "wind.seed": 3})
     path = tmp_path / "rtls_dryden.json"
     path.write_text(json.dumps(sc))
-    td = fly(path, tmp_path / "out")["touchdown"]
-    assert td is not None
-    assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
+    assert_within_the_touchdown_criteria(fly(path, tmp_path / "out")["touchdown"])
 
 
 def test_rtls_lands_with_a_60_kN_minimum_thrust_after_a_coast_and_one_ignition(tmp_path):
@@ -111,7 +100,7 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_a_coast_and_one_ignition(t
     path.write_text(json.dumps(sc))
     report = fly(path, tmp_path / "out")
     td = report["touchdown"]
-    assert td["miss_m"] <= 1.0 and abs(td["vz_m_s"]) <= 1.0 and td["vh_m_s"] <= 0.5 and td["tilt_deg"] <= 2.0
+    assert_within_the_touchdown_criteria(td)
     assert td["time_s"] == pytest.approx(390.0, abs=1.0)
     with open(tmp_path / "out" / "history.csv", newline="") as f:
         recovery = [r for r in csv.DictReader(f) if int(float(r["guidance.phase"])) == 6]
@@ -126,15 +115,9 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_a_coast_and_one_ignition(t
 
 @pytest.mark.parametrize("step", [0.005, 0.02])
 def test_touchdown_does_not_depend_on_the_communication_step(report, tmp_path, step):
-    """DESIGN.md §7: results must not change materially at 0.005 or 0.02 s. Stated tolerance:
-    touchdown time within 0.1 s, miss within 0.2 m, speeds within 0.1 m/s, propellant within 5 kg."""
-    a, b = report["touchdown"], fly(ROOT / "examples" / "scenarios" / "rtls.json", tmp_path, "--step", str(step))["touchdown"]
-    assert b is not None
-    assert b["time_s"] == pytest.approx(a["time_s"], abs=0.1)
-    assert b["miss_m"] == pytest.approx(a["miss_m"], abs=0.2)
-    assert b["vz_m_s"] == pytest.approx(a["vz_m_s"], abs=0.1)
-    assert b["vh_m_s"] == pytest.approx(a["vh_m_s"], abs=0.1)
-    assert b["propellant_left_kg"] == pytest.approx(a["propellant_left_kg"], abs=5.0)
+    """DESIGN.md §7: results must not change materially at 0.005 or 0.02 s (tolerances in
+    conftest.assert_same_touchdown)."""
+    assert_same_touchdown(report["touchdown"], fly(ROOT / "examples" / "scenarios" / "rtls.json", tmp_path, "--step", str(step))["touchdown"])
 
 
 def test_criteria_failures_are_named():

@@ -9,26 +9,24 @@ use fmu_guidance::descendo::socp::{ConeProgram, Trajectory, solve};
 use std::time::Instant;
 
 fn run(cp: &ConeProgram, tag: &str, f: impl Fn(DefaultSettingsBuilder<f64>) -> DefaultSettingsBuilder<f64>) {
-    let cones: Vec<SupportedConeT<f64>> = cp.cones.iter().map(|&(k, d)| match k { "zero" => SupportedConeT::ZeroConeT(d), "nonneg" => SupportedConeT::NonnegativeConeT(d), _ => SupportedConeT::SecondOrderConeT(d) }).collect();
-    let mut best = (1e9, 1e9, 0);
-    for _ in 0..5 {
+    let cones = cp.clarabel_cones();
+    let solver = || {
         let mut b = DefaultSettingsBuilder::default();
         b.verbose(false).max_iter(100).tol_gap_abs(1e-6).tol_gap_rel(1e-6).tol_feas(1e-6).presolve_enable(false).max_threads(1);
-        let settings = f(b).build().unwrap();
         let pm = CscMatrix::<f64>::zeros((cp.n, cp.n));
+        DefaultSolver::new(&pm, &cp.q, &cp.a, &cp.b, &cones, f(b).build().unwrap()).unwrap()
+    };
+    let mut best = (1e9, 1e9, 0);
+    for _ in 0..5 {
         let t0 = Instant::now();
-        let mut s = DefaultSolver::new(&pm, &cp.q, &cp.a, &cp.b, &cones, settings).unwrap();
+        let mut s = solver();
         let t1 = Instant::now();
         s.solve();
         let t2 = Instant::now();
         let su = (t1 - t0).as_secs_f64() * 1e3; let so = (t2 - t1).as_secs_f64() * 1e3;
         if su + so < best.0 + best.1 { best = (su, so, s.solution.iterations); }
     }
-    let mut b = DefaultSettingsBuilder::default();
-    b.verbose(false).max_iter(100).tol_gap_abs(1e-6).tol_gap_rel(1e-6).tol_feas(1e-6).presolve_enable(false).max_threads(1);
-    let settings = f(b).build().unwrap();
-    let pm = CscMatrix::<f64>::zeros((cp.n, cp.n));
-    let mut s = DefaultSolver::new(&pm, &cp.q, &cp.a, &cp.b, &cones, settings).unwrap();
+    let mut s = solver();
     s.solve();
     println!("{tag:34} setup {:6.2} ms solve {:6.2} ms  it {}  {:?} obj {:.9} zN {:.9}", best.0, best.1, best.2, s.solution.status, s.solution.obj_val, s.solution.x[cp.layout.z(cp.layout.nodes-1)]);
 }

@@ -100,14 +100,14 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, ignited: bool, nav: &
             // corrects the open-loop drift there any more), when the stage is still near that plan
             // (a stale plan is flown open loop, and the terminal descent after t_f finishes the
             // landing).
-            let (r_p, v_p, _) = plan.state_at(nav.t);
-            let dr: [f64; 3] = std::array::from_fn(|i| r_p[i] - nav.r[i]);
-            let dv: [f64; 3] = std::array::from_fn(|i| v_p[i] - nav.v[i]);
-            let mut track: [f64; 3] = if norm(&dr) <= FROZEN_TRACK_MAX_M && plan_frozen(s, nav) {
-                std::array::from_fn(|i| FROZEN_KP * dr[i] + FROZEN_KV * dv[i])
-            } else {
-                [0.0; 3]
-            };
+            let mut track = [0.0; 3];
+            if plan_frozen(s, nav) {
+                let (r_p, v_p, _) = plan.state_at(nav.t);
+                let dr: [f64; 3] = std::array::from_fn(|i| r_p[i] - nav.r[i]);
+                if norm(&dr) <= FROZEN_TRACK_MAX_M {
+                    track = std::array::from_fn(|i| FROZEN_KP * dr[i] + FROZEN_KV * (v_p[i] - nav.v[i]));
+                }
+            }
             // Its horizontal part tilts the force by at most FROZEN_TRACK_TILT_MAX (near the
             // ground, and where the engine cannot throttle below the force asked for, a position
             // correction would otherwise tilt the stage for touchdown).

@@ -312,6 +312,15 @@ pub fn socp2_about(s: &Settings, nav: &Nav, p: &Problem, best: &Trajectory) -> P
     q
 }
 
+/// What a guidance step's successive convexification starts from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Seed {
+    /// A fresh SOCP 1 (the paper's Fig. 4).
+    Socp1,
+    /// The held plan, resampled on the new nodes (`Settings::warm_start`).
+    HeldPlan,
+}
+
 /// The guidance state across steps.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Descendo {
@@ -375,20 +384,22 @@ impl Descendo {
         s.warm_start && !first && self.plan.is_some() && nav.r[2] > s.h_p
     }
 
-    /// A plan for a burn from now to t_f, judged. Above h_P with a plan held, the successive
-    /// convexification first starts from that plan (resampled on the new nodes): it is the
+    /// Run `attempt` seeded from the held plan where `warm_startable` allows, and seeded by SOCP 1
+    /// where it does not or when that attempt fails (Err names both reasons). The held plan is the
     /// previous step's converged SOCP 2 solution, one or two passes from convergence, where
     /// SOCP 1's frozen drag and relaxed tilt put its solution ≈ 60 m/s² away from it (`cargo
-    /// bench`). When those passes fail or their solution is rejected, SOCP 1 seeds them afresh.
-    fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        let cold = |g: &mut Self, rep: &mut Report| g.plan_to(s, nav, first, false, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep));
+    /// bench`).
+    fn held_plan_then_socp1<T>(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report, attempt: impl Fn(&mut Self, Seed, &mut Report) -> Result<T, String>) -> Result<T, String> {
         if !self.warm_startable(s, nav, first) {
-            return cold(self, rep);
+            return attempt(self, Seed::Socp1, rep);
         }
-        match self.plan_to(s, nav, first, true, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| self.judge(s, nav, tr, stage, rep)) {
-            Ok(tr) => Ok(tr),
-            Err(warm_why) => cold(self, rep).map_err(|why| format!("from the held plan: {warm_why}; from SOCP 1: {why}")),
-        }
+        attempt(self, Seed::HeldPlan, rep).or_else(|warm_why| attempt(self, Seed::Socp1, rep).map_err(|why| format!("from the held plan: {warm_why}; from SOCP 1: {why}")))
+    }
+
+    /// A plan for a burn from now to t_f, judged; a rejected warm-started solution is retried from
+    /// SOCP 1.
+    fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep)))
     }
 
     /// Coast arcs and ignition (spec/descendo.md §7) for an engine whose minimum thrust cannot act
@@ -397,13 +408,7 @@ impl Descendo {
     /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
     /// falls within the next guidance period; from then on the engine burns to touchdown.
     fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        // The relaxed stage starts from the held plan too (see `plan_and_judge`), from SOCP 1
-        // when there is none or those passes fail.
-        let warm = self.warm_startable(s, nav, first);
-        let relaxed = match warm.then(|| self.plan_to(s, nav, first, true, 0, 0.0, rep)) {
-            Some(Ok(r)) => Ok(r),
-            _ => self.plan_to(s, nav, first, false, 0, 0.0, rep),
-        };
+        let relaxed = self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, 0, 0.0, rep));
         let (relaxed, _, relaxed_problem) = relaxed.map_err(|e| format!("relaxed stage: {e}"))?;
         let mut k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
         let lossless = if nav.r[2] > s.h_p {
@@ -424,7 +429,7 @@ impl Descendo {
                 }
                 tried.push(k);
                 k_ig = k as usize;
-                out = self.plan_to(s, nav, false, false, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
+                out = self.plan_to(s, nav, false, Seed::Socp1, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
                 if out.is_ok() {
                     break;
                 }
@@ -484,8 +489,9 @@ impl Descendo {
     }
 
     /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine off before
-    /// node `ignition` and the given minimum thrust. Err: why no solution.
-    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, warm: bool, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
+    /// node `ignition` and the given minimum thrust; with `Seed::HeldPlan`, the SOCP 2 passes
+    /// about the held plan instead of SOCP 1. Err: why no solution.
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, seed: Seed, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
         let (nodes, tf) = (s.nodes, s.t_f);
         let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };
         let dt = (tf - nav.t) / (nodes - 1) as f64;
@@ -522,14 +528,10 @@ impl Descendo {
             ignition,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
-        // Above h_P with a plan held, the successive convexification starts from that plan
-        // (resampled on the new nodes): it is the previous step's converged SOCP 2 solution, where
-        // SOCP 1's frozen drag and relaxed tilt put its solution ≈ 60 m/s² away from it
-        // (`cargo bench`). SOCP 1 seeds it only when there is no plan or the warm passes fail.
-        if warm {
+        if seed == Seed::HeldPlan {
             let held = self.plan.as_ref().ok_or("no held plan to start from")?;
-            let seed = resample(held, nav, &times);
-            return self.socp2_passes(s, nav, problem, seed, s.passes, true, rep).map(|(p, tr)| (tr, "SOCP 2", p));
+            let start = resample(held, nav, &times);
+            return self.socp2_passes(s, nav, problem, start, s.passes, true, rep).map(|(p, tr)| (tr, "SOCP 2", p));
         }
         let mut best = match (self.solve_one(s, &problem, rep), &self.plan) {
             (Ok(t), _) => t,

@@ -498,15 +498,7 @@ pub const REFINE: bool = false;
 /// Solver settings (spec/descendo.md §10: 1e-6 tolerances; verbosity off; no presolve so the
 /// structure is what we built; no time limit, for determinism).
 pub fn solve(p: &ConeProgram, max_iter: u32) -> Result<Solved, String> {
-    let cones: Vec<SupportedConeT<f64>> = p
-        .cones
-        .iter()
-        .map(|&(k, d)| match k {
-            "zero" => SupportedConeT::ZeroConeT(d),
-            "nonneg" => SupportedConeT::NonnegativeConeT(d),
-            _ => SupportedConeT::SecondOrderConeT(d),
-        })
-        .collect();
+    let cones = p.clarabel_cones();
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(max_iter)
@@ -607,6 +599,18 @@ pub fn norm(v: &[f64; 3]) -> f64 {
 }
 
 impl ConeProgram {
+    /// The cones in Clarabel's types, in row order.
+    pub fn clarabel_cones(&self) -> Vec<SupportedConeT<f64>> {
+        self.cones
+            .iter()
+            .map(|&(k, d)| match k {
+                "zero" => SupportedConeT::ZeroConeT(d),
+                "nonneg" => SupportedConeT::NonnegativeConeT(d),
+                _ => SupportedConeT::SecondOrderConeT(d),
+            })
+            .collect()
+    }
+
     /// The problem data as JSON (CSC arrays), for solving the same problem with other solvers.
     pub fn to_json(&self) -> String {
         let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
