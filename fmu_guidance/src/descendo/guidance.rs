@@ -3,7 +3,7 @@
 //! and the look-up table that the commands are interpolated from.
 
 use super::lut::Plan;
-use super::socp::{AffineDrag, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm, solve};
+use super::socp::{AffineDrag, BurnSchedule, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm, solve};
 use crate::onboard::{self, G0};
 use crate::scenario as sc;
 use clarabel::solver::SolverStatus;
@@ -291,7 +291,7 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
         v_td: s.v_td,
         incidence: None,
         lift: None,
-        ignition: 0,
+        burns: BurnSchedule::always(s.nodes),
         stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
     }
 }
@@ -399,7 +399,7 @@ impl Descendo {
     /// A plan for a burn from now to t_f, judged; a rejected warm-started solution is retried from
     /// SOCP 1.
     fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, 0, s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep)))
+        self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep)))
     }
 
     /// Coast arcs and ignition (spec/descendo.md §7) for an engine whose minimum thrust cannot act
@@ -408,12 +408,12 @@ impl Descendo {
     /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
     /// falls within the next guidance period; from then on the engine burns to touchdown.
     fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        let relaxed = self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, 0, 0.0, rep));
+        let relaxed = self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), 0.0, rep));
         let (relaxed, _, relaxed_problem) = relaxed.map_err(|e| format!("relaxed stage: {e}"))?;
         let mut k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
         let lossless = if nav.r[2] > s.h_p {
             // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
-            let p = Problem { ignition: k_ig, vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
+            let p = Problem { burns: BurnSchedule::ignition_at(s.nodes, k_ig), vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
             self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), false, rep).map(|(_, tr)| (tr, "SOCP 2"))
         } else {
             // Below h_P (SOCP 1 only, a fraction of a second per node): the relaxed burn seldom
@@ -429,7 +429,7 @@ impl Descendo {
                 }
                 tried.push(k);
                 k_ig = k as usize;
-                out = self.plan_to(s, nav, false, Seed::Socp1, k_ig, s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
+                out = self.plan_to(s, nav, false, Seed::Socp1, BurnSchedule::ignition_at(s.nodes, k_ig), s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
                 if out.is_ok() {
                     break;
                 }
@@ -491,7 +491,7 @@ impl Descendo {
     /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine off before
     /// node `ignition` and the given minimum thrust; with `Seed::HeldPlan`, the SOCP 2 passes
     /// about the held plan instead of SOCP 1. Err: why no solution.
-    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, seed: Seed, ignition: usize, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, seed: Seed, burns: BurnSchedule, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
         let (nodes, tf) = (s.nodes, s.t_f);
         let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };
         let dt = (tf - nav.t) / (nodes - 1) as f64;
@@ -525,7 +525,7 @@ impl Descendo {
             // a ballistic or stale one is not (its final nodes are far from vertical): SOCP 2 only.
             incidence: None,
             lift: None,
-            ignition,
+            burns,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
         if seed == Seed::HeldPlan {

@@ -94,10 +94,9 @@ pub struct Problem {
     /// acceleration R[k] [m/s²] that tilting the base-first stage can produce (its normal force
     /// net of the tilted thrust). Adds ℓ[k] ⊥ u[k], ‖ℓ[k]‖ ≤ R[k], to the acceleration.
     pub lift: Option<Vec<([f64; 3], f64)>>,
-    /// Ignition node k_ig (spec/descendo.md §7): the engine is off (w = σ = 0) at the nodes before
-    /// it and burns within the full lossless bounds from it on, the burn time counted from it.
-    /// 0: burning from now.
-    pub ignition: usize,
+    /// The nodes the engine burns at (spec/descendo.md §7): off (w = σ = 0) outside the burn
+    /// windows, within the full lossless bounds inside them.
+    pub burns: BurnSchedule,
     pub stage: Stage,
 }
 
@@ -156,6 +155,77 @@ impl Layout {
     }
 }
 
+/// The engine's burn windows over the nodes of a horizon (spec/descendo.md §7): the engine is off
+/// between windows and burns within the lossless bounds inside them. One window from node 0 is
+/// the paper's single burn; a later start is a coast then an ignition; two windows are DRL's
+/// re-entry burn, cut-off and landing burn (DESIGN.md §5). The last window always ends at the
+/// last node (the landing burn brakes to touchdown).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BurnSchedule {
+    on: Vec<bool>,
+}
+
+impl BurnSchedule {
+    /// Burning at every node.
+    pub fn always(nodes: usize) -> Self {
+        BurnSchedule { on: vec![true; nodes] }
+    }
+
+    /// Off before node `ignition`, burning from it on.
+    pub fn ignition_at(nodes: usize, ignition: usize) -> Self {
+        BurnSchedule { on: (0..nodes).map(|k| k >= ignition).collect() }
+    }
+
+    /// Burning at the nodes of the half-open windows `starts[i]..ends[i]`; the last window is
+    /// extended to the last node.
+    pub fn windows(nodes: usize, windows: &[(usize, usize)]) -> Self {
+        let mut on = vec![false; nodes];
+        for (i, &(a, b)) in windows.iter().enumerate() {
+            let b = if i + 1 == windows.len() { nodes } else { b.min(nodes) };
+            on[a.min(nodes)..b].iter_mut().for_each(|x| *x = true);
+        }
+        BurnSchedule { on }
+    }
+
+    pub fn nodes(&self) -> usize {
+        self.on.len()
+    }
+
+    pub fn is_on(&self, k: usize) -> bool {
+        self.on[k]
+    }
+
+    /// The burn windows as half-open node ranges, in time order.
+    pub fn burn_windows(&self) -> Vec<(usize, usize)> {
+        let mut out: Vec<(usize, usize)> = Vec::new();
+        for k in 0..self.on.len() {
+            match (self.on[k], out.last_mut()) {
+                (true, Some(w)) if w.1 == k => w.1 = k + 1,
+                (true, _) => out.push((k, k + 1)),
+                _ => {}
+            }
+        }
+        out
+    }
+
+    /// The first node the engine is lit at after being off (None: burning from node 0, or never).
+    pub fn first_ignition(&self) -> Option<usize> {
+        self.burn_windows().into_iter().map(|w| w.0).find(|&k| k > 0)
+    }
+
+    /// Burn time at node k for the mass bounds [s]: (t⁺, t⁻). t⁺ counts every interval the
+    /// trapezoidal mass update burns in (a half interval on each side of a window), the most the
+    /// engine can have burnt by node k; t⁻ takes one interval less per ignition after a coast
+    /// (spec/descendo.md §7's t⁺/t⁻ shift), the least.
+    pub fn burn_time(&self, k: usize, dt: f64) -> (f64, f64) {
+        let full = (0..k).filter(|&j| self.on[j] && self.on[j + 1]).count() as f64;
+        let halves = (0..k).filter(|&j| self.on[j] != self.on[j + 1]).count() as f64;
+        let ignitions = (0..k).filter(|&j| !self.on[j] && self.on[j + 1]).count() as f64;
+        let t = full * dt;
+        (t + halves * 0.5 * dt, (t + (halves - 2.0 * ignitions) * 0.5 * dt).max(0.0))
+    }
+}
+
 /// Rows of one cone block: entries (row, col, value) with local row numbers, and b.
 #[derive(Debug, Default)]
 struct Block {
@@ -179,8 +249,7 @@ fn bound_terms(p: &Problem, k: usize, dt: f64) -> (f64, f64, f64, f64, f64) {
     let veh = &p.vehicle;
     let alpha = 1.0 / (veh.isp * crate::onboard::G0);
     let (rho1, rho2) = (veh.thrust_min / veh.mass, veh.thrust_max / veh.mass);
-    let t = k.saturating_sub(p.ignition) as f64 * dt;
-    let (t_plus, t_minus) = if p.ignition > 0 { (t + 0.5 * dt, (t - 0.5 * dt).max(0.0)) } else { (t, t) };
+    let (t_plus, t_minus) = p.burns.burn_time(k, dt);
     let z_min = (veh.dry_mass / veh.mass).ln();
     let z_lo = (1.0 - alpha * rho2 * t_plus).max(1e-9).ln().max(z_min);
     let z_hi = (1.0 - alpha * rho1 * t_minus).max(1e-9).ln();
@@ -288,17 +357,18 @@ impl Problem {
         // --- thrust bounds, pointing, mass bounds per node
         let cos_tilt = veh.tilt_max.cos();
         let mut lower_cones = Vec::new();
-        if self.ignition >= nn - 1 {
-            return Err(format!("ignition node {} leaves no burn in {nn} nodes", self.ignition));
+        let burns = &self.burns;
+        if burns.nodes() != nn || !burns.is_on(nn - 1) || !burns.is_on(nn - 2) {
+            return Err(format!("burn schedule {:?} does not end in a landing burn of {nn} nodes", burns.burn_windows()));
         }
-        for k in 0..self.ignition {
+        for k in (0..nn).filter(|&k| !burns.is_on(k)) {
             // engine off: w = 0, σ = 0
             for i in 0..3 {
                 zero.row(&[(lay.w(k, i), 1.0)], 0.0);
             }
             zero.row(&[(lay.sigma(k), 1.0)], 0.0);
         }
-        for k in self.ignition..nn {
+        for k in (0..nn).filter(|&k| burns.is_on(k)) {
             let (z_lo, z_hi, z_e, mu1, mu2) = bound_terms(self, k, dt);
             // σ ≤ μ2 (1 − (z − z_e))
             nonneg.row(&[(lay.sigma(k), 1.0), (lay.z(k), mu2)], mu2 * (1.0 + z_e));
@@ -333,7 +403,7 @@ impl Problem {
             }
         }
         // --- ‖w‖ ≤ σ
-        for k in self.ignition..nn {
+        for k in (0..nn).filter(|&k| burns.is_on(k)) {
             let mut c = Block::default();
             c.row(&[(lay.sigma(k), -1.0)], 0.0);
             for i in 0..3 {
@@ -358,7 +428,7 @@ impl Problem {
         // --- thrust rate ‖w[k+1] − w[k]‖ ≤ ẇ_max Δt, with ẇ_max = Ṫ_max / m_now
         if veh.thrust_rate_max.is_finite() {
             let wdot = veh.thrust_rate_max / veh.mass * dt / A;
-            if let (Some(w0), 0) = (self.w0, self.ignition) {
+            if let (Some(w0), true) = (self.w0, burns.is_on(0)) {
                 let mut c = Block::default();
                 c.row(&[], wdot);
                 for i in 0..3 {
@@ -366,7 +436,7 @@ impl Problem {
                 }
                 socs.push(c);
             }
-            for k in self.ignition..nn - 1 {
+            for k in (0..nn - 1).filter(|&k| burns.is_on(k) && burns.is_on(k + 1)) {
                 let mut c = Block::default();
                 c.row(&[], wdot);
                 for i in 0..3 {
@@ -685,7 +755,7 @@ mod tests {
             v_td: 0.0,
             incidence: None,
             lift: None,
-            ignition: 0,
+            burns: BurnSchedule::always(nodes),
             stage,
         }
     }
@@ -735,7 +805,7 @@ mod tests {
         let tf = 25.0;
         let problem = |vehicle: Vehicle, ignition: usize, z_expansion: Option<Vec<f64>>| {
             let p = drag_free(vehicle, [0.0, 0.0, 3000.0], [0.0, 0.0, -100.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 });
-            Problem { ignition, z_expansion: z_expansion.unwrap_or(p.z_expansion.clone()), ..p }
+            Problem { burns: BurnSchedule::ignition_at(nodes, ignition), z_expansion: z_expansion.unwrap_or(p.z_expansion.clone()), ..p }
         };
         let solved = |p: &Problem| {
             let cp = p.build().unwrap();
