@@ -32,6 +32,37 @@ def fly(scenario: Path, out: Path, *extra: str) -> dict:
     return json.loads((out / "report.json").read_text())
 
 
+def scenario_with(name: str, parameters: dict, tmp_path: Path) -> Path:
+    """examples/scenarios/<name>.json with some parameters changed, written under tmp_path."""
+    import json
+    sc = json.loads((ROOT / "examples" / "scenarios" / f"{name}.json").read_text())
+    sc["parameters"].update(parameters)
+    path = tmp_path / f"{name}_{'_'.join(f'{k}={v}' for k, v in parameters.items())}.json"
+    path.write_text(json.dumps(sc))
+    return path
+
+
+def recovery_burns(history: Path) -> tuple[list[tuple[float, float]], list[float]]:
+    """The recovery phase's burns from a history: (ignition, cut-off) times of each run of
+    non-zero commanded thrust (a burn still lit at the end of the history ends there), and the
+    commanded thrusts while lit."""
+    import csv
+    with open(history, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if int(float(r["guidance.phase"])) == 6]
+    t = [float(r["time"]) for r in rows]
+    thrust = [float(r["guidance.thrust_cmd"]) for r in rows]
+    burns, start = [], None
+    for i, x in enumerate(thrust):
+        if x > 0 and start is None:
+            start = t[i]
+        elif x == 0 and start is not None:
+            burns.append((start, t[i]))
+            start = None
+    if start is not None:
+        burns.append((start, t[-1]))
+    return burns, [x for x in thrust if x > 0]
+
+
 def assert_within_the_touchdown_criteria(td: dict | None):
     """DESIGN.md §8, written here independently of run_mission.py's own check: miss ≤ 1 m,
     |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°, propellant ≥ 0."""

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, assert_same_touchdown, assert_within_the_touchdown_criteria, fly
+from conftest import ROOT, assert_same_touchdown, assert_within_the_touchdown_criteria, fly, recovery_burns, scenario_with
 
 
 @pytest.fixture(scope="module")
@@ -79,38 +79,27 @@ def test_same_scenario_same_seed_is_bit_identical(nominal_dir, tmp_path):
 
 def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
     """Moderate Dryden turbulence (MIL-F-8785C, frozen altitude field, wind.seed = 3)."""
-    sc = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
-    sc["parameters"].update({"wind.turbulence": 2, "wind.seed": 3})
-    path = tmp_path / "rtls_dryden.json"
-    path.write_text(json.dumps(sc))
+    path = scenario_with("rtls", {"wind.turbulence": 2, "wind.seed": 3}, tmp_path)
     assert_within_the_touchdown_criteria(fly(path, tmp_path / "out")["touchdown"])
 
 
-def test_rtls_lands_with_a_60_kN_minimum_thrust_after_a_coast_and_one_ignition(tmp_path):
+def test_rtls_lands_with_a_60_kN_minimum_thrust_after_coast_arcs(tmp_path):
     """DESIGN.md §6: a realistic minimum thrust (≥ 60 kN) with true coast arcs and ignition logic
-    (spec/descendo.md §7) must work too. With gui.thrust_min = 60 kN the engine stays off from h_s
-    until one ignition, burns at ≥ 60 kN until the cut-off just above the pad (at that thrust the
-    stage cannot hover), and lands within the criteria at t_f (tolerance 1 s). Measured: engine off
-    from 276.0 s to one ignition, cut-off within 0.1 s of touchdown at 389.97 s, 0.02 m, −0.73 m/s,
-    0.08 m/s, 1.5°."""
-    import csv
-    sc = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
-    sc["parameters"]["gui.thrust_min"] = 60e3
-    path = tmp_path / "rtls_60kN.json"
-    path.write_text(json.dumps(sc))
-    report = fly(path, tmp_path / "out")
-    td = report["touchdown"]
+    (spec/descendo.md §7) must work too. With gui.thrust_min = 60 kN the engine is off at h_s,
+    lights at most twice (descendo::ignition::MAX_RECOVERY_BURNS; the relaxed plan asks for a
+    short re-entry burn), never burns below 60 kN, is cut just above the pad (at that thrust the
+    stage cannot hover), and the stage lands within the criteria at t_f (tolerance 1 s).
+    Measured: a re-entry burn 297.0–306.6 s, coast, landing burn from 386.7 s, touchdown at
+    390.04 s, 0.02 m, −0.67 m/s, 0.08 m/s, 1.33°, 478 kg of recovery propellant."""
+    out = tmp_path / "out"
+    td = fly(scenario_with("rtls", {"gui.thrust_min": 60e3}, tmp_path), out)["touchdown"]
     assert_within_the_touchdown_criteria(td)
     assert td["time_s"] == pytest.approx(390.0, abs=1.0)
-    with open(tmp_path / "out" / "history.csv", newline="") as f:
-        recovery = [r for r in csv.DictReader(f) if int(float(r["guidance.phase"])) == 6]
-    thrust = [float(r["guidance.thrust_cmd"]) for r in recovery]
-    switches = [i for i in range(1, len(thrust)) if (thrust[i] > 0) != (thrust[i - 1] > 0)]
-    assert thrust[0] == 0.0 and len(switches) == 2, "off, one ignition, one cut-off"
-    ignition, cut_off = (float(recovery[i]["time"]) for i in switches)
-    assert ignition - float(recovery[0]["time"]) > 60.0          # a real coast arc from h_s
-    assert all(x >= 60e3 for x in thrust[switches[0]:switches[1]])
-    assert td["time_s"] - cut_off < 0.5                          # cut off just above the pad
+    burns, lit = recovery_burns(out / "history.csv")
+    assert 1 <= len(burns) <= 2, burns
+    assert burns[0][0] > 276.0 + 10.0, burns                      # a real coast arc from h_s
+    assert all(x >= 60e3 for x in lit)
+    assert td["time_s"] - burns[-1][1] < 0.5, burns              # cut off just above the pad
 
 
 @pytest.mark.parametrize("step", [0.005, 0.02])

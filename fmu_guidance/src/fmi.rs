@@ -3,6 +3,7 @@
 
 use crate::descendo::command::recovery_command;
 use crate::descendo::guidance::{Descendo, Nav, Report, Settings};
+use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
 use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
@@ -262,7 +263,7 @@ impl RlvGuidance {
             let status = if self.report.accepted { Status::Ok } else { Status::Warning };
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms)", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
-        self.command = recovery_command(&self.settings, self.descendo.plan.as_ref(), self.descendo.ignited, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
+        self.command = recovery_command(&self.settings, self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
     fn write_outputs(&self, io: &mut Store) {
@@ -369,7 +370,8 @@ impl Model for RlvGuidance {
         w.f64(self.report.solve_time);
         w.u32(self.descendo.solves);
         w.u32(self.descendo.steps);
-        w.bool(self.descendo.ignited);
+        w.bool(self.descendo.burns.landing);
+        w.u32(self.descendo.burns.lit);
         w.bool(self.descendo.plan.is_some());
         if let Some(p) = &self.descendo.plan {
             w.f64s(&p.t);
@@ -389,7 +391,10 @@ impl Model for RlvGuidance {
         let iterations = r.u32()?;
         let solve_time = r.f64()?;
         let (solves, steps) = (r.u32()?, r.u32()?);
-        let ignited = r.bool()?;
+        let burns = Burns { landing: r.bool()?, lit: r.u32()? };
+        if burns.lit > MAX_RECOVERY_BURNS {
+            return Err(StateError(format!("{} recovery burns in state, at most {MAX_RECOVERY_BURNS}", burns.lit)));
+        }
         let plan = if r.bool()? {
             let n = r.u64()? as usize;
             let mut t = Vec::with_capacity(n);
@@ -416,7 +421,7 @@ impl Model for RlvGuidance {
         self.next_solve = f[6];
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
-        self.descendo = Descendo { plan, solves, steps, ignited };
+        self.descendo = Descendo { plan, solves, steps, burns };
         self.configured = false;
         Ok(())
     }

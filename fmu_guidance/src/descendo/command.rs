@@ -4,7 +4,8 @@
 //! and the terminal descent once the plan is exhausted. Plain Rust; the FMI adapter only calls
 //! `recovery_command`.
 
-use super::guidance::{IGNITION_LOGIC_THRUST_MIN, Nav, Settings, plan_frozen};
+use super::guidance::{Nav, Settings, plan_frozen};
+use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
 use super::socp::{COAST_THRUST_FACTOR, norm};
 use crate::onboard;

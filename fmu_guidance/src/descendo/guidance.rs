@@ -2,6 +2,7 @@
 //! above h_P, NP passes of SOCP 2 (drag linearised about the previous iterate), acceptance tests,
 //! and the look-up table that the commands are interpolated from.
 
+use super::ignition::{Burns, IGNITION_LOGIC_THRUST_MIN, burn_schedule, with_landing_burn_from};
 use super::lut::Plan;
 use super::socp::{AffineDrag, BurnSchedule, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm, solve};
 use crate::onboard::{self, G0};
@@ -327,21 +328,8 @@ pub struct Descendo {
     pub plan: Option<Plan>,
     pub solves: u32,
     pub steps: u32,
-    /// The landing burn has been committed (coast-arc planning only, see `plan_with_ignition`).
-    pub ignited: bool,
-}
-
-/// At or above this planned minimum thrust [N] the engine cannot idle through the coast (DESIGN.md
-/// §6: the default 3 kN acts as a coast; a realistic ≥ 60 kN does not), and DESCENDO plans coast
-/// arcs with an ignition node (spec/descendo.md §7). Assumed: 10 kN, 0.2 m/s² on the 5 t stage.
-pub const IGNITION_LOGIC_THRUST_MIN: f64 = 10e3;
-
-/// Ignition node of a relaxed-stage trajectory (spec/descendo.md §7): the first node of the last
-/// window of nodes whose thrust exceeds half the minimum thrust (0 when the whole horizon burns).
-pub fn ignition_node(tr: &Trajectory, thrust_min: f64) -> usize {
-    let burning = |k: usize| norm(&tr.w[k]) * tr.mass[k] > 0.5 * thrust_min;
-    let Some(last) = (0..tr.w.len()).rev().find(|&k| burning(k)) else { return 0 };
-    (0..=last).rev().take_while(|&k| burning(k)).last().unwrap_or(0)
+    /// The burns committed so far (coast-arc planning only, see `plan_burns`).
+    pub burns: Burns,
 }
 
 impl Descendo {
@@ -367,10 +355,10 @@ impl Descendo {
         }
         let first = self.steps == 0;
         self.steps += 1;
-        let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.ignited {
+        let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.burns.landing {
             self.plan_and_judge(s, nav, first, &mut rep)
         } else {
-            self.plan_with_ignition(s, nav, first, &mut rep)
+            self.plan_burns(s, nav, first, &mut rep)
         };
         match outcome {
             Ok(tr) => self.plan = Some(Plan::from_trajectory(&tr)),
@@ -402,25 +390,28 @@ impl Descendo {
         self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep)))
     }
 
-    /// Coast arcs and ignition (spec/descendo.md §7) for an engine whose minimum thrust cannot act
-    /// as a coast: a relaxed stage (minimum thrust 0) places the landing burn; its ignition node
-    /// k_ig is the first node of the last window with T > ½ T_min; the lossless stage then keeps
-    /// the engine off before k_ig and within [T_min, T_max] from it. Ignition is committed once it
-    /// falls within the next guidance period; from then on the engine burns to touchdown.
-    fn plan_with_ignition(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+    /// Coast arcs and ignitions (spec/descendo.md §7) for an engine whose minimum thrust cannot
+    /// act as a coast: a relaxed stage (minimum thrust 0) places the burns; its windows with
+    /// T > ½ T_min, as many as the engine may still light (`ignition::burn_schedule`), become the
+    /// lossless stage's schedule, engine off outside them and within [T_min, T_max] inside. An
+    /// ignition is committed once it falls within the next guidance period; once the engine is in
+    /// the plan's last window, it burns to touchdown.
+    fn plan_burns(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        // the engine burns now when a committed burn is under way in the held plan
+        let burning_now = self.burns.lit > 0 && self.plan.as_ref().is_some_and(|p| nav.mass * norm(&p.w_at(nav.t)) > 0.5 * s.thrust_min);
         let relaxed = self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), 0.0, rep));
         let (relaxed, _, relaxed_problem) = relaxed.map_err(|e| format!("relaxed stage: {e}"))?;
-        let mut k_ig = ignition_node(&relaxed, s.thrust_min).min(s.nodes - 2);
+        let mut burns = burn_schedule(&relaxed, s.thrust_min, self.burns.windows_left(burning_now), burning_now);
         let lossless = if nav.r[2] > s.h_p {
-            // 2–4 SOCP 2 passes about the relaxed solution, engine off before k_ig
-            let p = Problem { burns: BurnSchedule::ignition_at(s.nodes, k_ig), vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
+            // 2–4 SOCP 2 passes about the relaxed solution, engine off outside the windows
+            let p = Problem { burns: burns.clone(), vehicle: Vehicle { thrust_min: s.thrust_min, ..relaxed_problem.vehicle }, ..relaxed_problem };
             self.socp2_passes(s, nav, p, relaxed, s.passes.clamp(2, 4), false, rep).map(|(_, tr)| (tr, "SOCP 2"))
         } else {
             // Below h_P (SOCP 1 only, a fraction of a second per node): the relaxed burn seldom
             // starts exactly on a node, and an engine that cannot throttle below T_min has a
-            // narrow window of feasible ignition nodes; try the neighbours of k_ig, nearest first,
-            // then igniting now.
-            let detected = k_ig as i64;
+            // narrow window of feasible ignition nodes; try the neighbours of the landing burn's
+            // start, nearest first, then burning from now.
+            let detected = burns.burn_windows().last().map_or(0, |w| w.0) as i64;
             let mut out = Err(String::new());
             let mut tried = Vec::new();
             for k in [detected, detected - 1, detected + 1, detected - 2, detected + 2, 0] {
@@ -428,21 +419,25 @@ impl Descendo {
                     continue;
                 }
                 tried.push(k);
-                k_ig = k as usize;
-                out = self.plan_to(s, nav, false, Seed::Socp1, BurnSchedule::ignition_at(s.nodes, k_ig), s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
+                let candidate = if k == 0 { BurnSchedule::always(s.nodes) } else { with_landing_burn_from(&burns, k as usize) };
+                out = self.plan_to(s, nav, false, Seed::Socp1, candidate.clone(), s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
+                burns = candidate;
                 if out.is_ok() {
                     break;
                 }
             }
             out
         };
-        let (tr, stage) = lossless.map_err(|e| format!("lossless stage (ignition at node {k_ig}): {e}"))?;
-        let t_ig = tr.t[k_ig];
+        let windows = burns.burn_windows();
+        let (tr, stage) = lossless.map_err(|e| format!("lossless stage (burns at nodes {windows:?}): {e}"))?;
         let tr = self.judge(s, nav, tr, stage, rep)?;
-        rep.message = format!("{} — ignition at {t_ig:.2} s", rep.message);
-        if t_ig - nav.t < s.guidance_period {
-            self.ignited = true;
-            rep.message.push_str(" (committed)");
+        let span = |w: &(usize, usize)| format!("{:.2}–{:.2} s", tr.t[w.0], tr.t[w.1 - 1]);
+        rep.message = format!("{} — burns {}", rep.message, windows.iter().map(span).collect::<Vec<_>>().join(", "));
+        if let Some(t_ig) = self.burns.commit(&burns, &tr.t, nav.t, s.guidance_period, burning_now) {
+            rep.message.push_str(&format!(" (ignition at {t_ig:.2} s committed)"));
+        }
+        if self.burns.landing {
+            rep.message.push_str(" (landing burn)");
         }
         Ok(tr)
     }

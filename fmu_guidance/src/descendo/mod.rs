@@ -2,5 +2,6 @@
 //! convexification SOCP landing guidance.
 pub mod command;
 pub mod guidance;
+pub mod ignition;
 pub mod lut;
 pub mod socp;

@@ -818,7 +818,7 @@ mod tests {
         let relaxed_vehicle = Vehicle { thrust_min: 0.0, ..veh };
         let (status, relaxed) = solved(&problem(relaxed_vehicle, 0, None));
         assert_eq!(status, SolverStatus::Solved);
-        let k_ig = crate::descendo::guidance::ignition_node(&relaxed, veh.thrust_min);
+        let k_ig = crate::descendo::ignition::ignition_node(&relaxed, veh.thrust_min);
         assert!(k_ig > 10 && k_ig < nodes - 3, "ignition node {k_ig}");
         let z_e = relaxed.mass.iter().map(|m| (m / veh.mass).ln()).collect();
         let (status, tr) = solved(&problem(veh, k_ig, Some(z_e)));
@@ -837,6 +837,68 @@ mod tests {
         assert!(norm(&tr.r[last]) < 1e-6 * L && norm(&tr.v[last]) < 1e-6 * V);
         // the lossless burn costs at least the relaxed one, and not much more (one node of timing)
         assert!(tr.propellant() >= relaxed.propellant() - 0.5 && tr.propellant() < 1.1 * relaxed.propellant());
+    }
+
+    /// The burn times of the mass bounds (spec/descendo.md §7's t⁺/t⁻) for a re-entry burn on
+    /// nodes 0–2, a coast, and a landing burn from node 6 (Δt = 1 s): t⁺ counts the full
+    /// intervals plus a half at each window edge, t⁻ one interval less per ignition after a coast.
+    #[test]
+    fn burn_times_count_half_intervals_at_the_window_edges() {
+        let b = BurnSchedule::windows(10, &[(0, 3), (6, 10)]);
+        assert_eq!(b.burn_windows(), vec![(0, 3), (6, 10)]);
+        assert_eq!(b.first_ignition(), Some(6));
+        assert_eq!(b.burn_time(2, 1.0), (2.0, 2.0));
+        assert_eq!(b.burn_time(6, 1.0), (3.0, 2.0)); // 2 full + 2 halves; one ignition
+        assert_eq!(b.burn_time(9, 1.0), (6.0, 5.0));
+        // the single ignition of spec §7: t⁺ = t + Δt/2, t⁻ = t − Δt/2 from the ignition node
+        let one = BurnSchedule::ignition_at(10, 4);
+        assert_eq!(one.burn_time(4, 1.0), (0.5, 0.0));
+        assert_eq!(one.burn_time(7, 1.0), (3.5, 2.5));
+        assert_eq!(BurnSchedule::always(10).burn_time(7, 1.0), (7.0, 7.0));
+        assert_eq!(BurnSchedule::always(10).first_ignition(), None);
+    }
+
+    /// Two burns (DRL's re-entry burn, cut-off and landing burn, DESIGN.md §5) on the vertical
+    /// landing of `coast_then_ignition_lands_within_the_thrust_bounds`: a 1.8 s burn from now, a
+    /// coast, then the landing burn from the relaxed stage's ignition node. The lossless stage
+    /// keeps the engine off between the windows and within [T_min, T_max] inside them, lands at
+    /// rest, and the trapezoidal mass update across both window edges stays within the bounds.
+    #[test]
+    fn reentry_burn_cut_off_and_landing_burn_stay_within_the_thrust_bounds() {
+        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 150e3, tilt_max: 0.3, thrust_rate_max: f64::INFINITY };
+        let (nodes, tf) = (50, 25.0);
+        let base = drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -100.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 });
+        let solved = |p: &Problem| {
+            let cp = p.build().unwrap();
+            let s = solve(&cp, 100).unwrap();
+            (s.status, Trajectory::from_solution(p, &cp.layout, &s.x))
+        };
+        let (status, relaxed) = solved(&Problem { vehicle: Vehicle { thrust_min: 0.0, ..veh }, ..base.clone() });
+        assert_eq!(status, SolverStatus::Solved);
+        let k_ig = crate::descendo::ignition::ignition_node(&relaxed, veh.thrust_min);
+        let burns = BurnSchedule::windows(nodes, &[(0, 4), (k_ig, nodes)]);
+        let z_e = relaxed.mass.iter().map(|m| (m / veh.mass).ln()).collect();
+        let (status, tr) = solved(&Problem { burns: burns.clone(), z_expansion: z_e, ..base.clone() });
+        assert_eq!(status, SolverStatus::Solved, "windows {:?}", burns.burn_windows());
+        for k in 0..nodes {
+            let thrust = norm(&tr.w[k]) * tr.mass[k];
+            if burns.is_on(k) {
+                assert!(thrust > 0.99 * veh.thrust_min && thrust < 1.001 * veh.thrust_max, "node {k}: {thrust} N");
+                assert!(tr.sigma[k] - norm(&tr.w[k]) < 1e-3, "node {k}: not lossless");
+            } else {
+                assert!(thrust < 1.0 && tr.sigma[k].abs() < 1e-6, "node {k}: {thrust} N in the coast");
+                if !burns.is_on(k - 1) {
+                    assert!((tr.mass[k] - tr.mass[k - 1]).abs() < 1e-3, "node {k}: mass changes in the coast");
+                }
+            }
+        }
+        let last = nodes - 1;
+        assert!(norm(&tr.r[last]) < 1e-6 * L && norm(&tr.v[last]) < 1e-6 * V);
+        // the first burn is not free: it costs at least its t⁺ (3.5 intervals, 1.8 s) at the
+        // minimum thrust
+        let first_burn = veh.mass - tr.mass[4];
+        let t_burn = burns.burn_time(4, base.dt()).0;
+        assert!(first_burn >= 60e3 * t_burn / (veh.isp * crate::onboard::G0) * 0.99, "{first_burn} kg in {t_burn} s");
     }
 
     /// A shallow re-entry: the retrograde direction is 62° from vertical, beyond the 45° tilt bound.
