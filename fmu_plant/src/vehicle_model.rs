@@ -466,7 +466,7 @@ mod tests {
     fn touchdown_freezes_the_state_at_ground_contact() {
         let cfg = config(AttitudeMode::Perfect, 0.01);
         let aero = AeroData::shipped();
-        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 20.0), v_rp: Vector3::new(0.0, 0.0, -10.0), roll: 0.0, pitch: 1.5707963, yaw: 0.0, propellant: 500.0, separated: true };
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 20.0), v_rp: Vector3::new(0.0, 0.0, -10.0), roll: 0.0, pitch: std::f64::consts::FRAC_PI_2, yaw: 0.0, propellant: 500.0, separated: true };
         let mut p = Plant::new(&cfg, init, 0.0).unwrap();
         let mut t = 0.0;
         while p.touchdown.is_none() && t < 10.0 {

@@ -56,7 +56,10 @@ impl Description {
         if !is_c_identifier(info.model_identifier) {
             return Err(format!("modelIdentifier '{}' is not a C identifier", info.model_identifier));
         }
-        if !(info.step_size > 0.0) || !(info.stop_time > info.start_time) {
+        // negated so that a NaN fails the check
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+        let bad_experiment = !(info.step_size > 0.0) || !(info.stop_time > info.start_time);
+        if bad_experiment {
             return Err("DefaultExperiment needs stepSize > 0 and stopTime > startTime".into());
         }
         let mut categories: Vec<String> = STANDARD_CATEGORIES.iter().map(|(n, _)| n.to_string()).collect();
@@ -71,10 +74,10 @@ impl Description {
         for v in &variables {
             slot_counts[v.base_type as usize] = slot_counts[v.base_type as usize].max(v.slot + 1);
             max_vr = max_vr.max(v.value_reference as usize);
-            if let Some(u) = &v.unit {
-                if units::lookup(u).is_none() {
-                    return Err(format!("variable '{}': unit '{u}' is not in units::KNOWN_UNITS", v.name));
-                }
+            if let Some(u) = &v.unit
+                && units::lookup(u).is_none()
+            {
+                return Err(format!("variable '{}': unit '{u}' is not in units::KNOWN_UNITS", v.name));
             }
         }
         let mut vr_index = vec![None; max_vr + 1];

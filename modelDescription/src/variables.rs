@@ -258,15 +258,10 @@ pub fn check_variable(v: &Variable) -> Result<(), DeclError> {
         return err("the independent variable must be Real".into());
     }
     let allowed = allowed_initials(v.causality, v.variability);
-    if let Some(i) = v.initial {
-        if !allowed.contains(&i) {
-            return err(format!(
-                "initial={} is not allowed for causality={}, variability={}",
-                i.as_str(),
-                v.causality.as_str(),
-                v.variability.as_str()
-            ));
-        }
+    if let Some(i) = v.initial
+        && !allowed.contains(&i)
+    {
+        return err(format!("initial={} is not allowed for causality={}, variability={}", i.as_str(), v.causality.as_str(), v.variability.as_str()));
     }
     let needs_start = v.causality == Causality::Input
         || matches!(v.effective_initial(), Some(Initial::Exact | Initial::Approx));
@@ -290,15 +285,18 @@ pub fn check_variable(v: &Variable) -> Result<(), DeclError> {
             }
         }
     }
-    if (v.min.is_some() || v.max.is_some() || v.unit.is_some()) && v.base_type != BaseType::Real {
-        if v.unit.is_some() || v.base_type != BaseType::Integer {
-            return err("unit/min/max are declared only on Real (min/max also on Integer) variables".into());
-        }
+    if (v.min.is_some() || v.max.is_some() || v.unit.is_some())
+        && v.base_type != BaseType::Real
+        && (v.unit.is_some() || v.base_type != BaseType::Integer)
+    {
+        return err("unit/min/max are declared only on Real (min/max also on Integer) variables".into());
     }
-    if let (Some(lo), Some(hi)) = (v.min, v.max) {
-        if !(lo <= hi) {
-            return err(format!("min {lo} > max {hi}"));
-        }
+    // negated so that a NaN bound fails the check
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    if let (Some(lo), Some(hi)) = (v.min, v.max)
+        && !(lo <= hi)
+    {
+        return err(format!("min {lo} > max {hi}"));
     }
     if !v.depends_on.is_empty() && v.causality != Causality::Output {
         return err("only outputs declare direct-feedthrough dependencies".into());

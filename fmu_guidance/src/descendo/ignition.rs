@@ -105,7 +105,7 @@ impl Burns {
     /// Returns the committed ignition time, if any.
     pub fn commit(&mut self, schedule: &BurnSchedule, times: &[f64], t_now: f64, period: f64, burning_now: bool) -> Option<f64> {
         let windows = schedule.burn_windows();
-        let Some(&(start, _)) = windows.first() else { return None };
+        let &(start, _) = windows.first()?;
         let mut ignition = None;
         if !burning_now && times[start] - t_now < period {
             self.lit += 1;

@@ -73,6 +73,7 @@ mod tests {
     /// spec/plant.md §5 sample values (CD / CL / x_CP), from the independent prototype; they
     /// print 3–4 significant digits, so each is held to half a unit of its last digit.
     #[test]
+    #[allow(clippy::approx_constant)] // 0.318 is a table value of spec/plant.md §5, not 1/π
     fn sample_values_of_spec_plant_5() {
         let d = AeroData::shipped();
         let cases = [

@@ -201,6 +201,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::approx_constant)] // 3.14159: just short of π on purpose (roll and pitch near the wrap)
     fn angles_round_trip_including_the_boostback_attitude() {
         for (r, p, y) in [(3.14159, 1.5, 0.0), (3.0, 3.14159, 0.0), (0.3, -0.4, 0.2), (3.0, 0.5, -0.7), (1.0, 2.5, 0.3)] {
             let (r2_, p2, y2) = angles_from_c_bl(&c_bl(r, p, y));

@@ -10,7 +10,7 @@ use super::{Described, InstanceContext, Model, StepResult};
 use crate::store::Store;
 use crate::variables::{BaseType, OutOfRange, Variable};
 use std::collections::HashSet;
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// How the exported symbols reach the (lazily built, cached) description of their model.
@@ -438,13 +438,13 @@ unsafe fn instantiate_inner<M: Model>(
     let resource_dir = match super::uri::resource_dir_from_uri(uri) {
         Ok(Some(p)) => Some(p),
         Ok(None) => {
-            let p = super::uri::resource_dir_from_library(described as *const c_void);
+            let p = super::uri::resource_dir_from_library(described as usize);
             log.debug(&format!("fmi2Instantiate: no fmuResourceLocation given; using {p:?} next to the binary"));
             p
         }
         Err(e) => {
             log.warning(&format!("fmi2Instantiate: {e}; falling back to the resources next to the binary"));
-            super::uri::resource_dir_from_library(described as *const c_void)
+            super::uri::resource_dir_from_library(described as usize)
         }
     };
     let ctx = InstanceContext { instance_name: name.clone(), resource_dir, visible: visible != FMI2_FALSE };
@@ -945,11 +945,12 @@ pub fn do_step<M: Model>(c: Fmi2Component, tc: f64, h: f64, _no_set_prior: Fmi2B
             i.log.status(Status::Error, &format!("fmi2DoStep: expected currentCommunicationPoint = {}, got {tc}", i.time));
             return Status::Error;
         }
-        if let Some(stop) = i.stop_time {
-            if tc + h > stop && !time_close(tc + h, stop) {
-                i.log.status(Status::Error, &format!("fmi2DoStep: a step to {} would pass stopTime = {stop}", tc + h));
-                return Status::Error;
-            }
+        if let Some(stop) = i.stop_time
+            && tc + h > stop
+            && !time_close(tc + h, stop)
+        {
+            i.log.status(Status::Error, &format!("fmi2DoStep: a step to {} would pass stopTime = {stop}", tc + h));
+            return Status::Error;
         }
         if i.dirty {
             i.model.calculate_values(&mut i.store, &i.log);

@@ -56,8 +56,9 @@ pub fn resource_dir_from_uri(uri: Option<&str>) -> Result<Option<PathBuf>, Strin
     Ok(Some(PathBuf::from(decoded)))
 }
 
-/// `<unzipped fmu>/resources` located from the path of the shared object containing `addr`.
-pub fn resource_dir_from_library(addr: *const libc::c_void) -> Option<PathBuf> {
+/// `<unzipped fmu>/resources` located from the path of the shared object containing the code
+/// address `addr` (an address only: dladdr looks it up in the loader's tables, nothing reads it).
+pub fn resource_dir_from_library(addr: usize) -> Option<PathBuf> {
     let mut info = libc::Dl_info {
         dli_fname: std::ptr::null(),
         dli_fbase: std::ptr::null_mut(),
@@ -65,7 +66,7 @@ pub fn resource_dir_from_library(addr: *const libc::c_void) -> Option<PathBuf> {
         dli_saddr: std::ptr::null_mut(),
     };
     // SAFETY: dladdr only reads the loader's tables; `info` is a valid out-pointer.
-    let ok = unsafe { libc::dladdr(addr, &mut info) };
+    let ok = unsafe { libc::dladdr(addr as *const libc::c_void, &mut info) };
     if ok == 0 || info.dli_fname.is_null() {
         return None;
     }
