@@ -7,13 +7,12 @@
 
 use fmu_guidance::descendo::guidance::{Nav, Settings, replay, seed_problem, socp2_about};
 use fmu_guidance::descendo::ignition::{burn_schedule, relaxed_burn_windows};
-use fmu_guidance::descendo::socp::{BurnSchedule, Problem, Trajectory, Vehicle, norm, solve};
+use fmu_guidance::descendo::socp::{BurnSchedule, Problem, Trajectory, Vehicle, norm};
 
 fn solved(p: &Problem) -> Result<Trajectory, String> {
-    let cp = p.build()?;
-    let s = solve(&cp, 100)?;
-    match s.status {
-        clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved => Ok(Trajectory::from_solution(p, &cp.layout, &s.x)),
+    let (sol, tr) = p.solve_trajectory(100)?;
+    match sol.status {
+        clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved => Ok(tr),
         other => Err(format!("{other:?}")),
     }
 }

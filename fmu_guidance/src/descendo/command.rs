@@ -46,11 +46,12 @@ pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
 pub const TERMINAL_SINK_PER_M: f64 = 0.25;
 
 /// The command for the interval whose middle is `t_cmd`, from the navigated state `nav` (RP frame,
-/// at the communication point), the accepted plan, whether ignition is committed, the LP-frame
-/// velocity (for the retrograde attitude), the RP → LP rotation and the previous command (whose
-/// attitude is held where the thrust direction leaves it undefined).
+/// at the communication point), the accepted plan, whether the landing burn is committed (coast-arc
+/// planning, `ignition::Burns::landing`), the LP-frame velocity (for the retrograde attitude), the
+/// RP → LP rotation and the previous command (whose attitude is held where the thrust direction
+/// leaves it undefined).
 #[allow(clippy::too_many_arguments)]
-pub fn recovery_command(s: &Settings, plan: Option<&Plan>, ignited: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> Command {
+pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> Command {
     // Engine cut-off with the ignition logic (an engine that may not throttle below the stage's
     // weight): once a free fall from here meets the ground at ≤ CUTOFF_IMPACT_SPEED, the engine
     // is shut down, as a landing-leg contact switch would (at its minimum thrust the stage would
@@ -58,7 +59,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, ignited: bool, nav: &
     // fall stays the same as it falls, so the command holds.
     let ignition_logic = s.thrust_min >= IGNITION_LOGIC_THRUST_MIN;
     let impact_speed = (nav.v[2] * nav.v[2] + 2.0 * onboard::G0 * nav.r[2].max(0.0)).sqrt();
-    if ignition_logic && ignited && impact_speed <= CUTOFF_IMPACT_SPEED {
+    if ignition_logic && landing_burn && impact_speed <= CUTOFF_IMPACT_SPEED {
         return Command { thrust: 0.0, ..*previous };
     }
     match plan {
@@ -169,7 +170,7 @@ mod tests {
         let at = |h: f64, vz: f64| Nav { t: 105.0, r: [0.0, 0.0, h], v: [0.0, 0.0, vz], mass: 4600.0 };
         // 1 cm at rest: a free fall meets the pad at 0.44 m/s, within the 0.8 m/s cut-off
         assert_eq!(recovery_command(&s, Some(&p), true, &at(0.01, 0.0), 105.005, [0.0; 3], &IDENTITY, &PREVIOUS).thrust, 0.0);
-        // 1 m at rest (4.4 m/s) or not yet ignited: the engine burns at or above its minimum
+        // 1 m at rest (4.4 m/s) or the landing burn not yet committed: the engine burns at or above its minimum
         assert!(recovery_command(&s, Some(&p), true, &at(1.0, 0.0), 105.005, [0.0; 3], &IDENTITY, &PREVIOUS).thrust >= 60e3);
         assert!(recovery_command(&s, Some(&p), false, &at(0.01, 0.0), 105.005, [0.0; 3], &IDENTITY, &PREVIOUS).thrust >= 60e3);
         // an engine that can idle (the 3 kN default) is never cut

@@ -4,7 +4,7 @@
 
 use super::ignition::{Burns, IGNITION_LOGIC_THRUST_MIN, burn_schedule, with_landing_burn_from};
 use super::lut::Plan;
-use super::socp::{AffineDrag, BurnSchedule, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm, solve};
+use super::socp::{AffineDrag, BurnSchedule, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm};
 use crate::onboard::{self, G0};
 use crate::scenario as sc;
 use clarabel::solver::SolverStatus;
@@ -419,7 +419,7 @@ impl Descendo {
                     continue;
                 }
                 tried.push(k);
-                let candidate = if k == 0 { BurnSchedule::always(s.nodes) } else { with_landing_burn_from(&burns, k as usize) };
+                let candidate = with_landing_burn_from(&burns, k as usize);
                 out = self.plan_to(s, nav, false, Seed::Socp1, candidate.clone(), s.thrust_min, rep).map(|(tr, stage, _)| (tr, stage));
                 burns = candidate;
                 if out.is_ok() {
@@ -444,8 +444,7 @@ impl Descendo {
 
     /// Build and solve one problem; Err((status code, why)).
     fn solve_one(&mut self, s: &Settings, p: &Problem, rep: &mut Report) -> Result<Trajectory, (i32, String)> {
-        let cp = p.build().map_err(|e| (6, e))?;
-        let sol = solve(&cp, s.max_iter).map_err(|e| (6, e))?;
+        let (sol, tr) = p.solve_trajectory(s.max_iter).map_err(|e| (6, e))?;
         rep.iterations += sol.iterations;
         rep.solve_time += sol.solve_time;
         rep.solves += 1;
@@ -455,7 +454,7 @@ impl Descendo {
             return Err((code, format!("{:?}", sol.status)));
         }
         rep.status = code;
-        Ok(Trajectory::from_solution(p, &cp.layout, &sol.x))
+        Ok(tr)
     }
 
     /// Up to `passes` SOCP 2 passes about `best`, each linearised about the previous one, with the
@@ -483,9 +482,9 @@ impl Descendo {
         Ok((problem, best))
     }
 
-    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine off before
-    /// node `ignition` and the given minimum thrust; with `Seed::HeldPlan`, the SOCP 2 passes
-    /// about the held plan instead of SOCP 1. Err: why no solution.
+    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine burning on
+    /// the windows of `burns` and the given minimum thrust; with `Seed::HeldPlan`, the SOCP 2
+    /// passes about the held plan instead of SOCP 1. Err: why no solution.
     fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, seed: Seed, burns: BurnSchedule, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
         let (nodes, tf) = (s.nodes, s.t_f);
         let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };

@@ -72,7 +72,7 @@ pub fn burn_schedule(tr: &Trajectory, thrust_min: f64, windows_left: u32, lit: b
 
 /// The schedule with its landing burn starting at node `k` instead (the ignition-node search
 /// below h_P); the earlier windows are kept, and a landing burn reaching back into them merges
-/// with them.
+/// with them (from node 0: burning throughout).
 pub fn with_landing_burn_from(schedule: &BurnSchedule, k: usize) -> BurnSchedule {
     let mut w = schedule.burn_windows();
     let nodes = schedule.nodes();

@@ -208,11 +208,6 @@ impl BurnSchedule {
         out
     }
 
-    /// The first node the engine is lit at after being off (None: burning from node 0, or never).
-    pub fn first_ignition(&self) -> Option<usize> {
-        self.burn_windows().into_iter().map(|w| w.0).find(|&k| k > 0)
-    }
-
     /// Burn time at node k for the mass bounds [s]: (t⁺, t⁻). t⁺ counts every interval the
     /// trapezoidal mass update burns in (a half interval on each side of a window), the most the
     /// engine can have burnt by node k; t⁻ takes one interval less per ignition after a coast
@@ -241,10 +236,9 @@ impl Block {
     }
 }
 
-/// Thrust-bound data at one burn node (spec/descendo.md §4, §7): (z_lo, z_hi, z_e, μ1, μ2). The burn
-/// time runs from the ignition node; after a coast the bounds use t⁺ = t + Δt/2 for z_lo and
-/// t⁻ = max(t − Δt/2, 0) for z_hi, which the trapezoidal mass update across the coast-to-burn node
-/// needs to stay feasible.
+/// Thrust-bound data at one burn node (spec/descendo.md §4, §7): (z_lo, z_hi, z_e, μ1, μ2), the
+/// mass bounds from the schedule's burn times (`BurnSchedule::burn_time`: t⁺ for z_lo, t⁻ for
+/// z_hi, which the trapezoidal mass update across a coast-to-burn node needs to stay feasible).
 fn bound_terms(p: &Problem, k: usize, dt: f64) -> (f64, f64, f64, f64, f64) {
     let veh = &p.vehicle;
     let alpha = 1.0 / (veh.isp * crate::onboard::G0);
@@ -258,6 +252,15 @@ fn bound_terms(p: &Problem, k: usize, dt: f64) -> (f64, f64, f64, f64, f64) {
 }
 
 impl Problem {
+    /// Build the cone program, solve it (`solve`) and read the solution back as a trajectory,
+    /// whatever the status (the caller judges it).
+    pub fn solve_trajectory(&self, max_iter: u32) -> Result<(Solved, Trajectory), String> {
+        let cp = self.build()?;
+        let sol = solve(&cp, max_iter)?;
+        let tr = Trajectory::from_solution(self, &cp.layout, &sol.x);
+        Ok((sol, tr))
+    }
+
     pub fn dt(&self) -> f64 {
         (self.tf - self.t0) / (self.nodes - 1) as f64
     }
@@ -760,15 +763,26 @@ mod tests {
         }
     }
 
+    /// The vertical landing of the ignition tests (T ∈ [60, 150] kN, 5 t, no drag): 3 km at
+    /// −100 m/s with 25 s to go, on 50 nodes.
+    fn vertical_landing() -> (Vehicle, Problem) {
+        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 150e3, tilt_max: 0.3, thrust_rate_max: f64::INFINITY };
+        (veh, drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -100.0], 25.0, 50, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 }))
+    }
+
+    fn solved(p: &Problem) -> (SolverStatus, Trajectory) {
+        let (sol, tr) = p.solve_trajectory(100).unwrap();
+        (sol.status, tr)
+    }
+
     /// spec/descendo.md §14.2: the 1-D fuel-optimal landing (no drag, constant g, T ∈ [300, 900]
     /// kN, Isp 300 s, 28 t from 3000 m at −250 m/s, t_f free). The analytic optimum is one
     /// min→max switch at 7.313 s, t_f = 16.951 s, 3693.93 kg of propellant.
     fn one_d(tf: f64, nodes: usize) -> Option<Trajectory> {
         let veh = Vehicle { mass: 28_000.0, dry_mass: 10_000.0, isp: 300.0, thrust_min: 300e3, thrust_max: 900e3, tilt_max: 0.0, thrust_rate_max: f64::INFINITY };
         let p = drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -250.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 });
-        let cp = p.build().ok()?;
-        let s = solve(&cp, 100).ok()?;
-        matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then(|| Trajectory::from_solution(&p, &cp.layout, &s.x))
+        let (s, tr) = p.solve_trajectory(100).ok()?;
+        matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then_some(tr)
     }
 
     #[test]
@@ -800,17 +814,13 @@ mod tests {
     /// burns within the bounds after it, to the pad.
     #[test]
     fn coast_then_ignition_lands_within_the_thrust_bounds() {
-        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 150e3, tilt_max: 0.3, thrust_rate_max: f64::INFINITY };
-        let nodes = 50;
-        let tf = 25.0;
-        let problem = |vehicle: Vehicle, ignition: usize, z_expansion: Option<Vec<f64>>| {
-            let p = drag_free(vehicle, [0.0, 0.0, 3000.0], [0.0, 0.0, -100.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 });
-            Problem { burns: BurnSchedule::ignition_at(nodes, ignition), z_expansion: z_expansion.unwrap_or(p.z_expansion.clone()), ..p }
-        };
-        let solved = |p: &Problem| {
-            let cp = p.build().unwrap();
-            let s = solve(&cp, 100).unwrap();
-            (s.status, Trajectory::from_solution(p, &cp.layout, &s.x))
+        let (veh, base) = vertical_landing();
+        let nodes = base.nodes;
+        let problem = |vehicle: Vehicle, ignition: usize, z_expansion: Option<Vec<f64>>| Problem {
+            vehicle,
+            burns: BurnSchedule::ignition_at(nodes, ignition),
+            z_expansion: z_expansion.unwrap_or(base.z_expansion.clone()),
+            ..base.clone()
         };
         // burning from now at ≥ 60 kN is infeasible
         let (status, _) = solved(&problem(veh, 0, None));
@@ -846,7 +856,6 @@ mod tests {
     fn burn_times_count_half_intervals_at_the_window_edges() {
         let b = BurnSchedule::windows(10, &[(0, 3), (6, 10)]);
         assert_eq!(b.burn_windows(), vec![(0, 3), (6, 10)]);
-        assert_eq!(b.first_ignition(), Some(6));
         assert_eq!(b.burn_time(2, 1.0), (2.0, 2.0));
         assert_eq!(b.burn_time(6, 1.0), (3.0, 2.0)); // 2 full + 2 halves; one ignition
         assert_eq!(b.burn_time(9, 1.0), (6.0, 5.0));
@@ -855,7 +864,6 @@ mod tests {
         assert_eq!(one.burn_time(4, 1.0), (0.5, 0.0));
         assert_eq!(one.burn_time(7, 1.0), (3.5, 2.5));
         assert_eq!(BurnSchedule::always(10).burn_time(7, 1.0), (7.0, 7.0));
-        assert_eq!(BurnSchedule::always(10).first_ignition(), None);
     }
 
     /// Two burns (DRL's re-entry burn, cut-off and landing burn, DESIGN.md §5) on the vertical
@@ -865,14 +873,8 @@ mod tests {
     /// rest, and the trapezoidal mass update across both window edges stays within the bounds.
     #[test]
     fn reentry_burn_cut_off_and_landing_burn_stay_within_the_thrust_bounds() {
-        let veh = Vehicle { mass: 5000.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 150e3, tilt_max: 0.3, thrust_rate_max: f64::INFINITY };
-        let (nodes, tf) = (50, 25.0);
-        let base = drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -100.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 });
-        let solved = |p: &Problem| {
-            let cp = p.build().unwrap();
-            let s = solve(&cp, 100).unwrap();
-            (s.status, Trajectory::from_solution(p, &cp.layout, &s.x))
-        };
+        let (veh, base) = vertical_landing();
+        let nodes = base.nodes;
         let (status, relaxed) = solved(&Problem { vehicle: Vehicle { thrust_min: 0.0, ..veh }, ..base.clone() });
         assert_eq!(status, SolverStatus::Solved);
         let k_ig = crate::descendo::ignition::ignition_node(&relaxed, veh.thrust_min);
@@ -919,10 +921,8 @@ mod tests {
             ..drag_free(veh, r0, v0, 40.0, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 10.0 })
         };
         assert!(u[2].acos().to_degrees() > 60.0);
-        let cp = p.build().unwrap();
-        let s = solve(&cp, 100).unwrap();
-        assert_eq!(s.status, SolverStatus::Solved);
-        let tr = Trajectory::from_solution(&p, &cp.layout, &s.x);
+        let (status, tr) = solved(&p);
+        assert_eq!(status, SolverStatus::Solved);
         let w = tr.w[0];
         let angle = ((w[0] * u[0] + w[1] * u[1] + w[2] * u[2]) / norm(&w)).clamp(-1.0, 1.0).acos().to_degrees();
         assert!(angle <= 2.0 + 1e-3, "first thrust {angle}° from retrograde");
@@ -937,10 +937,7 @@ mod tests {
     fn socp1_plans_stay_above_the_ground() {
         let veh = Vehicle { mass: 10_700.0, dry_mass: 2750.0, isp: 282.0, thrust_min: 60e3, thrust_max: 600e3, tilt_max: 0.7, thrust_rate_max: f64::INFINITY };
         let from = |h: f64| {
-            let p = Problem { drag: AffineDrag::frozen(&[0.04; 50]), ..drag_free(veh, [0.0, 0.0, h], [0.0, 0.0, -30.0], 20.0, 50, Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 }) };
-            let cp = p.build().unwrap();
-            let s = solve(&cp, 100).unwrap();
-            (s.status, Trajectory::from_solution(&p, &cp.layout, &s.x))
+            solved(&Problem { drag: AffineDrag::frozen(&[0.04; 50]), ..drag_free(veh, [0.0, 0.0, h], [0.0, 0.0, -30.0], 20.0, 50, Stage::Socp1 { v_relax: 10.0, w_vz: 10.0 }) })
         };
         let (status, _) = from(5.0);
         assert!(matches!(status, SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible), "{status:?}");
