@@ -4,7 +4,8 @@
 use crate::aerodynamics::tables::AeroData;
 use crate::environment::earth::{Geodetic, PadFrame};
 use crate::environment::gravity::SphericalHarmonics;
-use crate::environment::wind::{MeanWind, Turbulence, WindField};
+use crate::dispersions::Dispersions;
+use crate::environment::wind::{MEAN_WIND_HEADING_DEG, MeanWind, Turbulence, WindField};
 use crate::propulsion::actuators::SecondOrder;
 use crate::scenario as sc;
 use crate::vehicle_model::{AttitudeMode, Commands, Gravity, Initial, Observation, Plant, PlantConfig};
@@ -101,6 +102,24 @@ pub struct Parameters {
     pub init_yaw: RealVar,
     pub init_propellant_mass: RealVar,
     pub init_separated: BooleanVar,
+    pub disp: DispersionParameters,
+}
+
+/// The plant truth of dispersion campaigns (DESIGN.md §4; crate::dispersions), declared after
+/// every other variable so no value reference moved when they came.
+#[derive(Clone)]
+pub struct DispersionParameters {
+    pub thrust: RealVar,
+    pub dry_mass: RealVar,
+    pub ca: RealVar,
+    pub cn: RealVar,
+    pub x_cp: RealVar,
+    pub fin: RealVar,
+    pub density: RealVar,
+    pub tvc_y: RealVar,
+    pub tvc_z: RealVar,
+    pub wind_scale: RealVar,
+    pub wind_direction: RealVar,
 }
 
 #[derive(Clone)]
@@ -224,6 +243,31 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
         init_yaw: d.add_parameter("init.yaw", 0.0, "rad", "initial yaw relative to LP (init.mode = 1)")?,
         init_propellant_mass: d.real_var(d.parameter("init.propellant_mass").start(sc::PROPELLANT_MASS_0_KG).unit("kg").range(0.0, sc::PROPELLANT_MASS_0_KG).describe("initial propellant (init.mode = 1)"))?,
         init_separated: d.boolean_var(d.real("init.separated", Causality::Parameter, Variability::Fixed).start(false).describe("upper stages already released (init.mode = 1)"))?,
+        disp: declare_dispersions(d)?,
+    })
+}
+
+/// The `disp.*`, `wind.scale` and `wind.direction` parameters: start values the nominal vehicle
+/// ([`Dispersions::NOMINAL`], [`MEAN_WIND_HEADING_DEG`]); ranges generous bounds, many σ beyond
+/// spec/plant.md §11 (assumed: wide enough for any study, narrow enough to refuse a typo).
+fn declare_dispersions(d: &mut Declarations) -> Result<DispersionParameters, DeclError> {
+    let n = Dispersions::NOMINAL;
+    let mut p = |name: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| {
+        d.real_var(d.parameter(name).start(start).unit(unit).range(lo, hi).describe(&format!("{what} (plant truth for dispersion campaigns; the guidance never sees it)")))
+    };
+    let tvc = 3.0f64.to_radians();
+    Ok(DispersionParameters {
+        thrust: p("disp.thrust", n.thrust, "1", 0.5, 1.5, "factor on the delivered thrust magnitude (mass flow follows at the same Isp, eq. 17)")?,
+        dry_mass: p("disp.dry_mass", n.dry_mass, "kg", -1_000.0, 1_000.0, "offset of the dry stage mass (CG height kept, inertias scaled with the mass; eqs. 25–30 follow)")?,
+        ca: p("disp.ca", n.ca, "1", 0.0, 3.0, "factor on the axial-force coefficient CA, every configuration")?,
+        cn: p("disp.cn", n.cn, "1", 0.0, 3.0, "factor on the normal-force coefficient CN, every configuration")?,
+        x_cp: p("disp.x_cp", n.x_cp, "m", -3.0, 3.0, "offset of the centre of pressure x_CP")?,
+        fin: p("disp.fin", n.fin, "1", 0.0, 3.0, "factor on the fin normal-force slope C̄_fin (eqs. 18–22)")?,
+        density: p("disp.density", n.density, "1", 0.5, 2.0, "factor on the US76 density (temperature and speed of sound unchanged)")?,
+        tvc_y: p("disp.tvc_y", n.tvc[0], "rad", -tvc, tvc, "TVC misalignment about body y, added to the nozzle deflection (eqs. 14–16)")?,
+        tvc_z: p("disp.tvc_z", n.tvc[1], "rad", -tvc, tvc, "TVC misalignment about body z, added to the nozzle deflection (eqs. 14–16)")?,
+        wind_scale: p("wind.scale", 1.0, "1", 0.0, 5.0, "factor on the mean wind profile of wind.model (turbulence unchanged)")?,
+        wind_direction: p("wind.direction", MEAN_WIND_HEADING_DEG, "deg", -360.0, 720.0, "heading the mean wind blows towards, from North towards East (270: the profiles as published, towards the West)")?,
     })
 }
 
@@ -271,13 +315,23 @@ impl RlvPlant {
             thrust_min: t_min,
             isp: io.real(p.engine_isp),
             gravity: if io.integer(p.gravity_model) == 1 { Gravity::Harmonics(self.egm96.clone()) } else { Gravity::ZonalJ2J4 },
-            wind: WindField::new(mean, turbulence, io.integer(p.wind_seed) as u64),
+            wind: WindField::new(mean, turbulence, io.integer(p.wind_seed) as u64).with_mean_scaled_towards(io.real(p.disp.wind_scale), io.real(p.disp.wind_direction)),
             dt: io.real(p.sim_dt),
             lp,
             rp,
             lp_azimuth: lp_az,
             ground_alt: rp_alt,
             lp_alt,
+            dispersions: Dispersions {
+                thrust: io.real(p.disp.thrust),
+                dry_mass: io.real(p.disp.dry_mass),
+                ca: io.real(p.disp.ca),
+                cn: io.real(p.disp.cn),
+                x_cp: io.real(p.disp.x_cp),
+                fin: io.real(p.disp.fin),
+                density: io.real(p.disp.density),
+                tvc: [io.real(p.disp.tvc_y), io.real(p.disp.tvc_z)],
+            },
         })
     }
 

@@ -5,9 +5,11 @@
 //!
 //! - [`vehicle`]: the vehicle data (one place, with sources);
 //! - [`mass_properties`]: mass, CG and inertia (eqs. 25–30);
+//! - [`dispersions`]: the plant truth of dispersion campaigns (factors and offsets on the data);
 //! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
 pub mod aerodynamics;
+pub mod dispersions;
 pub mod environment;
 pub mod equations_of_motion;
 pub mod fmi;

@@ -31,9 +31,14 @@ fn tank_slug(t: &Tank, eta: f64) -> Body {
 
 /// Eqs. (25)–(30) for a propellant mass `m_prop` [kg], with or without the payload.
 pub fn mass_properties(m_prop: f64, with_payload: bool) -> MassProperties {
+    mass_properties_with_dry_stage(m_prop, with_payload, &DRY_STAGE)
+}
+
+/// Eqs. (25)–(30) with a given dry stage (a dispersed one, crate::dispersions).
+pub fn mass_properties_with_dry_stage(m_prop: f64, with_payload: bool, dry: &Body) -> MassProperties {
     let eta = propellant_fraction(m_prop);
     let none = Body { mass: 0.0, h_cg: 0.0, j_axial: 0.0, j_lateral: 0.0 };
-    let bodies = [tank_slug(&FUEL_TANK, eta), tank_slug(&OXIDISER_TANK, eta), DRY_STAGE, if with_payload { PAYLOAD } else { none }];
+    let bodies = [tank_slug(&FUEL_TANK, eta), tank_slug(&OXIDISER_TANK, eta), *dry, if with_payload { PAYLOAD } else { none }];
     let mass: f64 = bodies.iter().map(|b| b.mass).sum(); // eq. (25)
     let x_cg = bodies.iter().map(|b| b.mass * b.h_cg).sum::<f64>() / mass; // eq. (27)
     let j_axial = bodies.iter().map(|b| b.j_axial).sum(); // eq. (28): ½ m_prop r_tk² + J_A,dry + J_A,PL

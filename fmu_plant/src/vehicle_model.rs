@@ -10,10 +10,11 @@ use crate::environment::earth::{PadFrame, c_bl, c_ei, ecef_to_geodetic, omega_ve
 use crate::environment::gravity::{SphericalHarmonics, default_gravity};
 use crate::environment::wind::WindField;
 use crate::equations_of_motion::{self as eom, State};
-use crate::mass_properties::{MassProperties, mass_properties};
+use crate::dispersions::Dispersions;
+use crate::mass_properties::{MassProperties, mass_properties_with_dry_stage};
 use crate::propulsion::actuators::{SecondOrder, advance_fin};
 use crate::propulsion::{Wrench, engine_thrust, fins_wrench, mass_flow, rcs_wrench, tvc_wrench};
-use crate::vehicle::PROPELLANT_0;
+use crate::vehicle::{DRY_STAGE, FIN_C_MAX, PROPELLANT_0};
 use nalgebra::{Matrix3, Vector3};
 
 /// How the attitude evolves (DESIGN.md §4 `attitude_mode`).
@@ -60,6 +61,8 @@ pub struct PlantConfig {
     /// Height of the ground for touchdown [m] (the recovery pad's altitude).
     pub ground_alt: f64,
     pub lp_alt: f64,
+    /// The flown vehicle's departures from its nominal data (nominal: none).
+    pub dispersions: Dispersions,
 }
 
 impl PlantConfig {
@@ -82,7 +85,19 @@ impl PlantConfig {
             lp_azimuth: sc::LP_AZIMUTH_DEG.to_radians(),
             ground_alt: sc::LP_ALT_M,
             lp_alt: sc::LP_ALT_M,
+            dispersions: Dispersions::NOMINAL,
         }
+    }
+
+    /// Eqs. (25)–(30) for the flown (dispersed) dry stage.
+    pub fn mass_properties(&self, m_prop: f64, with_payload: bool) -> MassProperties {
+        mass_properties_with_dry_stage(m_prop, with_payload, &self.dispersions.dry_stage(&DRY_STAGE))
+    }
+
+    /// The thrust the engine delivers for a command: the limits of DESIGN.md §6, then the
+    /// thrust-magnitude dispersion.
+    pub fn delivered_thrust(&self, command: f64, propellant: f64) -> f64 {
+        engine_thrust(command, self.thrust_min, self.thrust_max, propellant) * self.dispersions.thrust
     }
 }
 
@@ -192,9 +207,10 @@ impl Plant {
         let r_e = cei * r_i;
         let geo = ecef_to_geodetic(&r_e);
         let air = us76(geo.alt);
+        let rho = air.density * cfg.dispersions.density;
         let c_ib = self.body_to_eci(cfg, t, x, cmd);
         let c_bi = c_ib.transpose();
-        let mass = mass_properties(x[13], !self.separated);
+        let mass = cfg.mass_properties(x[13], !self.separated);
         // eq. (5): (north, east) wind through the LP azimuth into LP axes, then ECEF.
         let (wn, we) = cfg.wind.at(geo.alt);
         let chi = cfg.lp_azimuth;
@@ -203,13 +219,14 @@ impl Plant {
         // eq. (7): v_air,B = C_BI [v_I − Ω × r_I − C_IE w_E]
         let v_air_b = c_bi * (v_i - omega_vec().cross(&r_i) - cei.transpose() * w_e);
         let config = if self.separated { Configuration::Stage } else { Configuration::Full };
-        let a = aero_state(aero, config, v_air_b, air.density, air.speed_of_sound, mass.x_cg);
-        let thrust = engine_thrust(cmd.thrust, cfg.thrust_min, cfg.thrust_max, x[13]);
+        let a = aero_state(aero, config, v_air_b, rho, air.speed_of_sound, mass.x_cg, &cfg.dispersions);
+        let thrust = cfg.delivered_thrust(cmd.thrust, x[13]);
         let closed = cfg.attitude_mode == AttitudeMode::Closed;
         let (tvc_y, tvc_z) = if closed { (self.tvc[0].position, self.tvc[1].position) } else { (0.0, 0.0) };
+        let (tvc_y, tvc_z) = (tvc_y + cfg.dispersions.tvc[0], tvc_z + cfg.dispersions.tvc[1]);
         let mut w = tvc_wrench(thrust, tvc_y, tvc_z, mass.x_cg) + Wrench { force: a.force_b, moment: a.moment_b };
         if closed {
-            w = w + fins_wrench(self.fins, a.alpha, a.beta, a.q, mass.x_cg) + rcs_wrench(cmd.rcs[0], cmd.rcs[1], mass.x_cg);
+            w = w + fins_wrench(self.fins, a.alpha, a.beta, a.q, mass.x_cg, FIN_C_MAX * cfg.dispersions.fin) + rcs_wrench(cmd.rcs[0], cmd.rcs[1], mass.x_cg);
         }
         let g_i = cei.transpose() * cfg.gravity.ecef(&r_e); // eq. (4)
         let accel = c_ib * w.force / mass.mass + g_i;
@@ -321,7 +338,7 @@ impl Plant {
             eom::set_attitude(&mut self.x, &c_end.transpose());
             eom::set_rates(&mut self.x, &self.perfect_rates);
         }
-        self.last_thrust = engine_thrust(cmd.thrust, cfg.thrust_min, cfg.thrust_max, self.x[13]);
+        self.last_thrust = cfg.delivered_thrust(cmd.thrust, self.x[13]);
         self.t = t + h;
         Ok(())
     }
@@ -411,7 +428,7 @@ mod tests {
         let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 1000.0, separated: true };
         let mut p = Plant::new(&cfg, init, 0.0).unwrap();
         eom::set_rates(&mut p.x, &Vector3::new(0.2, 0.05, -0.03));
-        let mp = mass_properties(1000.0, false);
+        let mp = crate::mass_properties::mass_properties(1000.0, false);
         let j = Vector3::new(mp.j_axial, mp.j_lateral, mp.j_lateral);
         let energy = |x: &State| 0.5 * eom::rates(x).component_mul(&j).dot(&eom::rates(x));
         let e0 = energy(&p.x);
@@ -437,11 +454,11 @@ mod tests {
             p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
         }
         let (q0, t0) = (p.x[11], p.t);
-        let mp = mass_properties(p.x[13], false);
+        let mp = crate::mass_properties::mass_properties(p.x[13], false);
         for k in 0..10 {
             p.step(&cfg, &aero, &cmd, t0 + k as f64 * 0.01, 0.01).unwrap();
         }
-        let mp1 = mass_properties(p.x[13], false);
+        let mp1 = crate::mass_properties::mass_properties(p.x[13], false);
         // Nozzle deflected +β_y pushes the tail towards −z_B, the pivot lies `lever` behind the
         // CG: M_y = −T sin β_y · lever (eqs. 14, 16).
         let lever = 0.5 * (mp.x_cg + mp1.x_cg) - crate::vehicle::X_PIVOT;

@@ -4,6 +4,7 @@
 pub mod coefficients;
 pub mod tables;
 
+use crate::dispersions::Dispersions;
 use crate::vehicle::{K_SUTTON_GRAVES, R_REF, S_REF};
 use coefficients::{Coefficients, Configuration, coefficients};
 use nalgebra::Vector3;
@@ -31,8 +32,9 @@ pub struct AeroState {
     pub heat_flux: f64,
 }
 
-/// Eqs. (6)–(13) for an air-relative body velocity, density, speed of sound and CG height.
-pub fn aero_state(d: &AeroData, config: Configuration, v_air_b: Vector3<f64>, rho: f64, a_sound: f64, x_cg: f64) -> AeroState {
+/// Eqs. (6)–(13) for an air-relative body velocity, density, speed of sound and CG height, with
+/// the coefficients dispersed by `disp` (CA, CN factors and the x_CP offset; identity when nominal).
+pub fn aero_state(d: &AeroData, config: Configuration, v_air_b: Vector3<f64>, rho: f64, a_sound: f64, x_cg: f64, disp: &Dispersions) -> AeroState {
     let speed = v_air_b.norm();
     let mach = speed / a_sound;
     let q = 0.5 * rho * speed * speed; // eq. (6)
@@ -45,7 +47,7 @@ pub fn aero_state(d: &AeroData, config: Configuration, v_air_b: Vector3<f64>, rh
     } else {
         (0.0, 0.0, 0.0, Vector3::zeros())
     };
-    let coeffs = coefficients(d, config, alpha_eff, mach);
+    let coeffs = disp.coefficients(coefficients(d, config, alpha_eff, mach));
     // Axial force −Q S CA i_B; normal force −Q S CN ê_c against the cross-flow (spec/plant.md §5).
     let force_b = Vector3::new(-q * S_REF * coeffs.ca, 0.0, 0.0) - e_c * (q * S_REF * coeffs.cn);
     // eq. (12): M = (x_CP − x_CG) i_B × F
@@ -69,7 +71,7 @@ mod tests {
         // base first, 10° off the axis in the x–z plane: α_eff = 170°
         let a = 170f64.to_radians();
         let v = Vector3::new(a.cos(), 0.0, a.sin()) * 900.0;
-        let s = aero_state(&d, Configuration::Stage, v, 0.05, 300.0, 4.5);
+        let s = aero_state(&d, Configuration::Stage, v, 0.05, 300.0, 4.5, &Dispersions::NOMINAL);
         assert!((s.alpha_eff - a).abs() < 1e-12 && (s.mach - 3.0).abs() < 1e-12);
         assert!(s.force_b.dot(&v) < 0.0, "aero force must do negative work");
         let (cd, cl) = s.coeffs.drag_lift(s.alpha_eff);

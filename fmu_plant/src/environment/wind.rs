@@ -51,6 +51,11 @@ fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[i] + (x - xs[i]) / (xs[i + 1] - xs[i]) * (ys[i + 1] - ys[i])
 }
 
+/// The heading the mean profiles blow towards [deg from North, towards East]: both are given as
+/// a signed speed towards the West (W1: 6.096 − 0.003 h, W2: |w|). `wind.direction` rotates them
+/// from this heading; its default, so a nominal run keeps the profiles exactly.
+pub const MEAN_WIND_HEADING_DEG: f64 = 270.0;
+
 /// Mean wind (north, east) [m/s] at geodetic altitude h [m], blowing-towards convention.
 pub fn mean_wind(model: MeanWind, h: f64) -> (f64, f64) {
     match model {
@@ -138,6 +143,11 @@ pub struct WindField {
     pub mean: MeanWind,
     pub turbulence: Turbulence,
     pub seed: u64,
+    /// Factor on the mean profile [-] (`wind.scale`).
+    pub mean_scale: f64,
+    /// Rotation of the mean profile from [`MEAN_WIND_HEADING_DEG`], clockwise seen from above
+    /// (North towards East) [rad]: `wind.direction` − 270°.
+    pub mean_rotation: f64,
     gust_n: Vec<f64>,
     gust_e: Vec<f64>,
 }
@@ -165,12 +175,28 @@ impl WindField {
                 gust_e.push(sigma * xe);
             }
         }
-        WindField { mean, turbulence, seed, gust_n, gust_e }
+        WindField { mean, turbulence, seed, mean_scale: 1.0, mean_rotation: 0.0, gust_n, gust_e }
+    }
+
+    /// The same field with its mean profile scaled by `scale` and blowing towards `heading_deg`
+    /// (from North towards East) instead of [`MEAN_WIND_HEADING_DEG`]; the gusts are unchanged.
+    pub fn with_mean_scaled_towards(mut self, scale: f64, heading_deg: f64) -> WindField {
+        self.mean_scale = scale;
+        self.mean_rotation = (heading_deg - MEAN_WIND_HEADING_DEG).to_radians();
+        self
+    }
+
+    /// The mean wind (north, east) at altitude h [m], scaled and rotated: a heading ψ + δ for a
+    /// profile blowing towards ψ (n' = n cos δ − e sin δ, e' = n sin δ + e cos δ).
+    pub fn mean_at(&self, h: f64) -> (f64, f64) {
+        let (n, e) = mean_wind(self.mean, h);
+        let (s, c) = self.mean_rotation.sin_cos();
+        (self.mean_scale * (n * c - e * s), self.mean_scale * (n * s + e * c))
     }
 
     /// (north, east) wind at altitude h [m].
     pub fn at(&self, h: f64) -> (f64, f64) {
-        let (mut n, mut e) = mean_wind(self.mean, h);
+        let (mut n, mut e) = self.mean_at(h);
         if !self.gust_n.is_empty() && h.is_finite() {
             let x = (h.max(0.0) / GUST_DH).min((self.gust_n.len() - 1) as f64);
             let i = (x.floor() as usize).min(self.gust_n.len() - 2);
@@ -236,6 +262,33 @@ mod tests {
         let first: Vec<f64> = (0..5).map(|_| r.normal()).collect();
         let published = [FIRST_FIVE_SEED_1[0], FIRST_FIVE_SEED_1[1], FIRST_FIVE_SEED_1[2], FIRST_FIVE_SEED_1[3], FIRST_FIVE_SEED_1[4]];
         assert_eq!(first, published);
+    }
+
+    #[test]
+    fn wind_scale_and_direction_rotate_the_mean_profile() {
+        let base = WindField::new(MeanWind::KourouDesign, Turbulence::None, 1);
+        // Defaults keep the profile exactly (bit for bit).
+        let same = base.clone().with_mean_scaled_towards(1.0, MEAN_WIND_HEADING_DEG);
+        for h in [0.0, 5_000.0, 12_000.0, 40_000.0] {
+            assert_eq!(same.at(h), base.at(h));
+        }
+        // 30 m/s at 12 km towards the West; towards the North-East at half scale: 15 m/s at 45°.
+        let ne = base.clone().with_mean_scaled_towards(0.5, 45.0);
+        let (n, e) = ne.at(12_000.0);
+        assert!((n - 15.0 * 45f64.to_radians().cos()).abs() < 1e-12 && (e - 15.0 * 45f64.to_radians().sin()).abs() < 1e-12, "{n} {e}");
+        // Towards the East: the opposite of the native profile; scale 0: no mean wind.
+        let (n, e) = base.clone().with_mean_scaled_towards(1.0, 90.0).at(11_000.0);
+        assert!(n.abs() < 1e-12 && (e - 27.5).abs() < 1e-12);
+        assert_eq!(base.clone().with_mean_scaled_towards(0.0, 10.0).at(11_000.0), (0.0, 0.0));
+        // The gusts are not rotated or scaled: a turbulent field differs from its mean by the same gust.
+        let t = WindField::new(MeanWind::KourouDesign, Turbulence::Moderate, 7);
+        let t2 = t.clone().with_mean_scaled_towards(2.0, 0.0);
+        let g = |w: &WindField, h: f64| (w.at(h).0 - w.mean_at(h).0, w.at(h).1 - w.mean_at(h).1);
+        let (a, b) = (g(&t, 3_000.0), g(&t2, 3_000.0));
+        assert!((a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12 && a.0.abs() > 1e-3, "{a:?} {b:?}");
+        // Kourou at 3 km: 10 + 15·2/9 m/s, here doubled and towards the North.
+        let (n, e) = t2.mean_at(3_000.0);
+        assert!((n - 2.0 * (10.0 + 15.0 * 2.0 / 9.0)).abs() < 1e-9 && e.abs() < 1e-12, "{n} {e}");
     }
 
     #[test]

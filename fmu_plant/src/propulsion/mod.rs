@@ -3,7 +3,7 @@
 
 pub mod actuators;
 
-use crate::vehicle::{FIN_AREA, FIN_C_MAX, G0, RCS_THRUST, X_FIN, X_PIVOT, X_RCS};
+use crate::vehicle::{FIN_AREA, G0, RCS_THRUST, X_FIN, X_PIVOT, X_RCS};
 use nalgebra::Vector3;
 
 /// A force and its moment about the CG, both in body axes.
@@ -41,17 +41,18 @@ pub fn tvc_wrench(thrust: f64, beta_y: f64, beta_z: f64, x_cg: f64) -> Wrench {
 }
 
 /// Eqs. (18)–(22): the four fins' force and moment. Pitch pair 1, 2 in the x–z plane, yaw pair
-/// 3, 4 in the x–y plane; C_fin = C̄_fin sin α_fin.
-pub fn fins_wrench(deflections: [f64; 4], alpha: f64, beta: f64, q: f64, x_cg: f64) -> Wrench {
+/// 3, 4 in the x–y plane; C_fin = C̄_fin sin α_fin, with the slope `c_fin` (nominal
+/// [`crate::vehicle::FIN_C_MAX`]).
+pub fn fins_wrench(deflections: [f64; 4], alpha: f64, beta: f64, q: f64, x_cg: f64, c_fin: f64) -> Wrench {
     let mut force = Vector3::zeros();
     for (i, &b) in deflections.iter().enumerate() {
         let (sb, cb) = b.sin_cos();
         force += if i < 2 {
             let a_fin = b - alpha; // eq. (19)
-            q * FIN_AREA * FIN_C_MAX * a_fin.sin() * Vector3::new(-sb, 0.0, cb)
+            q * FIN_AREA * c_fin * a_fin.sin() * Vector3::new(-sb, 0.0, cb)
         } else {
             let a_fin = -b - beta; // eq. (20)
-            q * FIN_AREA * FIN_C_MAX * a_fin.sin() * Vector3::new(sb, cb, 0.0)
+            q * FIN_AREA * c_fin * a_fin.sin() * Vector3::new(sb, cb, 0.0)
         };
     }
     // eq. (22) with every fin's CP at x_fin on the axis (their radial offsets cancel in pairs).
@@ -67,6 +68,7 @@ pub fn rcs_wrench(beta_y: f64, beta_z: f64, x_cg: f64) -> Wrench {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::vehicle::FIN_C_MAX;
 
     #[test]
     fn tvc_pitch_deflection_gives_the_moment_of_a_lever() {
@@ -89,7 +91,7 @@ mod tests {
     #[test]
     fn fins_and_rcs_directions() {
         // zero incidence, fin 1 deflected +0.1 rad at Q = 1 kPa: normal force along +z mostly
-        let w = fins_wrench([0.1, 0.0, 0.0, 0.0], 0.0, 0.0, 1e3, 4.5);
+        let w = fins_wrench([0.1, 0.0, 0.0, 0.0], 0.0, 0.0, 1e3, 4.5, FIN_C_MAX);
         assert!(w.force.z > 0.0 && w.force.x < 0.0);
         let r = rcs_wrench(1.0, 0.0, 4.5);
         assert_eq!(r.force, Vector3::new(0.0, 0.0, 400.0));
