@@ -46,11 +46,19 @@ class Component:
                 getattr(self.fmu, f"set{kind}")([self.vr(n) for n in ns], [conv(values[n]) for n in ns])
 
 
+# FMUs unzipped by this process, by (path, size, modification time): a campaign worker flies many
+# runs and unzips each FMU once.
+_UNZIPPED: dict[tuple, tuple] = {}
+
+
 def load(path: Path, instance_name: str) -> Component:
     if not Path(path).exists():
         raise MasterError(f"{path} does not exist: build the FMUs first (cargo run --release -p build_fmu)")
-    md = read_model_description(str(path))
-    d = extract(str(path))
+    st = Path(path).stat()
+    key = (str(Path(path).resolve()), st.st_size, st.st_mtime_ns)
+    if key not in _UNZIPPED:
+        _UNZIPPED[key] = (read_model_description(str(path)), extract(str(path)))
+    md, d = _UNZIPPED[key]
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName=instance_name)
     return Component(instance_name, fmu, {v.name: v for v in md.modelVariables}, d)
@@ -87,6 +95,7 @@ class Master:
         None: fmpy's default logger with loggingOn = False (warnings and errors only)."""
         self.components = components
         self.log = log
+        self.dostep_s = 0.0  # wall clock spent inside the FMUs' fmi2DoStep
         self.callbacks = file_callbacks(log) if log is not None else None
         self.connections = []
         for dst in components:
@@ -126,8 +135,10 @@ class Master:
             con.dst.set(con.src.get(con.names))
 
     def step(self, t: float, h: float):
+        t0 = time.perf_counter()
         for c in self.components:
             c.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        self.dostep_s += time.perf_counter() - t0
         self.exchange()
 
     def terminate(self):
@@ -136,6 +147,22 @@ class Master:
                 c.fmu.terminate()
             finally:
                 c.fmu.freeInstance()
+                c.fmu.component = None
+
+    def close(self):
+        """Free every instance after a failure (terminate where the FMU still allows it)."""
+        for c in self.components:
+            if getattr(c.fmu, "component", None) is None:
+                continue
+            try:
+                c.fmu.terminate()
+            except Exception:  # noqa: BLE001 (an FMU in Error state refuses fmi2Terminate)
+                pass
+            try:
+                c.fmu.freeInstance()
+            except Exception:  # noqa: BLE001
+                pass
+            c.fmu.component = None
 
 
 class Progress:

@@ -16,6 +16,8 @@ import csv
 import json
 import math
 import sys
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from fmi_master import Master, MasterError, Progress, load
@@ -28,18 +30,34 @@ PHASES = ["ascent", "coast to separation", "flip", "boostback", "second flip", "
 # guidance.socp.status: 0 solved, 1 almost solved, 2 infeasible, 3 iteration limit, 4 other solver
 # failure, 5 solution rejected (previous plan kept), 6 problem not built or first solve failed, 7 plan frozen
 FAILED = {2, 3, 4, 5, 6}
-# DESIGN.md §8 touchdown criteria
-CRITERIA = {"miss_m": 1.0, "vz_m_s": 1.0, "vh_m_s": 0.5, "tilt_deg": 2.0}
+# Touchdown criteria, (lower, upper) bounds on the report's touchdown values (None: unbounded).
+# PRECISION: DESIGN.md §8 (miss ≤ 1 m, |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°);
+# SUCCESS: spec/plant.md §11 (10 m, v_z ∈ [−2, 0] m/s, |v_h| ≤ 1 m/s, tilt ≤ 5°, |ω| ≤ 5°/s).
+# Both also ask for propellant ≥ 0.
+PRECISION = {"miss_m": (None, 1.0), "vz_m_s": (-1.0, 1.0), "vh_m_s": (None, 0.5), "tilt_deg": (None, 2.0)}
+SUCCESS = {"miss_m": (None, 10.0), "vz_m_s": (-2.0, 0.0), "vh_m_s": (None, 1.0), "tilt_deg": (None, 5.0),
+           "rate_deg_s": (None, 5.0)}
 
 
-def touchdown_failures(td: dict | None) -> list[str]:
-    """The DESIGN.md §8 criteria a touchdown misses (all of them when there is none)."""
+def criteria_failures(td: dict | None, criteria: dict = PRECISION) -> list[str]:
+    """The criteria a touchdown misses, each named with its value and limit (all of them, as
+    "no touchdown", when there is none)."""
     if td is None:
         return ["no touchdown"]
-    out = [f"{k} = {td[k]:.3f} (limit {lim})" for k, lim in CRITERIA.items() if abs(td[k]) > lim]
+    out = []
+    for k, (lo, hi) in criteria.items():
+        v = td[k]
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            limit = f"limit {hi}" if lo is None or lo == -hi else f"limits [{lo}, {hi}]"
+            out.append(f"{k} = {v:.3f} ({limit})")
     if td["propellant_left_kg"] < 0:
         out.append(f"propellant left {td['propellant_left_kg']:.1f} kg < 0")
     return out
+
+
+def touchdown_failures(td: dict | None) -> list[str]:
+    """The DESIGN.md §8 (precision) criteria a touchdown misses."""
+    return criteria_failures(td, PRECISION)
 
 
 def pad_axes(lat_deg: float, lon_deg: float, azimuth_deg: float):
@@ -126,6 +144,7 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
             "vz_m_s": touchdown["plant.rp.vz"],
             "vh_m_s": (touchdown["plant.rp.vx"] ** 2 + touchdown["plant.rp.vy"] ** 2) ** 0.5,
             "tilt_deg": tilt_from_rp_vertical_deg(touchdown["plant.pitch"], touchdown["plant.yaw"], pads),
+            "rate_deg_s": math.degrees(math.sqrt(touchdown["plant.p"] ** 2 + touchdown["plant.q"] ** 2 + touchdown["plant.r"] ** 2)),
             "propellant_left_kg": touchdown["plant.propellant_mass"],
             "t_f_s": scenario["parameters"].get("t_f"),
             # the touchdown time of the guidance's last plan (t_f after any re-search)
@@ -140,8 +159,10 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
         "failed_or_rejected_steps": sum(1 for x in steps if int(x["guidance.socp.status"]) in FAILED),
         "median_step_solve_time_s": times[len(times) // 2] if times else None,
         "max_step_solve_time_s": times[-1] if times else None,
+        "step_solve_times_s": [x["guidance.socp.solve_time"] for x in steps],
     }
     r["criteria_failures"] = touchdown_failures(r["touchdown"])
+    r["success_failures"] = criteria_failures(r["touchdown"], SUCCESS)
     return r
 
 
@@ -237,6 +258,92 @@ def plot(rows: list[dict], path: Path):
     return True
 
 
+# The history columns report() and plot() read (a campaign samples only these).
+REPORT_COLUMNS = ["plant.touchdown", "plant.altitude", "plant.mach", "plant.lp.vx", "plant.lp.vy", "plant.lp.vz",
+                  "plant.propellant_mass", "plant.dynamic_pressure", "plant.heat_flux", "plant.mass",
+                  *[f"plant.rp.{n}" for n in ("x", "y", "z", "vx", "vy", "vz")], "plant.pitch", "plant.yaw",
+                  "plant.p", "plant.q", "plant.r", "guidance.phase", "guidance.separation_cmd",
+                  "guidance.plan.touchdown_time", "guidance.socp.solves", "guidance.socp.solve_time",
+                  "guidance.socp.status"]
+PAD_NAMES = [f"{p}.{k}" for p in ("lp", "rp") for k in ("lat", "lon", "azimuth")]
+
+
+@dataclass
+class Flight:
+    """A flown mission: the time history (one row per communication point), the wall clock of
+    the loop and of the FMUs' fmi2DoStep within it, and the pads in effect."""
+    rows: list
+    wall_s: float
+    dostep_s: float
+    pads: dict
+
+
+def fly(scenario: dict, fmu_dir: Path = FMU_DIR, log=None, columns: list | None = None, progress: bool = True,
+        until=None) -> Flight:
+    """Fly a scenario (its "parameters" applied to both FMUs, from "start_time" [s, default 0] to
+    "stop_time" or touchdown, at "step_size"). `columns`: the history columns to sample ("plant.x",
+    "guidance.y"; default every output); `log`: an open file for both FMUs' log; `until`: a test on
+    the latest row that ends the flight early. Raises MasterError for a bad scenario or missing
+    FMU, and fmpy's exception when an FMU call fails."""
+    h, stop = scenario["step_size"], scenario["stop_time"]
+    t0 = float(scenario.get("start_time", 0.0))
+    plant = load(fmu_dir / "RlvPlant.fmu", "plant")
+    guidance = load(fmu_dir / "RlvGuidance.fmu", "guidance")
+    m = Master([plant, guidance], log=log)
+    try:
+        wall0 = time.perf_counter()
+        m.initialize(scenario["parameters"], t0, stop)
+        want = set(columns) if columns is not None else None
+        outs = [(prefix, c, [n for n, v in c.variables.items() if v.causality == "output"
+                             and (want is None or f"{prefix}.{n}" in want)]) for prefix, c in (("plant", plant), ("guidance", guidance))]
+
+        def sample(t):
+            row = {"time": t}
+            for prefix, c, names in outs:
+                row.update({f"{prefix}.{k}": v for k, v in c.get(names).items()})
+            return row
+
+        rows = [sample(t0)]
+        bar = Progress(stop - t0, scenario.get("name", "mission")) if progress else None
+        n = round((stop - t0) / h)
+        for k in range(n):
+            m.step(t0 + k * h, h)
+            rows.append(sample(t0 + (k + 1) * h))
+            if bar:
+                bar.update((k + 1) * h, f"h={rows[-1]['plant.altitude'] / 1e3:6.2f} km")
+            if rows[-1]["plant.touchdown"] or (until is not None and until(rows[-1])):
+                break
+        if bar:
+            bar.done()
+        wall = time.perf_counter() - wall0
+        m.terminate()
+    finally:
+        m.close()
+    pads = {n: float(scenario["parameters"].get(n, guidance.variables[n].start)) for n in PAD_NAMES}
+    return Flight(rows, wall, m.dostep_s, pads)
+
+
+def fly_and_write(scenario: dict, out: Path, fmu_dir: Path = FMU_DIR, quiet: bool = False) -> dict:
+    """Fly a scenario and write <out>/history.csv, report.json, fmu.log and trajectory.png (the
+    mission master's outputs); print the report unless `quiet`. Returns the report."""
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "fmu.log", "w") as log:
+        f = fly(scenario, fmu_dir, log=log, progress=not quiet)
+    with open(out / "history.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(f.rows[0]))
+        w.writeheader()
+        w.writerows(f.rows)
+    r = report(f.rows, f.wall_s, scenario, f.pads)
+    (out / "report.json").write_text(json.dumps(r, indent=2))
+    written = [out / "history.csv", out / "report.json", out / "fmu.log"]
+    if plot(f.rows, out / "trajectory.png"):
+        written.append(out / "trajectory.png")
+    if not quiet:
+        print_report(r)
+        print("\nwrote " + ", ".join(str(p) for p in written))
+    return r
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("scenario", type=Path)
@@ -248,57 +355,14 @@ def main(argv=None) -> int:
     if a.step:
         scenario["step_size"] = a.step
     out = a.out or ROOT / "out" / a.scenario.stem
-    out.mkdir(parents=True, exist_ok=True)
-    h, stop = scenario["step_size"], scenario["stop_time"]
-    log = open(out / "fmu.log", "w")
     try:
-        plant = load(a.fmu_dir / "RlvPlant.fmu", "plant")
-        guidance = load(a.fmu_dir / "RlvGuidance.fmu", "guidance")
-        m = Master([plant, guidance], log=log)
-        m.initialize(scenario["parameters"], 0.0, stop)
-        p_out = [n for n, v in plant.variables.items() if v.causality == "output"]
-        g_out = [n for n, v in guidance.variables.items() if v.causality == "output"]
-
-        def sample(t):
-            row = {"time": t}
-            row.update({f"plant.{k}": v for k, v in plant.get(p_out).items()})
-            row.update({f"guidance.{k}": v for k, v in guidance.get(g_out).items()})
-            return row
-
-        rows = [sample(0.0)]
-        bar = Progress(stop, scenario.get("name", "mission"))
-        n = round(stop / h)
-        for k in range(n):
-            t = k * h
-            m.step(t, h)
-            rows.append(sample((k + 1) * h))
-            bar.update((k + 1) * h, f"h={rows[-1]['plant.altitude'] / 1e3:6.2f} km")
-            if rows[-1]["plant.touchdown"]:
-                break
-        wall = bar.done()
-        m.terminate()
+        r = fly_and_write(scenario, out, a.fmu_dir)
     except MasterError as e:
-        log.close()
         print(f"run_mission: {e}", file=sys.stderr)
         return 2
     except Exception as e:  # an FMU call failed (fmpy raises on status > Warning)
-        log.close()
         print(f"run_mission: FMU call failed: {e}", file=sys.stderr)
         return 3
-    with open(out / "history.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    pad_names = [f"{p}.{k}" for p in ("lp", "rp") for k in ("lat", "lon", "azimuth")]
-    pads = {n: float(scenario["parameters"].get(n, guidance.variables[n].start)) for n in pad_names}
-    r = report(rows, wall, scenario, pads)
-    (out / "report.json").write_text(json.dumps(r, indent=2))
-    log.close()
-    written = [out / "history.csv", out / "report.json", out / "fmu.log"]
-    if plot(rows, out / "trajectory.png"):
-        written.append(out / "trajectory.png")
-    print_report(r)
-    print("\nwrote " + ", ".join(str(p) for p in written))
     if r["criteria_failures"]:
         print(f"run_mission: the vehicle did not land within the criteria: {'; '.join(r['criteria_failures'])}", file=sys.stderr)
         return 4
