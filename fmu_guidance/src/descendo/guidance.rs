@@ -699,7 +699,13 @@ mod tests {
         eprintln!("{rep:?}");
         assert!(rep.accepted, "{}", rep.message);
         let plan = g.plan.as_ref().unwrap();
-        assert!(plan.propellant() > 100.0 && plan.propellant() < 2385.0, "{}", plan.propellant());
+        // Independent estimate: the first SOCP 2 pass on this state, written again in cvxpy and
+        // solved by ECOS and clarabel-python (examples/descendo_cvxpy.py `socp2_model`,
+        // tests/test_descendo_cross_solver.py), needs 491.46 kg. The accepted plan is two more
+        // passes on, each re-linearising the drag; they move the optimum by well under 2 %
+        // (measured 490.8 kg, −0.13 %).
+        const CVXPY_SOCP2_FIRST_PASS_KG: f64 = 491.46;
+        assert!((plan.propellant() / CVXPY_SOCP2_FIRST_PASS_KG - 1.0).abs() < 0.02, "{} kg", plan.propellant());
         assert_eq!(plan.touchdown_time(), 390.0);
     }
 }
@@ -724,16 +730,17 @@ mod closed_loop_tests {
             accepted += rep.accepted as usize;
             let plan = g.plan.clone().expect("a plan");
             let (miss, verr) = replay_plan(&s, &nav, &plan);
-            // within the position tolerance of a fresh solution at this time to go (the held plan's
-            // touchdown-speed error exceeds the velocity tolerance late in the descent: 1.7 m/s at
-            // t_go = 77 s, an open item of the recovery guidance)
+            // within the replay tolerances of a fresh solution at this time to go
             let t_go = s.t_f - nav.t;
             assert!(miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go), "t = {}: held plan misses by {miss} m", nav.t);
+            assert!(verr <= s.replay_velocity_tol.max(REPLAY_VELOCITY_PER_S * t_go), "t = {}: held plan lands at {verr} m/s off", nav.t);
             worst = (worst.0.max(miss), worst.1.max(verr));
             fly_onboard(&s, &plan, &mut nav, 1.0);
         }
         eprintln!("{accepted} of 40 accepted; worst held-plan replay {:.1} m / {:.2} m/s", worst.0, worst.1);
-        assert!(accepted >= 10, "{accepted} of 40 steps accepted");
+        // On its own model every step should be accepted (measured: 40 of 40; worst replay 4.1 m,
+        // 0.52 m/s); two rejections are allowed for rounding near the acceptance thresholds.
+        assert!(accepted >= 38, "{accepted} of 40 steps accepted");
     }
 
     /// The successive convexification started from the held plan (`Settings::warm_start`)
