@@ -1,17 +1,17 @@
 //! The 34 FMI 2.0 CS entry points, generic over the model. Every function: NULL checks, the
 //! state machine of FMI 2.0 §4.2.4 (a call in a forbidden state logs "Illegal call sequence" and
-//! returns fmi2Error), argument validation, `catch_unwind` (a panic becomes fmi2Fatal), and a
+//! returns fmi2Error), argument validation, panics caught without a word on stderr (`panics::catch`: a panic becomes fmi2Fatal, logged), and a
 //! logged reason for every refused call. No pointer argument is kept after a call returns.
 
 use super::ffi::*;
 use super::logger::Logger;
+use super::panics;
 use super::state_bytes::{self, StateError, StateReader, StateWriter};
 use super::{Described, InstanceContext, Model, StepResult};
 use crate::store::Store;
 use crate::variables::{BaseType, OutOfRange, Variable};
 use std::collections::HashSet;
 use std::ffi::{CStr, CString, c_char, c_int};
-use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// How the exported symbols reach the (lazily built, cached) description of their model.
 pub type DescribedFn<M> = fn() -> Result<&'static Described<M>, &'static str>;
@@ -312,7 +312,7 @@ fn with_instance<M: Model>(
         return Status::Error as Fmi2Status;
     }
     let inst = c as *mut Instance<M>;
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let result = panics::catch(|| {
         // SAFETY: non-NULL components are those fmi2Instantiate returned (host contract).
         let i = unsafe { &mut *inst };
         if i.state & mask == 0 {
@@ -329,28 +329,23 @@ fn with_instance<M: Model>(
             _ => {}
         }
         s
-    }));
+    });
     match result {
         Ok(s) => s as Fmi2Status,
-        Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| p.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
+        Err(what) => {
             // SAFETY: the instance memory is intact; only the model's invariants may not be.
-            let _ = catch_unwind(AssertUnwindSafe(|| {
+            let _ = panics::catch(|| {
                 let i = unsafe { &mut *inst };
                 i.state = FATAL;
                 i.log.status(Status::Fatal, &format!("{f}: internal error (panic: {what}); the instance is unusable"));
-            }));
+            });
             Status::Fatal as Fmi2Status
         }
     }
 }
 
 fn guarded(default: Fmi2Status, body: impl FnOnce() -> Fmi2Status) -> Fmi2Status {
-    catch_unwind(AssertUnwindSafe(body)).unwrap_or(default)
+    panics::catch(body).unwrap_or(default)
 }
 
 // ---- the 34 functions --------------------------------------------------------------------------
@@ -376,9 +371,9 @@ pub unsafe fn instantiate<M: Model>(
     visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
-    let r = catch_unwind(AssertUnwindSafe(|| unsafe {
+    let r = panics::catch(|| unsafe {
         instantiate_inner::<M>(described, instance_name, fmu_type, guid, resource_location, functions, visible, logging_on)
-    }));
+    });
     r.unwrap_or(std::ptr::null_mut())
 }
 

@@ -5,6 +5,7 @@
 pub mod abi;
 pub mod ffi;
 pub mod logger;
+pub mod panics;
 pub mod state_bytes;
 pub mod uri;
 

@@ -39,6 +39,8 @@ pub struct Oscillator {
     zeta: f64,
     max_dt: f64,
     steps: i32,
+    /// exit_initialization has run (ω, ζ and the step bound come from the parameters then).
+    initialised: bool,
 }
 
 impl Oscillator {
@@ -116,7 +118,7 @@ impl Model for Oscillator {
             .and_then(|d| std::fs::read_to_string(d.join("probe.txt")).ok())
             .map(|s| s.lines().next().unwrap_or("").to_string())
             .unwrap_or_default();
-        Ok(Oscillator { vars: vars.clone(), resource_text, x: 0.0, v: 0.0, omega: 0.0, zeta: 0.0, max_dt: 1e-3, steps: 0 })
+        Ok(Oscillator { vars: vars.clone(), resource_text, x: 0.0, v: 0.0, omega: 0.0, zeta: 0.0, max_dt: 1e-3, steps: 0, initialised: false })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
@@ -126,6 +128,7 @@ impl Model for Oscillator {
         self.x = io.real(self.vars.x0);
         self.v = io.real(self.vars.v0);
         self.steps = 0;
+        self.initialised = true;
         self.write_outputs(io);
         Ok(())
     }
@@ -167,15 +170,21 @@ impl Model for Oscillator {
             w.f64(x);
         }
         w.i32(self.steps);
+        w.bool(self.initialised);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
         let vals: Vec<f64> = (0..5).map(|_| r.f64()).collect::<Result<_, _>>()?;
         let steps = r.i32()?;
-        if !(vals[2] > 0.0 && vals[4] > 0.0) || steps < 0 {
+        let initialised = r.bool()?;
+        // Before exit_initialization the parameters are not read yet (ω = 0): such a state is valid
+        // and restores as it was taken (FMI 2.0 §2.1.8: any state the FMU returned may be set).
+        let parameters_ok = if initialised { vals[2] > 0.0 && vals[4] > 0.0 } else { vals[4] > 0.0 };
+        if !parameters_ok || steps < 0 {
             return Err(StateError("oscillator state has invalid parameters".into()));
         }
         (self.x, self.v, self.omega, self.zeta, self.max_dt, self.steps) = (vals[0], vals[1], vals[2], vals[3], vals[4], steps);
+        self.initialised = initialised;
         Ok(())
     }
 }
