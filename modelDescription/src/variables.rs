@@ -553,6 +553,67 @@ mod tests {
         assert!(!combination_legal(C::Independent, V::Discrete));
     }
 
+    /// FMI 2.0 §2.2.7, both tables written out entry by entry (not derived from the code): for each
+    /// variability (row) and causality (column), legal or not, and for the legal cases the
+    /// default `initial` and the allowed set (empty: the attribute must be absent).
+    #[test]
+    fn causality_variability_initial_tables_of_fmi2_entry_by_entry() {
+        use Causality as C;
+        use Initial as I;
+        use Variability as V;
+        // (variability, causality, case number or None for illegal, default initial, allowed initials)
+        type Row = (V, C, Option<u8>, Option<I>, &'static [I]);
+        let none: &[I] = &[];
+        let table: [Row; 30] = [
+            (V::Constant, C::Parameter, None, None, none),
+            (V::Constant, C::CalculatedParameter, None, None, none),
+            (V::Constant, C::Input, None, None, none),
+            (V::Constant, C::Output, Some(1), Some(I::Exact), &[I::Exact]),
+            (V::Constant, C::Local, Some(2), Some(I::Exact), &[I::Exact]),
+            (V::Constant, C::Independent, None, None, none),
+            (V::Fixed, C::Parameter, Some(3), Some(I::Exact), &[I::Exact]),
+            (V::Fixed, C::CalculatedParameter, Some(4), Some(I::Calculated), &[I::Approx, I::Calculated]),
+            (V::Fixed, C::Input, None, None, none),
+            (V::Fixed, C::Output, None, None, none),
+            (V::Fixed, C::Local, Some(5), Some(I::Calculated), &[I::Approx, I::Calculated]),
+            (V::Fixed, C::Independent, None, None, none),
+            (V::Tunable, C::Parameter, Some(6), Some(I::Exact), &[I::Exact]),
+            (V::Tunable, C::CalculatedParameter, Some(7), Some(I::Calculated), &[I::Approx, I::Calculated]),
+            (V::Tunable, C::Input, None, None, none),
+            (V::Tunable, C::Output, None, None, none),
+            (V::Tunable, C::Local, Some(8), Some(I::Calculated), &[I::Approx, I::Calculated]),
+            (V::Tunable, C::Independent, None, None, none),
+            (V::Discrete, C::Parameter, None, None, none),
+            (V::Discrete, C::CalculatedParameter, None, None, none),
+            (V::Discrete, C::Input, Some(9), None, none),
+            (V::Discrete, C::Output, Some(10), Some(I::Calculated), &[I::Exact, I::Approx, I::Calculated]),
+            (V::Discrete, C::Local, Some(11), Some(I::Calculated), &[I::Exact, I::Approx, I::Calculated]),
+            (V::Discrete, C::Independent, None, None, none),
+            (V::Continuous, C::Parameter, None, None, none),
+            (V::Continuous, C::CalculatedParameter, None, None, none),
+            (V::Continuous, C::Input, Some(12), None, none),
+            (V::Continuous, C::Output, Some(13), Some(I::Calculated), &[I::Exact, I::Approx, I::Calculated]),
+            (V::Continuous, C::Local, Some(14), Some(I::Calculated), &[I::Exact, I::Approx, I::Calculated]),
+            (V::Continuous, C::Independent, Some(15), None, none),
+        ];
+        let mut cases: Vec<u8> = table.iter().filter_map(|r| r.2).collect();
+        cases.sort();
+        assert_eq!(cases, (1..=15).collect::<Vec<u8>>(), "each of the standard's 15 cases once");
+        for (v, c, case, default, allowed) in table {
+            let at = format!("{c:?} × {v:?}");
+            assert_eq!(combination_legal(c, v), case.is_some(), "legality of {at}");
+            assert_eq!(default_initial(c, v), default, "default initial of {at}");
+            if case.is_none() {
+                continue; // allowed_initials speaks of legal pairs only; an illegal one is refused before
+            }
+            let mut got = allowed_initials(c, v).to_vec();
+            let mut want = allowed.to_vec();
+            got.sort_by_key(|i| format!("{i:?}"));
+            want.sort_by_key(|i| format!("{i:?}"));
+            assert_eq!(got, want, "allowed initials of {at}");
+        }
+    }
+
     #[test]
     fn refuses_illegal_declarations() {
         let mut d = Declarations::new();
