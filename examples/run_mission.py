@@ -33,7 +33,8 @@ FAILED = {2, 3, 4, 5, 6}
 # Touchdown criteria, (lower, upper) bounds on the report's touchdown values (None: unbounded).
 # PRECISION: DESIGN.md §8 (miss ≤ 1 m, |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°);
 # SUCCESS: spec/plant.md §11 (10 m, v_z ∈ [−2, 0] m/s, |v_h| ≤ 1 m/s, tilt ≤ 5°, |ω| ≤ 5°/s).
-# Both also ask for propellant ≥ 0.
+# Both also ask for propellant left > 0 and no flame-out (the engine running dry while thrust is
+# commanded) before touchdown: the plant clamps the propellant at 0, so "≥ 0" alone cannot fail.
 PRECISION = {"miss_m": (None, 1.0), "vz_m_s": (-1.0, 1.0), "vh_m_s": (None, 0.5), "tilt_deg": (None, 2.0)}
 SUCCESS = {"miss_m": (None, 10.0), "vz_m_s": (-2.0, 0.0), "vh_m_s": (None, 1.0), "tilt_deg": (None, 5.0),
            "rate_deg_s": (None, 5.0)}
@@ -50,8 +51,10 @@ def criteria_failures(td: dict | None, criteria: dict = PRECISION) -> list[str]:
         if (lo is not None and v < lo) or (hi is not None and v > hi):
             limit = f"limit {hi}" if lo is None or lo == -hi else f"limits [{lo}, {hi}]"
             out.append(f"{k} = {v:.3f} ({limit})")
-    if td["propellant_left_kg"] < 0:
-        out.append(f"propellant left {td['propellant_left_kg']:.1f} kg < 0")
+    if td["propellant_left_kg"] <= 0:
+        out.append(f"propellant left {td['propellant_left_kg']:.1f} kg, not > 0")
+    if td.get("flame_out_s") is not None:
+        out.append(f"flame-out at t = {td['flame_out_s']:.2f} s: the engine ran dry before touchdown")
     return out
 
 
@@ -109,6 +112,8 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
     used = lambda a, b: (a["plant.propellant_mass"] - b["plant.propellant_mass"]) if a and b else None  # noqa: E731
     pct = lambda m: None if m is None else 100.0 * m / p0  # noqa: E731
     split = {"launch": used(rows[0], sep), "boostback": used(bb, bb_end), "recovery": used(rec, end)}
+    # the engine ran dry while thrust was commanded (the plant logs it too)
+    dry = first(lambda x: x["plant.propellant_mass"] <= 0.0 and x["guidance.thrust_cmd"] > 0.0)
     ascent, descent = rows[: i_apo + 1], rows[i_apo:]
     r = {
         "scenario": scenario.get("name"),
@@ -135,6 +140,7 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
             "margin_pct": pct(end["plant.propellant_mass"]),
         },
         "final_mass_kg": last["plant.mass"],
+        "flame_out_s": None if dry is None else dry["time"],
         "touchdown": None,
     }
     if touchdown:
@@ -146,6 +152,7 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
             "tilt_deg": tilt_from_rp_vertical_deg(touchdown["plant.pitch"], touchdown["plant.yaw"], pads),
             "rate_deg_s": math.degrees(math.sqrt(touchdown["plant.p"] ** 2 + touchdown["plant.q"] ** 2 + touchdown["plant.r"] ** 2)),
             "propellant_left_kg": touchdown["plant.propellant_mass"],
+            "flame_out_s": None if dry is None or dry["time"] > touchdown["time"] else dry["time"],
             "t_f_s": scenario["parameters"].get("t_f"),
             # the touchdown time of the guidance's last plan (t_f after any re-search)
             "t_f_planned_s": touchdown["guidance.plan.touchdown_time"],
@@ -181,6 +188,8 @@ def print_report(r: dict):
     print(f"propellant of {p['initial_kg']:.0f} kg: launch {f(p['launch_kg'], d=0)} kg ({f(p['launch_pct'], d=2)} %), "
           f"boostback {f(p['boostback_kg'], d=0)} kg ({f(p['boostback_pct'], d=2)} %), recovery {f(p['recovery_kg'], d=0)} kg "
           f"({f(p['recovery_pct'], d=2)} %), margin {p['margin_kg']:.0f} kg ({p['margin_pct']:.2f} %)")
+    if r["flame_out_s"] is not None:
+        print(f"flame-out at {r['flame_out_s']:.2f} s: the engine ran dry with thrust commanded")
     td = r["touchdown"]
     if td:
         print(f"touchdown at {td['time_s']:.2f} s (t_f {td['t_f_s']} s, last plan {td['t_f_planned_s']:.1f} s): miss {td['miss_m']:.2f} m, v_z {td['vz_m_s']:.2f} m/s, "
@@ -262,7 +271,7 @@ def plot(rows: list[dict], path: Path):
 REPORT_COLUMNS = ["plant.touchdown", "plant.altitude", "plant.mach", "plant.lp.vx", "plant.lp.vy", "plant.lp.vz",
                   "plant.propellant_mass", "plant.dynamic_pressure", "plant.heat_flux", "plant.mass",
                   *[f"plant.rp.{n}" for n in ("x", "y", "z", "vx", "vy", "vz")], "plant.pitch", "plant.yaw",
-                  "plant.p", "plant.q", "plant.r", "guidance.phase", "guidance.separation_cmd",
+                  "plant.p", "plant.q", "plant.r", "guidance.phase", "guidance.separation_cmd", "guidance.thrust_cmd",
                   "guidance.plan.touchdown_time", "guidance.socp.solves", "guidance.socp.solve_time",
                   "guidance.socp.status"]
 PAD_NAMES = [f"{p}.{k}" for p in ("lp", "rp") for k in ("lat", "lon", "azimuth")]

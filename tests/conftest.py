@@ -43,14 +43,15 @@ def scenario_with(name: str, parameters: dict, tmp_path: Path) -> Path:
 
 
 def recovery_burns(history: Path) -> tuple[list[tuple[float, float]], list[float]]:
-    """The recovery phase's burns from a history: (ignition, cut-off) times of each run of
-    non-zero commanded thrust (a burn still lit at the end of the history ends there), and the
-    commanded thrusts while lit."""
+    """The recovery phase's burns from a history, as the plant's engine delivered them (its
+    `thrust` output, the truth, not the guidance's command): (ignition, cut-off) times of each run
+    of non-zero delivered thrust (a burn still lit at the end of the history ends there), and the
+    delivered thrusts while lit."""
     import csv
     with open(history, newline="") as f:
         rows = [r for r in csv.DictReader(f) if int(float(r["guidance.phase"])) == 6]
     t = [float(r["time"]) for r in rows]
-    thrust = [float(r["guidance.thrust_cmd"]) for r in rows]
+    thrust = [float(r["plant.thrust"]) for r in rows]
     burns, start = [], None
     for i, x in enumerate(thrust):
         if x > 0 and start is None:
@@ -65,13 +66,15 @@ def recovery_burns(history: Path) -> tuple[list[tuple[float, float]], list[float
 
 def assert_within_the_touchdown_criteria(td: dict | None):
     """DESIGN.md §8, written here independently of run_mission.py's own check: miss ≤ 1 m,
-    |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°, propellant ≥ 0."""
+    |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°, propellant left > 0 and no flame-out before
+    touchdown (the plant clamps the propellant at 0, so "≥ 0" alone could not fail)."""
     assert td is not None, "no touchdown"
     assert td["miss_m"] <= 1.0, td
     assert abs(td["vz_m_s"]) <= 1.0, td
     assert td["vh_m_s"] <= 0.5, td
     assert td["tilt_deg"] <= 2.0, td
-    assert td["propellant_left_kg"] >= 0.0, td
+    assert td["propellant_left_kg"] > 0.0, td
+    assert td["flame_out_s"] is None, td
 
 
 def assert_same_touchdown(a: dict, b: dict | None):

@@ -456,6 +456,7 @@ impl Model for RlvPlant {
             return StepResult::Error("the plant was not initialised".into());
         };
         let before = (plant.separated, plant.on_pad, plant.touchdown.is_some());
+        let propellant_before = plant.x[13];
         if let Err(e) = plant.step(cfg, &self.aero, &cmd, t, h) {
             return StepResult::Discard { message: e, last_successful_time: t };
         }
@@ -466,6 +467,10 @@ impl Model for RlvPlant {
         }
         if before.1 && !after.1 {
             log.category("logPlant", Status::Ok, &format!("lift-off at t = {t} s"));
+        }
+        if propellant_before > 0.0 && plant.x[13] <= 0.0 && cmd.thrust > 0.0 {
+            // logged as a warning: the engine stops although thrust is commanded
+            log.category("logPlant", Status::Warning, &format!("flame-out at t = {:.2} s: the engine ran dry with thrust_cmd = {:.0} N", t + h, cmd.thrust));
         }
         if after.2 && !before.2 {
             let tc = plant.touchdown.map(|x| x.2).unwrap_or(t);
