@@ -5,7 +5,8 @@ lands within the touchdown criteria of DESIGN.md §8 at the downrange pad (miss 
 shape (no boostback), its open-loop apogee (spec/plant.md §8: 72.07 km) and a descent Q_max at
 or below the unguided 58.5 kPa (the re-entry burn from h_s can only lower it; measured 58.26 kPa).
 With a 60 kN minimum thrust (DESIGN.md §6) it flies DESIGN.md §5's re-entry burn, cut-off and
-landing burn and lands within the same criteria, whatever the communication step."""
+landing burn and lands within the same criteria at 0.01 and 0.02 s; the plant's engine enforces
+the 60 kN (engine.thrust_min) and the tests read its delivered thrust."""
 from __future__ import annotations
 
 import pytest
@@ -44,10 +45,19 @@ def test_drl_touchdown_does_not_depend_on_the_communication_step(report, tmp_pat
     assert_same_touchdown(report["touchdown"], fly(ROOT / "examples" / "scenarios" / "drl.json", tmp_path, "--step", str(step))["touchdown"])
 
 
+@pytest.mark.parametrize("t_f", [382.0, 386.0])
+def test_drl_lands_at_neighbouring_touchdown_times(tmp_path, t_f):
+    """examples/scenarios/drl.json's choice of t_f = 384 s is not on a knife edge: 382 and 386 s
+    land within the criteria and within 1 s of their t_f too."""
+    td = fly(scenario_with("drl", {"t_f": t_f}, tmp_path), tmp_path / "out")["touchdown"]
+    assert_within_the_touchdown_criteria(td)
+    assert td["time_s"] == pytest.approx(t_f, abs=1.0)
+
+
 @pytest.fixture(scope="module")
 def min_thrust_60_kN(tmp_path_factory):
     d = tmp_path_factory.mktemp("drl60")
-    return fly(scenario_with("drl", {"gui.thrust_min": 60e3}, d), d / "out"), d
+    return fly(scenario_with("drl", {"gui.thrust_min": 60e3, "engine.thrust_min": 60e3}, d), d / "out"), d
 
 
 def test_drl_with_a_60_kN_minimum_thrust_flies_a_reentry_burn_a_cut_off_and_a_landing_burn(min_thrust_60_kN):
@@ -68,12 +78,11 @@ def test_drl_with_a_60_kN_minimum_thrust_flies_a_reentry_burn_a_cut_off_and_a_la
     assert reentry_on > 283.9 + 5.0 and reentry_off - reentry_on > 5.0, burns
     assert landing_on - reentry_off >= 6.0, burns
     assert td["time_s"] - landing_off < 0.5, burns
-    assert all(x >= 60e3 for x in lit)
+    assert lit and all(x >= 60e3 for x in lit)   # the plant's engine enforces it: its delivered thrust
 
 
 def test_drl_with_a_60_kN_minimum_thrust_does_not_depend_on_the_communication_step(min_thrust_60_kN, tmp_path):
-    """As the nominal (measured at 0.005 / 0.01 / 0.02 s: 383.59 / 383.61 / 383.64 s, 6498 / 6497 /
-    6497 kg); 0.02 s only, to keep the test command's time."""
+    """As the nominal, at 0.02 s only, to keep the test command's time."""
     report, _ = min_thrust_60_kN
-    path = scenario_with("drl", {"gui.thrust_min": 60e3}, tmp_path)
+    path = scenario_with("drl", {"gui.thrust_min": 60e3, "engine.thrust_min": 60e3}, tmp_path)
     assert_same_touchdown(report["touchdown"], fly(path, tmp_path / "out", "--step", "0.02")["touchdown"])

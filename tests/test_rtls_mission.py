@@ -77,6 +77,49 @@ def test_same_scenario_same_seed_is_bit_identical(nominal_dir, tmp_path):
     assert len(a) == len(b) and a == b
 
 
+def fly_to(stop: float, parameters: dict, out: Path) -> Path:
+    """The RTLS scenario with some parameters changed, flown to `stop` [s] whether or not it lands
+    (exit 0 or 4); returns its history."""
+    import subprocess
+    sc = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
+    sc["parameters"].update(parameters)
+    sc["stop_time"] = stop
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "scenario.json").write_text(json.dumps(sc))
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "run_mission.py"), str(out / "scenario.json"), "--out", str(out)],
+                       capture_output=True, text=True)
+    assert r.returncode in (0, 4), r.stderr[-2000:]
+    return out / "history.csv"
+
+
+def test_turbulent_windy_flight_is_bit_identical_with_its_seed_and_differs_with_another(tmp_path):
+    """DESIGN.md §9 with the seed in use: moderate Dryden turbulence on the Kourou mean wind, flown
+    to 300 s (ascent, boostback, coast and 24 s of DESCENDO): the same seed gives the same history
+    digit for digit, another seed another history."""
+    windy = {"wind.model": 2, "wind.turbulence": 2}
+    a = columns_without_timing(fly_to(300.0, {**windy, "wind.seed": 11}, tmp_path / "a"))
+    b = columns_without_timing(fly_to(300.0, {**windy, "wind.seed": 11}, tmp_path / "b"))
+    c = columns_without_timing(fly_to(300.0, {**windy, "wind.seed": 12}, tmp_path / "c"))
+    assert len(a) == len(b) and a == b
+    i = a[0].index("plant.alpha")
+    assert [r[i] for r in a] != [r[i] for r in c], "the seed must change the gusts the stage flies through"
+
+
+def test_rtls_lands_with_egm96_gravity(report, tmp_path):
+    """gravity.model = 1 (EGM96 to degree and order 12 instead of zonal J2–J4) lands within
+    DESIGN.md §8 too; the closed loop absorbs the tesseral terms (recovery starts 0.02 s later), so
+    the touchdown differs from the J2–J4 run by at most 0.05 s, 0.1 m, 0.05 m/s and 5 kg
+    (measured: same time, 1.3 mm, 0.003 m/s, 0.38 kg)."""
+    td = fly(scenario_with("rtls", {"gravity.model": 1}, tmp_path), tmp_path / "out")["touchdown"]
+    assert_within_the_touchdown_criteria(td)
+    ref = report["touchdown"]
+    assert td["time_s"] == pytest.approx(ref["time_s"], abs=0.05)
+    assert td["miss_m"] == pytest.approx(ref["miss_m"], abs=0.1)
+    assert td["vz_m_s"] == pytest.approx(ref["vz_m_s"], abs=0.05) and td["vh_m_s"] == pytest.approx(ref["vh_m_s"], abs=0.05)
+    assert td["propellant_left_kg"] == pytest.approx(ref["propellant_left_kg"], abs=5.0)
+    assert td != ref, "the gravity model must make a difference"
+
+
 def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
     """Moderate Dryden turbulence (MIL-F-8785C, frozen altitude field, wind.seed = 3)."""
     path = scenario_with("rtls", {"wind.turbulence": 2, "wind.seed": 3}, tmp_path)
@@ -92,13 +135,13 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_coast_arcs(tmp_path):
     Measured: a re-entry burn 297.0–306.6 s, coast, landing burn from 386.7 s, touchdown at
     390.04 s, 0.02 m, −0.67 m/s, 0.08 m/s, 1.33°, 478 kg of recovery propellant."""
     out = tmp_path / "out"
-    td = fly(scenario_with("rtls", {"gui.thrust_min": 60e3}, tmp_path), out)["touchdown"]
+    td = fly(scenario_with("rtls", {"gui.thrust_min": 60e3, "engine.thrust_min": 60e3}, tmp_path), out)["touchdown"]
     assert_within_the_touchdown_criteria(td)
     assert td["time_s"] == pytest.approx(390.0, abs=1.0)
     burns, lit = recovery_burns(out / "history.csv")
     assert 1 <= len(burns) <= 2, burns
     assert burns[0][0] > 276.0 + 10.0, burns                      # a real coast arc from h_s
-    assert all(x >= 60e3 for x in lit)
+    assert lit and all(x >= 60e3 for x in lit)   # the plant's engine enforces it: its delivered thrust
     assert td["time_s"] - burns[-1][1] < 0.5, burns              # cut off just above the pad
 
 
