@@ -14,9 +14,11 @@ parameter values, and one distribution per dispersed parameter:
 
 - "scenario": a name of examples/scenarios/ or a path (relative to the spec file).
 - "start": "lift-off" (the mission from the pad) or "h_s" (the nominal state where the recovery
-  guidance takes over, found by flying the base scenario with the fixed parameters up to that
-  point; the runs start there with init.mode = 1, init.phase = 6). At h_s a dispersion of an
-  init.* value is an offset from that nominal state.
+  guidance takes over, found by flying the base scenario as it is, plus the optional
+  "start_parameters", up to that point; the runs start there with init.mode = 1, init.phase = 6).
+  At h_s a dispersion of an init.* value is an offset from that nominal state. The fixed
+  "parameters" apply to every run, not to the nominal flight: a campaign in wind starts from the
+  calm nominal state, and the init.* dispersions stand for the ascent's.
 - distributions: normal (mean, sigma), uniform (low, high: [low, high)), choice (values: each
   equally likely), seed (a fresh integer seed per run, for wind.seed).
 
@@ -115,8 +117,11 @@ def validate(spec: dict, variables: dict) -> None:
             raise SpecError(f"'{k}' must be an integer >= {1 if k == 'runs' else 0}, got {v!r}")
     fixed = spec.get("parameters", {})
     disp = spec.get("dispersions", {})
-    if not isinstance(fixed, dict) or not isinstance(disp, dict):
-        raise SpecError("'parameters' and 'dispersions' must be objects")
+    start_params = spec.get("start_parameters", {})
+    if not isinstance(fixed, dict) or not isinstance(disp, dict) or not isinstance(start_params, dict):
+        raise SpecError("'parameters', 'start_parameters' and 'dispersions' must be objects")
+    if start_params and spec.get("start") != "h_s":
+        raise SpecError("'start_parameters' shape the nominal flight to h_s: only for start 'h_s'")
 
     def check_in_range(entry: str, pname: str, lo: float, hi: float):
         v = variables[pname]
@@ -132,14 +137,14 @@ def validate(spec: dict, variables: dict) -> None:
         if variables[pname].causality != "parameter":
             raise SpecError(f"{entry}: '{pname}' is not a parameter (causality {variables[pname].causality})")
 
-    for pname, value in fixed.items():
+    for pname, value in [*fixed.items(), *start_params.items()]:
         entry = f"parameter '{pname}'"
         known_parameter(entry, pname)
         if not (_number(value) or isinstance(value, bool)):
             raise SpecError(f"{entry}: value must be a number or a Boolean, got {value!r}")
         if _number(value):
             check_in_range(entry, pname, value, value)
-        if pname in disp:
+        if pname in disp and pname in fixed:
             raise SpecError(f"{entry}: both fixed and dispersed")
     for pname, d in disp.items():
         entry = f"dispersion '{pname}'"
@@ -215,9 +220,10 @@ def run_scenario(spec: dict, index: int) -> tuple[dict, dict]:
 
 
 def nominal_start_scenario(spec: dict) -> dict:
-    """The base scenario with the spec's fixed parameters: flown to h_s for the nominal start."""
+    """The base scenario with the spec's start_parameters (not its fixed run parameters): flown
+    to h_s for the nominal start."""
     sc = copy.deepcopy(spec["base_scenario"])
-    sc["parameters"].update(spec.get("parameters", {}))
+    sc["parameters"].update(spec.get("start_parameters", {}))
     sc["name"] = f"{spec['name']} nominal to h_s"
     return sc
 

@@ -80,7 +80,12 @@ def test_a_small_campaign_writes_every_output(six):
         assert (six / f"{png}.png").stat().st_size > 10_000, png
     assert len(list((six / "tracks").glob("run_*.csv"))) == RUNS
     # the drawn init.* values are the nominal h_s state plus the offsets the spec describes
-    start = json.loads((six / "campaign.json").read_text())["nominal_start"]["state"]
+    nominal = json.loads((six / "campaign.json").read_text())["nominal_start"]
+    start = nominal["state"]
+    # the calm nominal at h_s (spec/plant.md §8: 276 s, 9.78 km downrange, 1.23 km cross-range),
+    # although every run of the spec flies in the Kourou wind
+    assert nominal["time_s"] == pytest.approx(276.0, abs=0.1)
+    assert start["init.rp.x"] == pytest.approx(9780.0, abs=50.0) and start["init.rp.y"] == pytest.approx(1235.0, abs=20.0)
     spec_full = load_spec(SPEC)
     for r in got:
         off = draw(spec_full, int(r["run"]))
