@@ -1,6 +1,7 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
+use crate::air_data::{AirData, WindEstimate, wind_sample};
 use crate::descendo::command::recovery_command;
 use crate::descendo::guidance::{Descendo, Nav, Report, Settings};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
@@ -71,12 +72,27 @@ pub struct Parameters {
     pub flip2_rate: RealVar,
     pub init_phase: IntegerVar,
     pub gui_warm_start: BooleanVar,
+    pub gui_wind_estimation: BooleanVar,
+}
+
+/// Air data and attitude from the plant's sensors (crate::air_data), declared after every other
+/// variable so no earlier value reference moved when they came. Unconnected, they keep start
+/// values that mean "no air data" (Mach 0).
+#[derive(Clone)]
+pub struct AirDataInputs {
+    pub mach: RealVar,
+    pub alpha: RealVar,
+    pub beta: RealVar,
+    pub roll: RealVar,
+    pub pitch: RealVar,
+    pub yaw: RealVar,
 }
 
 #[derive(Clone)]
 pub struct Vars {
     pub inputs: Inputs,
     pub outputs: Outputs,
+    pub air_data: AirDataInputs,
     pub parameters: Parameters,
 }
 
@@ -170,6 +186,23 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
                 .start(sc::GUI_WARM_START)
                 .describe("above h_P, start the SOCP 2 passes from the held plan (SOCP 1 only when there is none or they fail); false: SOCP 1 seeds every step, as the paper's Fig. 4"),
         )?,
+        gui_wind_estimation: d.boolean_var(
+            d.real("gui.wind_estimation", Causality::Parameter, Variability::Fixed)
+                .start(sc::GUI_WIND_ESTIMATION)
+                .describe("estimate the wind from the air data inputs (mach, alpha, beta and the attitude) during the recovery burn and fly the onboard drag model on the air-relative velocity; false: still air, as before"),
+        )?,
+    })
+}
+
+fn declare_air_data(d: &mut Declarations) -> Result<AirDataInputs, DeclError> {
+    let mut i = |n: &str, start: f64, unit: &str, what: &str| d.add_input(n, start, unit, &format!("{what} (air data and attitude sensors, for the wind estimate)"));
+    Ok(AirDataInputs {
+        mach: i("mach", 0.0, "1", "Mach number")?,
+        alpha: i("alpha", 0.0, "rad", "angle of attack α (eq. 8)")?,
+        beta: i("beta", 0.0, "rad", "sideslip β (eq. 8)")?,
+        roll: i("roll", PI, "rad", "roll φ relative to LP (eq. 3)")?,
+        pitch: i("pitch", PI / 2.0, "rad", "pitch θ relative to LP (eq. 3)")?,
+        yaw: i("yaw", 0.0, "rad", "yaw ψ relative to LP (eq. 3)")?,
     })
 }
 
@@ -190,6 +223,9 @@ pub struct RlvGuidance {
     /// `settings`, `profile` and `c_lr` match the parameters in the store. False after a restored
     /// FMU state (they are rebuilt from the restored parameters at the next step, as the plant does).
     configured: bool,
+    /// The wind estimated from the air data in the recovery burn (gui.wind_estimation).
+    wind: WindEstimate,
+    wind_estimation: bool,
 }
 
 impl RlvGuidance {
@@ -227,8 +263,10 @@ impl RlvGuidance {
             pad_alt: io.real(p.rp.alt),
             guidance_period: 1.0 / io.real(p.gui_rate),
             warm_start: io.boolean(p.gui_warm_start),
+            wind: self.wind.wind,
             ..Settings::default()
         };
+        self.wind_estimation = io.boolean(p.gui_wind_estimation);
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
@@ -256,12 +294,19 @@ impl RlvGuidance {
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
         let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
+        if self.wind_estimation {
+            let a = &self.vars.air_data;
+            let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
+            self.wind.update(wind_sample(&nav.v, &air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
+            self.settings.wind = self.wind.wind;
+        }
         if t >= self.next_solve - 1e-9 {
             let rate = io.real(self.vars.parameters.gui_rate);
             self.next_solve = t + 1.0 / rate;
             self.report = self.descendo.step(&self.settings, &nav);
             let status = if self.report.accepted { Status::Ok } else { Status::Warning };
-            log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms)", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
+            let wind = if self.wind_estimation && self.wind.initialised { format!(" [wind estimate ({:.1}, {:.1}) m/s]", self.wind.wind[0], self.wind.wind[1]) } else { String::new() };
+            log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){wind}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
         self.command = recovery_command(&self.settings, self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
     }
@@ -311,7 +356,7 @@ impl Model for RlvGuidance {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)? })
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -328,6 +373,8 @@ impl Model for RlvGuidance {
             next_solve: f64::NEG_INFINITY,
             h_last: 0.01,
             configured: false,
+            wind: WindEstimate::default(),
+            wind_estimation: sc::GUI_WIND_ESTIMATION,
         })
     }
 
@@ -336,6 +383,8 @@ impl Model for RlvGuidance {
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
         self.descendo = Descendo::default();
+        self.wind = WindEstimate::default();
+        self.settings.wind = self.wind.wind;
         self.report = idle_report();
         self.next_solve = f64::NEG_INFINITY;
         self.command = Command { thrust: 0.0, roll: PI, pitch: if phase == Phase::Ascent { PI / 2.0 } else { self.seq.flip_from }, yaw: 0.0, separation: phase > Phase::CoastToSeparation };
@@ -381,6 +430,8 @@ impl Model for RlvGuidance {
                 w.f64s(&v.iter().flatten().copied().collect::<Vec<_>>());
             }
         }
+        w.f64s(&self.wind.wind);
+        w.bool(self.wind.initialised);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -413,9 +464,12 @@ impl Model for RlvGuidance {
         } else {
             None
         };
-        if !f[..6].iter().chain([f[7], solve_time].iter()).all(|x| x.is_finite()) {
+        let wind = r.f64s_exact(3)?;
+        let wind_initialised = r.bool()?;
+        if !f[..6].iter().chain([f[7], solve_time].iter()).chain(wind.iter()).all(|x| x.is_finite()) {
             return Err(StateError("non-finite guidance state".into()));
         }
+        self.wind = WindEstimate { wind: [wind[0], wind[1], wind[2]], initialised: wind_initialised };
         self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1] };
         self.command = Command { thrust: f[2], roll: f[3], pitch: f[4], yaw: f[5], separation };
         self.next_solve = f[6];

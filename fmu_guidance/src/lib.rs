@@ -7,6 +7,7 @@
 //! - [`descendo`]: the SOCPs, the successive convexification loop, acceptance, the look-up table;
 //! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
+pub mod air_data;
 pub mod descendo;
 pub mod fmi;
 pub mod onboard;

@@ -27,6 +27,9 @@ pub const GUI_TRUST_WEIGHT: f64 = 1.0;
 /// seeds them with SOCP 1 at every step; the held plan is the previous step's converged
 /// solution, which halves the SOCPs per step and lands closer to t_f — issue #4's notes).
 pub const GUI_WARM_START: bool = true;
+/// Estimate the wind from the air data and fly the onboard drag model in it (crate::air_data).
+/// Default on: the recovery is flown in the wind it meets, not in still air (issue #12).
+pub const GUI_WIND_ESTIMATION: bool = true;
 /// Planned thrust bounds [N]. DESIGN.md §6.
 pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;

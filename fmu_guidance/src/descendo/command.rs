@@ -4,7 +4,7 @@
 //! and the terminal descent once the plan is exhausted. Plain Rust; the FMI adapter only calls
 //! `recovery_command`.
 
-use super::guidance::{Nav, Settings, plan_frozen};
+use super::guidance::{Nav, Settings, air_relative, plan_frozen};
 use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
 use super::socp::{COAST_THRUST_FACTOR, norm};
@@ -52,6 +52,11 @@ pub const TERMINAL_SINK_PER_M: f64 = 0.25;
 /// leaves it undefined).
 #[allow(clippy::too_many_arguments)]
 pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> Command {
+    // Aerodynamics act on the air-relative velocity (the assumed wind, Settings::wind): the
+    // retrograde attitude of a coast and the normal force of a tilted stage.
+    let w_lp = onboard::apply(c_lr, &s.wind);
+    let v_lp = [v_lp[0] - w_lp[0], v_lp[1] - w_lp[1], v_lp[2] - w_lp[2]];
+    let v_air = air_relative(s, &nav.v);
     // Engine cut-off with the ignition logic (an engine that may not throttle below the stage's
     // weight): once a free fall from here meets the ground at ≤ CUTOFF_IMPACT_SPEED, the engine
     // is shut down, as a landing-leg contact switch would (at its minimum thrust the stage would
@@ -95,7 +100,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // Realise the planned force with thrust plus the normal force of the tilted stage
             // (the plan models drag only).
             let h = s.pad_alt + nav.r[2].max(0.0);
-            let speed = norm(&nav.v);
+            let speed = norm(&v_air);
             let k = 0.5 * onboard::density(h) * speed * speed * onboard::S_REF * onboard::CN_ALPHA;
             // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering; in the
             // frozen last seconds, plus a PD correction towards the plan's state (no replan
@@ -120,7 +125,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
                 track = [track[0] * side_max / side, track[1] * side_max / side, track[2]];
             }
             let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
-            let (thrust, dir_rp) = allocate_thrust_and_attitude(force, nav.v, k, s.steering_tilt_max);
+            let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, k, s.steering_tilt_max);
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
             burn_command(c_lr, previous, thrust, dir_rp, nav.r[2])
         }

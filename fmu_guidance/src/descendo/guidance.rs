@@ -74,6 +74,9 @@ pub struct Settings {
     pub guidance_period: f64,
     /// Above h_P, start the SOCP 2 passes from the held plan instead of from SOCP 1.
     pub warm_start: bool,
+    /// The wind the onboard drag model assumes, RP frame [m/s] (the velocity of the air): the
+    /// drag acts on the air-relative velocity v − w. Zero unless estimated (crate::air_data).
+    pub wind: [f64; 3],
 }
 
 impl Default for Settings {
@@ -107,6 +110,7 @@ impl Default for Settings {
             steering_tilt_max: 10f64.to_radians(),
             guidance_period: 1.0 / sc::GUI_RATE_HZ,
             warm_start: sc::GUI_WARM_START,
+            wind: [0.0; 3],
         }
     }
 }
@@ -144,11 +148,29 @@ fn status_code(s: &SolverStatus) -> i32 {
     }
 }
 
-/// The onboard nonlinear point mass: d = −½ρ S C_D |v| v / m in the flat RP frame.
+/// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
+pub fn air_relative(s: &Settings, v: &[f64; 3]) -> [f64; 3] {
+    [v[0] - s.wind[0], v[1] - s.wind[1], v[2] - s.wind[2]]
+}
+
+/// The onboard nonlinear point mass: d = −½ρ S C_D |v_a| v_a / m in the flat RP frame, with the
+/// air-relative velocity v_a = v − w.
 pub fn drag_acceleration(s: &Settings, r: &[f64; 3], v: &[f64; 3], mass: f64) -> [f64; 3] {
-    let speed = norm(v);
+    let va = air_relative(s, v);
+    let speed = norm(&va);
     let c = onboard::drag_constant(s.pad_alt + r[2], speed, mass);
-    [-c * speed * v[0], -c * speed * v[1], -c * speed * v[2]]
+    [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]]
+}
+
+/// Frozen drag d[k] = −κ[k] (v[k] − w) as an affine form (SOCP 1).
+pub fn frozen_drag(s: &Settings, kappa: &[f64]) -> AffineDrag {
+    let mut d = AffineDrag::frozen(kappa);
+    for (k, kp) in kappa.iter().enumerate() {
+        for i in 0..3 {
+            d.c0[k][i] = kp * s.wind[i];
+        }
+    }
+    d
 }
 
 /// Unit retrograde directions of a reference trajectory, where its dynamic pressure exceeds
@@ -157,7 +179,8 @@ pub fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<
     rs.iter()
         .zip(vs)
         .map(|(r, v)| {
-            let n = norm(v);
+            let v = air_relative(s, v);
+            let n = norm(&v);
             let q = 0.5 * onboard::density(s.pad_alt + r[2].max(0.0)) * n * n;
             (n > 5.0 && q > s.incidence_min_q).then(|| [-v[0] / n, -v[1] / n, -v[2] / n])
         })
@@ -198,7 +221,7 @@ pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64;
             t += h;
         }
         if r[2] > 0.0 {
-            let speed = norm(&v);
+            let speed = norm(&air_relative(s, &v));
             last = onboard::drag_constant(s.pad_alt + r[2], speed, nav.mass) * speed;
         }
         kappa.push(last);
@@ -220,14 +243,16 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
     let n = tr.t.len();
     let mut d = AffineDrag::none(n);
     for k in 0..n {
+        // about the air-relative velocity v_a* = v* − w (the wind is a constant of the model)
         let (r, v) = (tr.r[k], tr.v[k]);
-        let speed = norm(&v).max(1e-3);
+        let va = air_relative(s, &v);
+        let speed = norm(&va).max(1e-3);
         let c = onboard::drag_constant(s.pad_alt + r[2], speed, tr.mass[k]);
-        let dstar = [-c * speed * v[0], -c * speed * v[1], -c * speed * v[2]];
+        let dstar = [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]];
         let big_h = onboard::scale_height(s.pad_alt + r[2].max(0.0));
         for i in 0..3 {
             for j in 0..3 {
-                d.jv[k][i][j] = -c * (if i == j { speed } else { 0.0 } + v[i] * v[j] / speed);
+                d.jv[k][i][j] = -c * (if i == j { speed } else { 0.0 } + va[i] * va[j] / speed);
             }
             d.jh[k][i] = -dstar[i] / big_h;
             let jvv: f64 = (0..3).map(|j| d.jv[k][i][j] * v[j]).sum();
@@ -244,7 +269,7 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
 pub fn steering_bounds(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec<([f64; 3], f64)> {
     (0..tr.t.len())
         .map(|k| {
-            let v = v_ref[k];
+            let v = air_relative(s, &v_ref[k]);
             let speed = norm(&v);
             let q = 0.5 * onboard::density(s.pad_alt + tr.r[k][2].max(0.0)) * speed * speed;
             if speed < 5.0 || q <= s.incidence_min_q {
@@ -263,7 +288,7 @@ fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
         .iter()
         .map(|&t| {
             let (r, v, m) = plan.state_at(t);
-            let speed = norm(&v);
+            let speed = norm(&air_relative(s, &v));
             onboard::drag_constant(s.pad_alt + r[2].max(0.0), speed, m) * speed
         })
         .collect()
@@ -287,7 +312,7 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
         tf: s.t_f,
         nodes: s.nodes,
         vehicle: Vehicle { tilt_max: s.tilt_max.max(SEED_TILT_MAX), ..veh },
-        drag: AffineDrag::frozen(&ballistic(s, nav, &times).0),
+        drag: frozen_drag(s, &ballistic(s, nav, &times).0),
         z_expansion: max_thrust_mass_profile(&veh, s.nodes, dt),
         v_td: s.v_td,
         incidence: None,
@@ -512,7 +537,7 @@ impl Descendo {
             tf,
             nodes,
             vehicle: if seeding { seed_vehicle } else { veh },
-            drag: AffineDrag::frozen(&kappa),
+            drag: frozen_drag(s, &kappa),
             z_expansion: z_e,
             v_td: s.v_td,
             // The incidence limit needs the reference velocity of the landing trajectory itself;
