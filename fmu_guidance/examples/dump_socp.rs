@@ -1,12 +1,13 @@
-//! `cargo run --release -p fmu_guidance --example dump_socp -- DIR [N]`: write the SOCP 1 and the
-//! first SOCP 2 of DESCENDO for the RTLS state at h_s (N nodes, default the FMU's 50) as Clarabel
+//! `cargo run --release -p fmu_guidance --example dump_socp -- DIR [N] [rtls|drl]`: write the SOCP 1
+//! and the first SOCP 2 of DESCENDO for the RTLS (default) or DRL state at h_s (N nodes, default the
+//! FMU's 50; DRL with its scenario's 600 kN and t_f = 384 s) as Clarabel
 //! standard-form data (JSON, CSC arrays), each with Clarabel-rs's solution and its setup + solve
 //! time, so another solver can be run on identical problem data (tests/test_descendo_cross_solver.py,
 //! examples/bench_descendo_cvxpy.py). SOCP 1 also carries its physical data (state, horizon,
 //! vehicle, frozen drag, mass expansion, weights) for a model written independently of ours; SOCP 2 its
 //! linearised drag, trust-region reference, steering, incidence and cone data.
 
-use fmu_guidance::descendo::guidance::{RTLS_AT_H_S, Settings, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S, Settings, seed_problem, socp2_about};
 use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, solve};
 use fmu_guidance::onboard::G0;
 use std::path::PathBuf;
@@ -68,7 +69,14 @@ fn main() -> Result<(), String> {
     if let Some(n) = args.next() {
         s.nodes = n.parse().map_err(|e| format!("N: {e}"))?;
     }
-    let nav = RTLS_AT_H_S;
+    let nav = match args.next().as_deref() {
+        None | Some("rtls") => RTLS_AT_H_S,
+        Some("drl") => {
+            (s.thrust_max, s.t_f) = (DRL_THRUST_MAX_N, DRL_T_F_S);
+            DRL_AT_H_S
+        }
+        Some(other) => return Err(format!("unknown state {other}: rtls or drl")),
+    };
     let write = |name: &str, p: &Problem| -> Result<Trajectory, String> {
         let cp = p.build()?;
         let (mut best, mut sol) = (f64::INFINITY, None);

@@ -298,6 +298,15 @@ fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
 /// in the RP frame: the recovery state the guidance tests and benchmarks start from.
 pub const RTLS_AT_H_S: Nav = Nav { t: 276.0, r: [9779.81, 1234.97, 25012.21], v: [-514.976, 0.977, -688.883], mass: 5135.25 };
 
+/// The DRL state at the switch to the recovery phase (283.94 s) of the closed-loop nominal DRL
+/// (examples/scenarios/drl.json, flown by examples/run_mission.py), in its RP frame 340 km
+/// downrange: a shallow, fast re-entry with 1.8 times the RTLS mass, planned with
+/// [`DRL_THRUST_MAX_N`] and t_f = [`DRL_T_F_S`] as the scenario sets them.
+pub const DRL_AT_H_S: Nav = Nav { t: 283.94, r: [-20196.52, 965.04, 24954.75], v: [1197.561, -2.581, -762.699], mass: 11644.08 };
+/// gui.thrust_max and t_f of examples/scenarios/drl.json [N], [s].
+pub const DRL_THRUST_MAX_N: f64 = 600e3;
+pub const DRL_T_F_S: f64 = 384.0;
+
 /// The SOCP 1 of a first guidance call from `nav` (no plan yet): drag frozen along a ballistic
 /// prediction, the max-thrust mass expansion, the relaxed seeding tilt.
 pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
