@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fmpy import calloc, extract, free, read_model_description
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE)
+from fmpy.fmi2 import (FMU2Slave, fmi2Boolean, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2Integer, fmi2Real, fmi2ValueReference)
 from fmpy.logging import addLoggerProxy
 
 
@@ -51,6 +51,37 @@ class Component:
 _UNZIPPED: dict[tuple, tuple] = {}
 
 
+C_TYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+
+
+class Channel:
+    """A fixed set of one component's variables read or written at every step, with its
+    value-reference and value arrays built once (fmpy's getReal & co. build both on every call,
+    which dominated the master's own time in a campaign)."""
+
+    def __init__(self, c: Component, names: list):
+        self.c = c
+        self.parts = []
+        for kind, ctype in C_TYPES.items():
+            ns = [n for n in names if c.variables[n].type == kind]
+            if ns:
+                vrs = (fmi2ValueReference * len(ns))(*[c.vr(n) for n in ns])
+                self.parts.append((kind, ns, vrs, (ctype * len(ns))()))
+
+    def read(self):
+        """Fill the value arrays from the FMU."""
+        fmu = self.c.fmu
+        for kind, ns, vrs, vals in self.parts:
+            getattr(fmu, f"fmi2Get{kind}")(fmu.component, vrs, len(ns), vals)
+
+    def get(self) -> dict:
+        self.read()
+        out = {}
+        for _, ns, _, vals in self.parts:
+            out.update(zip(ns, vals))
+        return out
+
+
 def load(path: Path, instance_name: str) -> Component:
     if not Path(path).exists():
         raise MasterError(f"{path} does not exist: build the FMUs first (cargo run --release -p build_fmu)")
@@ -66,9 +97,22 @@ def load(path: Path, instance_name: str) -> Component:
 
 @dataclass
 class Connection:
+    """Outputs of `src` to the inputs of the same names of `dst`: one value array per type shared
+    by both sides, so a step's exchange copies no value in Python."""
     src: Component
     dst: Component
     names: list = field(default_factory=list)
+
+    def __post_init__(self):
+        self.channel = Channel(self.src, self.names)
+        self.dst_vrs = [(kind, (fmi2ValueReference * len(ns))(*[self.dst.vr(n) for n in ns]), vals)
+                        for kind, ns, _, vals in self.channel.parts]
+
+    def transfer(self):
+        self.channel.read()
+        fmu = self.dst.fmu
+        for kind, vrs, vals in self.dst_vrs:
+            getattr(fmu, f"fmi2Set{kind}")(fmu.component, vrs, len(vals), vals)
 
 
 STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
@@ -132,7 +176,7 @@ class Master:
 
     def exchange(self):
         for con in self.connections:
-            con.dst.set(con.src.get(con.names))
+            con.transfer()
 
     def step(self, t: float, h: float):
         t0 = time.perf_counter()

@@ -20,7 +20,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from fmi_master import Master, MasterError, Progress, load
+from fmi_master import Channel, Master, MasterError, Progress, load
 
 ROOT = Path(__file__).resolve().parent.parent
 FMU_DIR = ROOT / "target" / "fmu"
@@ -303,13 +303,13 @@ def fly(scenario: dict, fmu_dir: Path = FMU_DIR, log=None, columns: list | None 
         wall0 = time.perf_counter()
         m.initialize(scenario["parameters"], t0, stop)
         want = set(columns) if columns is not None else None
-        outs = [(prefix, c, [n for n, v in c.variables.items() if v.causality == "output"
-                             and (want is None or f"{prefix}.{n}" in want)]) for prefix, c in (("plant", plant), ("guidance", guidance))]
+        outs = [(prefix, Channel(c, [n for n, v in c.variables.items() if v.causality == "output"
+                                     and (want is None or f"{prefix}.{n}" in want)])) for prefix, c in (("plant", plant), ("guidance", guidance))]
 
         def sample(t):
             row = {"time": t}
-            for prefix, c, names in outs:
-                row.update({f"{prefix}.{k}": v for k, v in c.get(names).items()})
+            for prefix, ch in outs:
+                row.update({f"{prefix}.{k}": v for k, v in ch.get().items()})
             return row
 
         rows = [sample(t0)]
