@@ -22,7 +22,7 @@ def dumps(request, tmp_path_factory):
     d = tmp_path_factory.mktemp(f"socp_{request.param}")
     subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu_guidance", "--example", "dump_socp", "--", str(d), "50", request.param],
                    cwd=ROOT, check=True, capture_output=True)
-    return {"case": request.param, **{k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2")}}
+    return {"case": request.param, **{k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2", "reference")}}
 
 
 def matrices(p):
@@ -135,3 +135,69 @@ def test_independent_cvxpy_model_of_socp2_gives_the_same_fuel(dumps, solver):
     thrust = sigma * 10.0 * ph["mass"] * np.exp(var["z"].value)  # model units: 10 m/s²
     burn = thrust > 2.0 * ph["thrust_min"]
     assert burn.any() and np.max((sigma - np.linalg.norm(w, axis=1))[burn]) < 1e-3
+
+
+# The guidance's documented onboard constants (fmu_guidance/doc/guidance.html): reference area of the
+# Ø 3 m stage, normal-force slope, the dynamic pressure above which incidence limit and steering
+# apply, the incidence limit, the steering tilt, the flight-path cone's floor.
+S_REF, CN_ALPHA, Q_MIN, INCIDENCE_MAX, STEERING_TILT, GAMMA_MIN = math.pi * 1.5 ** 2, 2.0, 1e3, math.radians(2.0), math.radians(10.0), math.radians(5.0)
+
+
+def socp2_data_from_spec(ph: dict, ref: dict) -> dict:
+    """The data of the first SOCP 2 pass recomputed from spec/descendo.md §3 (Taylor drag
+    linearisation about the reference: d* = −c|v*|v*, J_v = −c(|v*| I + v* v*ᵀ/|v*|), J_h = −d*/H,
+    mass dependence frozen), §5 (z expansion about the reference mass, trust-region reference, the
+    flight-path cone from the current state) and our steering and incidence limit, from the SOCP 1
+    solution and the onboard atmosphere at its nodes alone."""
+    n = len(ref["t"])
+    r, v, m = np.array(ref["r"]), np.array(ref["v"]), np.array(ref["mass"])
+    c0, jv, jh = np.zeros((n, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3))
+    for k in range(n):
+        speed = max(np.linalg.norm(v[k]), 1e-3)
+        c = 0.5 * ref["rho"][k] * S_REF * ref["cd"][k] / m[k]
+        dstar = -c * speed * v[k]
+        jv[k] = -c * (speed * np.eye(3) + np.outer(v[k], v[k]) / speed)
+        jh[k] = -dstar / ref["scale_height"][k]
+        c0[k] = dstar - jv[k] @ v[k] - jh[k] * r[k, 2]
+    v_now = v.copy()
+    v_now[0] = ref["nav_v"]
+    incidence, lift = [], []
+    for k in range(n):
+        speed = np.linalg.norm(v_now[k])
+        q = 0.5 * ref["rho_steering"][k] * speed ** 2
+        u = (-v_now[k] / speed).tolist() if speed > 5.0 and q > Q_MIN else None
+        incidence.append(u)
+        lift.append([u, abs(ref["sigma"][k] - q * S_REF * CN_ALPHA / m[k]) * math.sin(STEERING_TILT)] if u else [[0.0, 0.0, 1.0], 0.0])
+    r0 = ph["r0"]
+    gamma = max(math.atan(math.hypot(r0[0], r0[1]) / max(r0[2], 1.0)), GAMMA_MIN)
+    return {"drag": {"c0": c0, "jv": jv, "jz": np.zeros((n, 3)), "jh": jh}, "z_expansion": np.log(m / ph["mass"]),
+            "incidence": incidence, "incidence_cos": math.cos(INCIDENCE_MAX), "lift": lift, "cone_tan": math.tan(gamma),
+            "w_ref": ref["w"], "l_ref": ref["lift"]}
+
+
+def test_socp2_data_recomputed_from_the_spec_agree_and_give_the_same_fuel(dumps):
+    """spec/descendo.md §3/§5 written again in Python from the reference trajectory: the
+    linearised drag, the mass expansion, the incidence directions, the steering bounds and the cone
+    agree with what the Rust side put into SOCP 2 (relative 1e-9), and the independent cvxpy SOCP 2
+    model on the recomputed data needs the propellant Clarabel-rs found (0.1 %)."""
+    sys.path.insert(0, str(ROOT / "examples"))
+    from descendo_cvxpy import TOLERANCES, propellant, socp2_model
+    ph, ref = dumps["socp2"]["physics"], dumps["reference"]
+    mine = socp2_data_from_spec(ph, ref)
+    for key in ("c0", "jv", "jz", "jh"):
+        ours = np.array(ph["drag"][key])
+        assert np.allclose(mine["drag"][key], ours, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(ours).max())), key
+    assert np.allclose(mine["z_expansion"], ph["z_expansion"], rtol=0, atol=1e-12)
+    for k, (a, b) in enumerate(zip(mine["incidence"], ph["incidence"])):
+        assert (a is None) == (b is None), k
+        if a is not None:
+            assert np.allclose(a, b, atol=1e-12), k
+    for k, ((ua, ra), (ub, rb)) in enumerate(zip(mine["lift"], ph["lift"])):
+        assert np.allclose(ua, ub, atol=1e-12) and ra == pytest.approx(rb, rel=1e-9, abs=1e-12), k
+    assert np.allclose(mine["w_ref"], ph["w_ref"], rtol=0, atol=1e-9) and np.allclose(mine["l_ref"], ph["l_ref"], rtol=0, atol=1e-9)
+    assert mine["cone_tan"] == pytest.approx(ph["cone_tan"], rel=1e-12)
+    assert mine["incidence_cos"] == pytest.approx(ph["incidence_cos"], rel=1e-15)
+    prob, var = socp2_model({**ph, **mine})
+    prob.solve(solver="CLARABEL", **TOLERANCES["CLARABEL"])
+    assert prob.status == "optimal", prob.status
+    assert propellant(ph, var["z"].value[-1]) == pytest.approx(dumps["socp2"]["clarabel_rs"]["propellant"], rel=1e-3)

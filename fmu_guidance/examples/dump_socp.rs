@@ -9,7 +9,7 @@
 
 use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S, Settings, seed_problem, socp2_about};
 use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, solve};
-use fmu_guidance::onboard::G0;
+use fmu_guidance::onboard::{self, G0};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -117,5 +117,36 @@ fn main() -> Result<(), String> {
     let p1 = seed_problem(&s, &nav);
     let first = write("socp1", &p1)?;
     write("socp2", &socp2_about(&s, &nav, &p1, &first))?;
+    std::fs::write(dir.join("reference.json"), reference_json(&s, &nav, &first)).map_err(|e| e.to_string())?;
     Ok(())
+}
+
+/// The SOCP 1 solution SOCP 2 is linearised about, with the navigated velocity and the onboard
+/// atmosphere and drag coefficient at each of its nodes (the guidance's own tables, which a
+/// second implementation of the linearisation takes as given), so the SOCP 2 data can be
+/// recomputed from spec/descendo.md §3 and §5 elsewhere (tests/test_descendo_cross_solver.py).
+fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr: &Trajectory) -> String {
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
+    let vecs = |v: &[[f64; 3]]| v.iter().map(|x| format!("[{}]", list(x))).collect::<Vec<_>>().join(",");
+    let h: Vec<f64> = tr.r.iter().map(|r| s.pad_alt + r[2]).collect();
+    let speed: Vec<f64> = tr.v.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).collect();
+    let rho: Vec<f64> = h.iter().map(|&h| onboard::density(h)).collect();
+    let rho_steer: Vec<f64> = h.iter().map(|&h| onboard::density(h.max(s.pad_alt))).collect();
+    let big_h: Vec<f64> = h.iter().map(|&h| onboard::scale_height(h.max(0.0))).collect();
+    let cd: Vec<f64> = h.iter().zip(&speed).map(|(&h, &v)| onboard::drag_coefficient(v.max(1e-3) / onboard::speed_of_sound(h))).collect();
+    format!(
+        "{{\"t\":[{}],\"r\":[{}],\"v\":[{}],\"mass\":[{}],\"sigma\":[{}],\"w\":[{}],\"lift\":[{}],\"nav_v\":[{}],\"rho\":[{}],\"rho_steering\":[{}],\"scale_height\":[{}],\"cd\":[{}]}}",
+        list(&tr.t),
+        vecs(&tr.r),
+        vecs(&tr.v),
+        list(&tr.mass),
+        list(&tr.sigma),
+        vecs(&tr.w),
+        vecs(&tr.lift),
+        list(&nav.v),
+        list(&rho),
+        list(&rho_steer),
+        list(&big_h),
+        list(&cd)
+    )
 }
