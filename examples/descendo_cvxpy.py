@@ -70,10 +70,14 @@ def lossless_landing(ph: dict, drag, cos_tilt, lift=None, nu=None, node_constrai
                  z[k + 1] == z[k] - alpha * h / 2 * (sigma[k] + sigma[k + 1])]
     cons += [r[n - 1] == 0, v[n - 1, 0] == 0, v[n - 1, 1] == 0, w[n - 1, 0] == 0, w[n - 1, 1] == 0]
     z_min = math.log(ph["dry_mass"] / m0)
+    on = ph.get("burns") or [True] * n
     for k in range(n):
-        t = k * dt
-        z_lo = max(math.log(max(1 - a_si * rho2 * t, 1e-9)), z_min)
-        z_hi = math.log(max(1 - a_si * rho1 * t, 1e-9))
+        if not on[k]:
+            cons += [w[k] == 0, sigma[k] == 0]      # a coast (spec §7): engine off
+            continue
+        t_plus, t_minus = burn_time(on, k, dt)
+        z_lo = max(math.log(max(1 - a_si * rho2 * t_plus, 1e-9)), z_min)
+        z_hi = math.log(max(1 - a_si * rho1 * t_minus, 1e-9))
         z_e = min(max(ph["z_expansion"][k], z_lo), max(z_hi, z_lo))
         mu1, mu2 = rho1 * math.exp(-z_e) / A, rho2 * math.exp(-z_e) / A
         d = z[k] - z_e
@@ -91,6 +95,19 @@ def lossless_landing(ph: dict, drag, cos_tilt, lift=None, nu=None, node_constrai
         wdot = ph["thrust_rate_max"] / m0 * dt / A
         cons += [cp.norm(w[k + 1] - w[k]) <= wdot for k in range(n - 1)]
     return x, cons, h
+
+
+def burn_time(on: list, k: int, dt: float) -> tuple[float, float]:
+    """Burn time by node k for the mass bounds with coast arcs (spec/descendo.md §7, t⁺/t⁻): the
+    trapezoidal mass update z[j+1] = z[j] − αΔt/2 (σ[j] + σ[j+1]) burns a whole interval between two
+    burning nodes and half of one across a window's edge. t⁺ counts all of that, the most the engine
+    can have burnt by node k (for the lower mass bound); t⁻, for the upper bound, drops both halves
+    at each ignition after a coast, where the node before the burn has σ = 0 and the thrust can be
+    anywhere down to T_min."""
+    full = sum(1 for j in range(k) if on[j] and on[j + 1])
+    edges = sum(1 for j in range(k) if on[j] != on[j + 1])
+    ignitions = sum(1 for j in range(k) if not on[j] and on[j + 1])
+    return (full + 0.5 * edges) * dt, max(0.0, (full + 0.5 * (edges - 2 * ignitions)) * dt)
 
 
 def socp1_model(ph: dict):

@@ -22,7 +22,7 @@ def dumps(request, tmp_path_factory):
     d = tmp_path_factory.mktemp(f"socp_{request.param}")
     subprocess.run(["cargo", "run", "--release", "-q", "-p", "fmu_guidance", "--example", "dump_socp", "--", str(d), "50", request.param],
                    cwd=ROOT, check=True, capture_output=True)
-    return {"case": request.param, **{k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2", "reference")}}
+    return {"case": request.param, **{k: json.loads((d / f"{k}.json").read_text()) for k in ("socp1", "socp2", "reference", "socp1_burns")}}
 
 
 def matrices(p):
@@ -57,7 +57,7 @@ def solve_clarabel_python(p):
     return np.array(sol.x)
 
 
-@pytest.mark.parametrize("which", ["socp1", "socp2"])
+@pytest.mark.parametrize("which", ["socp1", "socp2", "socp1_burns"])
 @pytest.mark.parametrize("solver", ["ecos", "clarabel-python"])
 def test_same_problem_same_optimum(dumps, which, solver):
     d = dumps[which]
@@ -75,7 +75,7 @@ def test_same_problem_same_optimum(dumps, which, solver):
 
 def test_solution_satisfies_the_cones(dumps):
     """Clarabel-rs's own x is primal feasible for the dumped data (s = b − Ax in K)."""
-    for d in (dumps["socp1"], dumps["socp2"]):
+    for d in (dumps["socp1"], dumps["socp2"], dumps["socp1_burns"]):
         p = d["problem"]
         _, a, b = matrices(p)
         s = b - a @ np.array(d["clarabel_rs"]["x"])
@@ -201,3 +201,26 @@ def test_socp2_data_recomputed_from_the_spec_agree_and_give_the_same_fuel(dumps)
     prob.solve(solver="CLARABEL", **TOLERANCES["CLARABEL"])
     assert prob.status == "optimal", prob.status
     assert propellant(ph, var["z"].value[-1]) == pytest.approx(dumps["socp2"]["clarabel_rs"]["propellant"], rel=1e-3)
+
+
+def test_independent_cvxpy_model_of_a_coast_arc_problem_gives_the_same_fuel(dumps):
+    """spec/descendo.md §7: the lossless SOCP 1 with a 60 kN minimum thrust on the burn schedule
+    the relaxed solution's windows give (RTLS: a burn at the first two nodes, a 46-node coast, the
+    landing burn; DRL: a coast, the re-entry burn, a coast, the landing burn), written again in cvxpy
+    with its own burn-time mass bounds (descendo_cvxpy.burn_time): the same propellant as
+    Clarabel-rs within 0.1 %, the engine off on the coasts and between T_min and T_max on the burns."""
+    sys.path.insert(0, str(ROOT / "examples"))
+    from descendo_cvxpy import TOLERANCES, propellant, socp1_model
+    d = dumps["socp1_burns"]
+    ph = d["physics"]
+    on = ph["burns"]
+    assert not all(on) and on[-1] and on[-2], "a coast arc and a landing burn"
+    prob, var = socp1_model(ph)
+    prob.solve(solver="CLARABEL", **TOLERANCES["CLARABEL"])
+    assert prob.status == "optimal", prob.status
+    assert propellant(ph, var["z"].value[-1]) == pytest.approx(d["clarabel_rs"]["propellant"], rel=1e-3)
+    thrust = var["sigma"].value * 10.0 * ph["mass"] * np.exp(var["z"].value)   # model units: 10 m/s²
+    off = [k for k in range(len(on)) if not on[k]]
+    burn = [k for k in range(len(on)) if on[k]]
+    assert np.max(np.abs(thrust[off])) < 1.0
+    assert np.min(thrust[burn]) > 0.99 * ph["thrust_min"] and np.max(thrust[burn]) < 1.01 * ph["thrust_max"]

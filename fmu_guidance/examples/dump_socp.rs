@@ -8,7 +8,11 @@
 //! linearised drag, trust-region reference, steering, incidence and cone data.
 
 use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S, Settings, seed_problem, socp2_about};
-use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, solve};
+use fmu_guidance::descendo::ignition::{MAX_RECOVERY_BURNS, burn_schedule};
+use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, Vehicle, solve};
+
+/// The minimum thrust of the coast-arc problem [N] (DESIGN.md §6: a realistic 60 kN).
+const COAST_ARC_THRUST_MIN_N: f64 = 60e3;
 use fmu_guidance::onboard::{self, G0};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -39,7 +43,7 @@ fn physics_json(p: &Problem) -> String {
     format!(
         "{{\"r0\":[{}],\"v0\":[{}],\"t0\":{:e},\"tf\":{:e},\"nodes\":{},\"mass\":{:e},\"dry_mass\":{:e},\"isp\":{:e},\"g0\":{:e},\
          \"thrust_min\":{:e},\"thrust_max\":{:e},\"tilt_max\":{:e},\"thrust_rate_max\":{:e},\"z_expansion\":[{}],\
-         \"drag\":{{\"c0\":[{}],\"jv\":[{}],\"jz\":[{}],\"jh\":[{}]}},{stage}}}",
+         \"drag\":{{\"c0\":[{}],\"jv\":[{}],\"jz\":[{}],\"jh\":[{}]}},\"burns\":[{}],{stage}}}",
         list(&p.r0),
         list(&p.v0),
         p.t0,
@@ -57,7 +61,8 @@ fn physics_json(p: &Problem) -> String {
         vecs(&p.drag.c0),
         mats(&p.drag.jv),
         vecs(&p.drag.jz),
-        vecs(&p.drag.jh)
+        vecs(&p.drag.jh),
+        (0..p.nodes).map(|k| if p.burns.is_on(k) { "true" } else { "false" }).collect::<Vec<_>>().join(",")
     )
 }
 
@@ -118,6 +123,14 @@ fn main() -> Result<(), String> {
     let first = write("socp1", &p1)?;
     write("socp2", &socp2_about(&s, &nav, &p1, &first))?;
     std::fs::write(dir.join("reference.json"), reference_json(&s, &nav, &first)).map_err(|e| e.to_string())?;
+    // A coast-arc problem (spec/descendo.md §7): the lossless SOCP 1 with a 60 kN minimum thrust on
+    // the burn schedule that the relaxed SOCP 1 solution's windows give (engine off outside them).
+    let relaxed = Settings { thrust_min: 0.0, ..s.clone() };
+    let pr = seed_problem(&relaxed, &nav);
+    let (_, relaxed_tr) = pr.solve_trajectory(s.max_iter)?;
+    let burns = burn_schedule(&relaxed_tr, COAST_ARC_THRUST_MIN_N, MAX_RECOVERY_BURNS, false);
+    let coast = Problem { burns, vehicle: Vehicle { thrust_min: COAST_ARC_THRUST_MIN_N, ..pr.vehicle }, ..pr };
+    write("socp1_burns", &coast)?;
     Ok(())
 }
 
