@@ -111,3 +111,13 @@ def test_out_of_range_values_are_refused(libs, unpacked):
         assert inst.set_real(**{"disp.thrust": 1.01}) == OK
     finally:
         inst.free()
+
+
+def test_the_engine_enforces_its_minimum_thrust(fmu_paths):
+    """engine.thrust_min is the plant's truth (issue #14 item 1): lit, the engine delivers at least
+    it whatever is commanded; a command of 0 N is the engine off."""
+    path = fmu_paths["RlvPlant"]
+    lit = {"engine.thrust_min": 60e3}
+    assert outputs(path, lit, commands={"thrust_cmd": 30e3})["thrust"] == 60e3
+    assert outputs(path, lit, commands={"thrust_cmd": 90e3})["thrust"] == 90e3
+    assert outputs(path, lit, commands={"thrust_cmd": 0.0})["thrust"] == 0.0
