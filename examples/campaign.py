@@ -134,20 +134,29 @@ def write_track(out: Path, run: int, track: list):
 
 
 def clean_runs_file(path: Path, header: list[str]):
-    """Rewrite runs.csv with its complete rows only (drops a line an interrupted write cut short)."""
-    raw = {}
-    with open(path, newline="") as f:
-        r = csv.reader(f)
-        next(r, None)
-        for cells in r:
-            if len(cells) == len(header) and cells[0].isdigit():
-                raw.setdefault(int(cells[0]), cells)
+    """Rewrite runs.csv with its complete lines only (campaign_report.complete_lines)."""
+    lines = campaign_report.complete_lines(path, header)
     tmp = path.with_suffix(".tmp")
     with open(tmp, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(header)
-        w.writerows(raw[k] for k in sorted(raw))
+        w.writerows(lines[k] for k in sorted(lines))
     tmp.replace(path)
+
+
+def with_saved_start(spec: dict, out: Path, variables: dict) -> dict:
+    """The spec with the nominal start saved in `out`'s campaign.json, when there is one; refuses
+    (SpecError) a campaign.json made from a different spec."""
+    saved_path = out / RESOLVED
+    if not saved_path.exists():
+        return spec
+    saved = json.loads(saved_path.read_text())
+    if not same_campaign(saved, spec):
+        raise SpecError(f"{saved_path} was made from a different spec; refusing to mix campaigns")
+    if "nominal_start" in saved:
+        spec = {**spec, "nominal_start": saved["nominal_start"]}
+        check_offsets(spec, variables)
+    return spec
 
 
 def start_client(a):
@@ -171,14 +180,8 @@ def run_campaign(a, spec: dict, variables: dict) -> int:
     if runs_csv.exists() and not a.resume:
         print(f"campaign: {out} already holds a campaign: --resume completes it, or choose another --out", file=sys.stderr)
         return 2
-    if a.resume and resolved_path.exists():
-        saved = json.loads(resolved_path.read_text())
-        if not same_campaign(saved, spec):
-            print(f"campaign: {resolved_path} was made from a different spec; refusing to mix campaigns", file=sys.stderr)
-            return 2
-        if "nominal_start" in saved:
-            spec["nominal_start"] = saved["nominal_start"]
-            check_offsets(spec, variables)
+    if a.resume:
+        spec = with_saved_start(spec, out, variables)
     out.mkdir(parents=True, exist_ok=True)
     spec = resolve(spec, a.fmu_dir, variables)
     resolved_path.write_text(json.dumps(spec, indent=2))
@@ -234,14 +237,7 @@ def run_campaign(a, spec: dict, variables: dict) -> int:
 
 
 def replay(a, spec: dict, variables: dict) -> int:
-    resolved_path = a.out / RESOLVED
-    if resolved_path.exists():
-        saved = json.loads(resolved_path.read_text())
-        if not same_campaign(saved, spec):
-            print(f"campaign: {resolved_path} was made from a different spec", file=sys.stderr)
-            return 2
-        spec = {**spec, **({"nominal_start": saved["nominal_start"]} if "nominal_start" in saved else {})}
-    spec = resolve(spec, a.fmu_dir, variables)
+    spec = resolve(with_saved_start(spec, a.out, variables), a.fmu_dir, variables)
     if not 0 <= a.replay < spec["runs"]:
         print(f"campaign: run {a.replay} is not in 0..{spec['runs'] - 1}", file=sys.stderr)
         return 2

@@ -8,12 +8,13 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from run_mission import SUCCESS
 
-# the touchdown quantities with percentiles in the report: (column, label, |x| taken)
-QUANTITIES = [("miss_m", "miss [m]", False), ("vz_m_s", "v_z [m/s]", False), ("vh_m_s", "v_h [m/s]", False),
-              ("tilt_deg", "tilt [deg]", False), ("rate_deg_s", "|ω| [deg/s]", False),
-              ("propellant_left_kg", "propellant margin [kg]", False)]
+# the touchdown quantities with percentiles in the report: (column, label)
+QUANTITIES = [("miss_m", "miss [m]"), ("vz_m_s", "v_z [m/s]"), ("vh_m_s", "v_h [m/s]"), ("tilt_deg", "tilt [deg]"),
+              ("rate_deg_s", "|ω| [deg/s]"), ("propellant_left_kg", "propellant margin [kg]")]
 PERCENTILES = (50, 95, 99)
 WORST = 10
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
@@ -31,43 +32,44 @@ def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
 
 
 def percentile(xs: list[float], q: float) -> float | None:
-    """The q-th percentile, linear between order statistics (numpy's default)."""
-    if not xs:
-        return None
-    s = sorted(xs)
-    pos = (len(s) - 1) * q / 100.0
-    i = int(math.floor(pos))
-    j = min(i + 1, len(s) - 1)
-    return s[i] + (pos - i) * (s[j] - s[i])
+    """The q-th percentile, linear between order statistics (numpy's default); None for no data."""
+    return float(np.percentile(xs, q)) if xs else None
+
+
+def complete_lines(path: Path, header: list[str]) -> dict[int, list[str]]:
+    """The complete lines of a runs.csv by run index, the first of a run kept: a line cut short by
+    an interrupted write (too few cells, or no run index) is dropped."""
+    out: dict[int, list[str]] = {}
+    if not path.exists():
+        return out
+    with open(path, newline="") as f:
+        r = csv.reader(f)
+        if next(r, None) != header:
+            raise ValueError(f"{path}: its columns differ from this campaign's")
+        for cells in r:
+            if len(cells) == len(header) and cells[0].isdigit():
+                out.setdefault(int(cells[0]), cells)
+    return out
 
 
 def read_rows(path: Path, header: list[str]) -> list[dict]:
-    """The complete rows of a runs.csv (a line cut short by an interrupted write is dropped),
-    parsed: numbers as floats, empty cells as None."""
+    """The complete rows of a runs.csv (`complete_lines`), parsed: numbers as floats, empty cells
+    as None."""
     rows = []
-    if not path.exists():
-        return rows
-    with open(path, newline="") as f:
-        r = csv.reader(f)
-        file_header = next(r, None)
-        if file_header != header:
-            raise ValueError(f"{path}: its columns differ from this campaign's")
-        for cells in r:
-            if len(cells) != len(header) or not cells[0].isdigit():
-                continue
-            row = {}
-            for k, v in zip(header, cells):
-                if k in ("error", "success_failures", "precision_failures", "step_times_ms"):
+    for _, cells in sorted(complete_lines(path, header).items()):
+        row = {}
+        for k, v in zip(header, cells):
+            if k in ("error", "success_failures", "precision_failures", "step_times_ms"):
+                row[k] = v
+            elif v == "":
+                row[k] = None
+            else:
+                try:
+                    row[k] = float(v)
+                except ValueError:
                     row[k] = v
-                elif v == "":
-                    row[k] = None
-                else:
-                    try:
-                        row[k] = float(v)
-                    except ValueError:
-                        row[k] = v
-            row["run"] = int(row["run"])
-            rows.append(row)
+        row["run"] = int(row["run"])
+        rows.append(row)
     return rows
 
 
@@ -110,7 +112,7 @@ def summarise(spec: dict, rows: list[dict], replay_cmd: str, elapsed_s: float | 
         out[crit] = {"count": k, "rate": k / n if n else None, "wilson95": [lo, hi]}
     td = [r for r in ok if r["touchdown"]]
     out["percentiles"] = {}
-    for col, _, _ in QUANTITIES:
+    for col, _ in QUANTITIES:
         xs = [r[col] for r in td if r[col] is not None]
         out["percentiles"][col] = {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None,
                                    "max": max(xs) if xs else None}
@@ -161,7 +163,7 @@ def markdown(s: dict) -> str:
                  f"[{100 * c['wilson95'][0]:.1f} %, {100 * c['wilson95'][1]:.1f} %] |")
     L += ["", "Touchdown quantities over the runs that touched down:", "",
           "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
-    for col, label, _ in QUANTITIES:
+    for col, label in QUANTITIES:
         p = s["percentiles"][col]
         L.append(f"| {label} | {fmt(p['min'])} | {fmt(p['p50'])} | {fmt(p['p95'])} | {fmt(p['p99'])} | {fmt(p['max'])} |")
     g = s["guidance_step_solve_time_ms"]
