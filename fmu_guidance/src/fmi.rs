@@ -94,6 +94,24 @@ pub struct Vars {
     pub outputs: Outputs,
     pub air_data: AirDataInputs,
     pub parameters: Parameters,
+    pub robustness: RobustnessParameters,
+}
+
+/// Switches of the robust-recovery mechanisms (issue #12), declared after every other variable
+/// so no earlier value reference moved when they came.
+#[derive(Clone)]
+pub struct RobustnessParameters {
+    pub gui_adapt_t_f: BooleanVar,
+}
+
+fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, DeclError> {
+    Ok(RobustnessParameters {
+        gui_adapt_t_f: d.boolean_var(
+            d.real("gui.adapt_t_f", Causality::Parameter, Variability::Fixed)
+                .start(sc::GUI_ADAPT_T_F)
+                .describe("above h_P, move the planned touchdown time by the difference of the drag-only fall times from the navigated state and from the plan's state (the flight's timing error); false: t_f fixed, as the paper"),
+        )?,
+    })
 }
 
 const STATE_NAMES: [(&str, &str, &str); 6] = [
@@ -263,6 +281,7 @@ impl RlvGuidance {
             pad_alt: io.real(p.rp.alt),
             guidance_period: 1.0 / io.real(p.gui_rate),
             warm_start: io.boolean(p.gui_warm_start),
+            adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
             wind: self.wind.wind,
             ..Settings::default()
         };
@@ -308,7 +327,7 @@ impl RlvGuidance {
             let wind = if self.wind_estimation && self.wind.initialised { format!(" [wind estimate ({:.1}, {:.1}) m/s]", self.wind.wind[0], self.wind.wind[1]) } else { String::new() };
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){wind}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
-        self.command = recovery_command(&self.settings, self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
+        self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
     fn write_outputs(&self, io: &mut Store) {
@@ -356,7 +375,7 @@ impl Model for RlvGuidance {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)?, robustness: declare_robustness(d)? })
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -432,6 +451,7 @@ impl Model for RlvGuidance {
         }
         w.f64s(&self.wind.wind);
         w.bool(self.wind.initialised);
+        w.f64(self.descendo.t_f_shift);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -466,6 +486,10 @@ impl Model for RlvGuidance {
         };
         let wind = r.f64s_exact(3)?;
         let wind_initialised = r.bool()?;
+        let t_f_shift = r.f64()?;
+        if !(t_f_shift.abs() <= 2_000.0) {
+            return Err(StateError(format!("touchdown-time shift {t_f_shift} s in state is not a time")));
+        }
         if !f[..6].iter().chain([f[7], solve_time].iter()).chain(wind.iter()).all(|x| x.is_finite()) {
             return Err(StateError("non-finite guidance state".into()));
         }
@@ -475,7 +499,7 @@ impl Model for RlvGuidance {
         self.next_solve = f[6];
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
-        self.descendo = Descendo { plan, solves, steps, burns };
+        self.descendo = Descendo { plan, solves, steps, burns, t_f_shift };
         self.configured = false;
         Ok(())
     }

@@ -30,6 +30,10 @@ pub const GUI_WARM_START: bool = true;
 /// Estimate the wind from the air data and fly the onboard drag model in it (crate::air_data).
 /// Default on: the recovery is flown in the wind it meets, not in still air (issue #12).
 pub const GUI_WIND_ESTIMATION: bool = true;
+/// Move the planned touchdown time with the flight's timing (descendo::guidance::
+/// touchdown_time_shift). Default on: a fixed absolute t_f does not survive a drag dispersion of
+/// ±30 % (issue #12); off, t_f is the paper's constant.
+pub const GUI_ADAPT_T_F: bool = true;
 /// Planned thrust bounds [N]. DESIGN.md §6.
 pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;

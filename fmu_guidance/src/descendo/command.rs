@@ -12,7 +12,8 @@ use crate::onboard;
 use crate::phases::{Command, retrograde_pitch};
 use std::f64::consts::PI;
 
-/// Tracking of the frozen plan: position and velocity gains [1/s², 1/s] and the largest position
+/// Tracking of the frozen plan by an engine that cannot hover (the ignition logic; one that can
+/// flies the terminal descent law instead): position and velocity gains [1/s², 1/s] and the largest position
 /// error it is applied at [m]. Assumed: a critically damped loop with a 0.5 s time constant, well
 /// inside the ≈ 3 s the last plan is flown frozen; 10 m, since the RTLS stage is within about a
 /// metre of its last plan there, while a plan held through rejections can be 100 m away (DRL,
@@ -37,13 +38,50 @@ pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
 /// within the 1 m/s touchdown criterion (DESIGN.md §8) with margin; a fall from 3 cm at rest.
 pub const CUTOFF_IMPACT_SPEED: f64 = 0.8;
 
-/// Terminal descent after t_f (plan exhausted): velocity and position gains [1/s], [1/s²] and the
-/// largest tilt [rad]. Assumed: a critically damped ≈ 2 s loop, well inside the 1 Hz replanning.
+/// Terminal sink-rate envelope of the terminal descent law: the descent is no faster than
+/// v_td + h/τ (spec/descendo.md §16). τ [s]. Assumed: 1 s, an exponential approach whose
+/// deceleration v/τ stays within the plan's thrust (20 m/s² at 20 m/s, against 64 m/s² of
+/// T_max,plan/m at the RTLS touchdown mass) and whose last 20 m take ≈ 4 s, fed back, in place of
+/// the frozen plan's open-loop last-second full-thrust stop, where a 1 % thrust error alone is
+/// ≈ 1 m/s at touchdown. (Tried as a constraint of the plans too, at the nodes: with Δt ≈ 1.6 s
+/// against τ = 1 s the first-order hold cannot follow the exponential, the replays drifted 30 m
+/// off and from h ≈ 8 km every plan was rejected.)
+pub const SINK_TAU_S: f64 = 1.0;
+
+/// Terminal descent law (`terminal_acceleration`), flown once the plan is frozen (below 20 m or
+/// within 2 s of t_f) or exhausted: vertical-speed gain [1/s], horizontal velocity and position
+/// gains [1/s], [1/s²], the horizontal speed allowed per metre of height [1/s] and the largest
+/// tilt [rad]. Assumed: the vertical loop four times faster than the 1 s envelope (the plant's
+/// thrust follows its command within a communication step); the horizontal loop a critically
+/// damped ≈ 2 s one; horizontal speed towards the pad at most h/5 per second, so the stage
+/// arrives with the horizontal speed nulled (never traded for position near the ground).
+pub const TERMINAL_KVZ: f64 = 4.0;
 pub const TERMINAL_KV: f64 = 1.0;
 pub const TERMINAL_KP: f64 = 0.25;
+pub const TERMINAL_VH_PER_M: f64 = 0.2;
 pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
-/// Terminal sink rate per metre of height [1/s] (above the v_td floor).
-pub const TERMINAL_SINK_PER_M: f64 = 0.25;
+
+/// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
+/// the envelope −max(v_td, h/τ) (with its own deceleration −v_z/τ fed forward), the horizontal
+/// velocity towards −(K_p/K_v) r_h capped at TERMINAL_VH_PER_M · h, gravity and the onboard
+/// drag compensated, the tilt at most TERMINAL_TILT_MAX.
+pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
+    let h = nav.r[2].max(0.0);
+    let on_envelope = h / s.sink_tau > s.v_td;
+    let sink = if on_envelope { h / s.sink_tau } else { s.v_td };
+    let feed_forward = if on_envelope { -nav.v[2] / s.sink_tau } else { 0.0 };
+    let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
+    let r_h = nav.r[0].hypot(nav.r[1]);
+    let v_ref_max = TERMINAL_VH_PER_M * h;
+    let v_ref_scale = if TERMINAL_KP / TERMINAL_KV * r_h > v_ref_max { v_ref_max / (TERMINAL_KP / TERMINAL_KV * r_h) } else { 1.0 };
+    let v_ref: [f64; 2] = std::array::from_fn(|i| -TERMINAL_KP / TERMINAL_KV * nav.r[i] * v_ref_scale);
+    let d = super::guidance::drag_acceleration(s, &nav.r, &nav.v, nav.mass);
+    let a: [f64; 3] = [TERMINAL_KV * (v_ref[0] - nav.v[0]) - d[0], TERMINAL_KV * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
+    let side = a[0].hypot(a[1]);
+    let side_max = a[2] * TERMINAL_TILT_MAX.tan();
+    let k = if side > side_max { side_max / side } else { 1.0 };
+    [a[0] * k, a[1] * k, a[2]]
+}
 
 /// The command for the interval whose middle is `t_cmd`, from the navigated state `nav` (RP frame,
 /// at the communication point), the accepted plan, whether the landing burn is committed (coast-arc
@@ -68,16 +106,10 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
         return Command { thrust: 0.0, ..*previous };
     }
     match plan {
-        Some(plan) if t_cmd > plan.touchdown_time() => {
-            // The plan is exhausted without touchdown: terminal descent at v_td with the
-            // horizontal position and velocity nulled (a PD law on the onboard model).
-            // Sink rate: v_td near the ground, faster above (h/4 per second).
-            let sink = s.v_td.max(TERMINAL_SINK_PER_M * nav.r[2].max(0.0));
-            let (kv, kp) = (TERMINAL_KV, TERMINAL_KP);
-            let a: [f64; 3] = [-kp * nav.r[0] - kv * nav.v[0], -kp * nav.r[1] - kv * nav.v[1], onboard::G0 + kv * (-sink - nav.v[2])];
-            let horizontal = a[0].hypot(a[1]).min(a[2].max(0.0) * TERMINAL_TILT_MAX.tan());
-            let scale = if a[0].hypot(a[1]) > 0.0 { horizontal / a[0].hypot(a[1]) } else { 0.0 };
-            let a = [a[0] * scale, a[1] * scale, a[2].max(0.0)];
+        // The plan frozen (an engine that can hover) or exhausted without touchdown: the terminal
+        // descent law, the stage's state fed back (no replan corrects the open-loop drift here).
+        Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && plan_frozen(s, nav)) => {
+            let a = terminal_acceleration(s, nav);
             let thrust = (nav.mass * norm(&a)).clamp(s.thrust_min, s.thrust_max);
             burn_command(c_lr, previous, thrust, a, nav.r[2])
         }
@@ -101,7 +133,11 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // (the plan models drag only).
             let h = s.pad_alt + nav.r[2].max(0.0);
             let speed = norm(&v_air);
-            let k = 0.5 * onboard::density(h) * speed * speed * onboard::S_REF * onboard::CN_ALPHA;
+            let q = 0.5 * onboard::density(h) * speed * speed;
+            // Below incidence_min_q the normal force is negligible against the thrust and the
+            // body points along the force (an air-relative velocity tilted by a gust must not
+            // tilt a slow stage; seen: 9° of tilt at 14 m/s in severe turbulence, 2 m/s at touchdown).
+            let k = if q > s.incidence_min_q { q * onboard::S_REF * onboard::CN_ALPHA } else { 0.0 };
             // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering; in the
             // frozen last seconds, plus a PD correction towards the plan's state (no replan
             // corrects the open-loop drift there any more), when the stage is still near that plan
@@ -186,27 +222,48 @@ mod tests {
     #[test]
     fn the_last_half_metre_is_flown_upright() {
         let s = Settings::default();
-        // a plan thrusting 5° off vertical, the stage slow (no aerodynamic allocation)
-        let w = [9.81 * 5f64.to_radians().tan(), 0.0, 9.81];
-        // (the stage on the plan's state, so the frozen-plan tracking adds nothing)
+        // the terminal descent nulling 1 m/s of horizontal speed: 2 m up (on the envelope, 2 m/s
+        // down) it tilts by atan(K_v · 1 / (g + 2/τ)) ≈ 4.8°; 0.3 m up, capped at LANDING_TILT_MAX
+        let p = plan(100.0, 110.0, [0.0, 0.0, 9.81], 0.0, 4600.0);
         let at = |h: f64| {
-            let nav = Nav { t: 101.0, r: [0.0, 0.0, h], v: [0.0; 3], mass: 4600.0 };
-            recovery_command(&s, Some(&plan(100.0, 110.0, w, h, 4600.0)), false, &nav, 101.005, [0.0; 3], &IDENTITY, &PREVIOUS)
+            let nav = Nav { t: 101.0, r: [0.0, 0.0, h], v: [-1.0, 0.0, -(h / s.sink_tau).max(s.v_td)], mass: 4600.0 };
+            recovery_command(&s, Some(&p), false, &nav, 101.005, [0.0; 3], &IDENTITY, &PREVIOUS)
         };
         let (high, low) = (at(2.0), at(0.3));
-        assert!((tilt_from_vertical(&high) - 5f64.to_radians()).abs() < 1e-9, "{}", tilt_from_vertical(&high).to_degrees());
+        assert!(tilt_from_vertical(&high) > 4.0f64.to_radians(), "{}", tilt_from_vertical(&high).to_degrees());
         assert!((tilt_from_vertical(&low) - LANDING_TILT_MAX).abs() < 1e-9, "{}", tilt_from_vertical(&low).to_degrees());
     }
 
     #[test]
-    fn after_t_f_the_terminal_descent_sinks_towards_the_pad() {
+    fn after_t_f_the_terminal_descent_sinks_on_the_envelope() {
         let s = Settings::default();
         let p = plan(100.0, 110.0, [0.0, 0.0, 9.81], 0.0, 4600.0);
-        // 10 m up at rest after t_f: sink at h/4 = 2.5 m/s, so less thrust than the weight
-        let nav = Nav { t: 111.0, r: [0.0, 0.0, 10.0], v: [0.0; 3], mass: 4600.0 };
+        // 10 m up after t_f, sinking at the envelope's h/τ = 10 m/s above the pad: the envelope's
+        // own deceleration v/τ = 10 m/s² is flown, with gravity and the drag compensated
+        let nav = Nav { t: 111.0, r: [0.0, 0.0, 10.0], v: [0.0, 0.0, -10.0], mass: 4600.0 };
         let c = recovery_command(&s, Some(&p), false, &nav, 111.005, [0.0; 3], &IDENTITY, &PREVIOUS);
-        let expected = 4600.0 * (onboard::G0 - TERMINAL_KV * 2.5);
+        let d = crate::descendo::guidance::drag_acceleration(&s, &nav.r, &nav.v, nav.mass);
+        let expected = 4600.0 * (onboard::G0 + 10.0 - d[2]);
         assert!((c.thrust - expected).abs() < 1e-6, "{} against {expected}", c.thrust);
         assert!(tilt_from_vertical(&c).abs() < 1e-12);
+        // faster than the envelope: more thrust, by the vertical gain
+        let fast = Nav { v: [0.0, 0.0, -12.0], ..nav };
+        let c_fast = recovery_command(&s, Some(&p), false, &fast, 111.005, [0.0; 3], &IDENTITY, &PREVIOUS);
+        let d = crate::descendo::guidance::drag_acceleration(&s, &fast.r, &fast.v, fast.mass);
+        let expected = 4600.0 * (onboard::G0 + 12.0 + TERMINAL_KVZ * 2.0 - d[2]);
+        assert!((c_fast.thrust - expected).abs() < 1e-6, "{} against {expected}", c_fast.thrust);
+    }
+
+    /// Near the ground the horizontal speed is nulled, not traded for position: 2 m up and 20 m
+    /// from the pad, the law asks for at most 0.2 h = 0.4 m/s towards the pad (0.4 m/s² with
+    /// K_v = 1/s), where 40 m up it asks for the uncapped (K_p/K_v) r_h = 5 m/s (5 m/s²).
+    #[test]
+    fn the_terminal_descent_does_not_trade_height_for_position() {
+        let s = Settings::default();
+        // on the envelope (v_z = −h/τ), no horizontal speed
+        let at = |h: f64| terminal_acceleration(&s, &Nav { t: 0.0, r: [20.0, 0.0, h], v: [0.0, 0.0, -h / s.sink_tau], mass: 4600.0 });
+        let (low, high) = (at(2.0), at(40.0));
+        assert!((low[0] + TERMINAL_KV * TERMINAL_VH_PER_M * 2.0).abs() < 1e-9, "{low:?}");
+        assert!((high[0] + TERMINAL_KP * 20.0).abs() < 1e-9, "{high:?}");
     }
 }

@@ -77,6 +77,11 @@ pub struct Settings {
     /// The wind the onboard drag model assumes, RP frame [m/s] (the velocity of the air): the
     /// drag acts on the air-relative velocity v − w. Zero unless estimated (crate::air_data).
     pub wind: [f64; 3],
+    /// Move t_f with the flight's timing (`touchdown_time_shift`).
+    pub adapt_t_f: bool,
+    /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
+    /// (`command::terminal_acceleration`).
+    pub sink_tau: f64,
 }
 
 impl Default for Settings {
@@ -111,6 +116,8 @@ impl Default for Settings {
             guidance_period: 1.0 / sc::GUI_RATE_HZ,
             warm_start: sc::GUI_WARM_START,
             wind: [0.0; 3],
+            adapt_t_f: sc::GUI_ADAPT_T_F,
+            sink_tau: super::command::SINK_TAU_S,
         }
     }
 }
@@ -187,6 +194,28 @@ pub fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<
         .collect()
 }
 
+/// One RK4 step of length h of the drag-only ballistic point mass (onboard drag, flat gravity).
+fn ballistic_step(s: &Settings, r: &mut [f64; 3], v: &mut [f64; 3], mass: f64, h: f64) {
+    let acc = |r: &[f64; 3], v: &[f64; 3]| {
+        let d = drag_acceleration(s, r, v, mass);
+        [d[0], d[1], d[2] - G0]
+    };
+    let k1v = acc(r, v);
+    let r2 = add(r, v, 0.5 * h);
+    let v2 = add(v, &k1v, 0.5 * h);
+    let k2v = acc(&r2, &v2);
+    let r3 = add(r, &v2, 0.5 * h);
+    let v3 = add(v, &k2v, 0.5 * h);
+    let k3v = acc(&r3, &v3);
+    let r4 = add(r, &v3, h);
+    let v4 = add(v, &k3v, h);
+    let k4v = acc(&r4, &v4);
+    for i in 0..3 {
+        r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+        v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+    }
+}
+
 /// Drag-only ballistic prediction at the node times: κ = c|v| (held after the predicted impact)
 /// and the predicted velocities.
 pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
@@ -195,29 +224,10 @@ pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64;
     let mut kappa = Vec::with_capacity(times.len());
     let mut vel = Vec::with_capacity(times.len());
     let mut last = 0.0;
-    let acc = |r: &[f64; 3], v: &[f64; 3]| {
-        let d = drag_acceleration(s, r, v, nav.mass);
-        [d[0], d[1], d[2] - G0]
-    };
     for &tk in times {
         while t < tk - 1e-9 {
             let h = (tk - t).min(0.5);
-            // RK4 on (r, v)
-            let k1v = acc(&r, &v);
-            let k1r = v;
-            let r2 = add(&r, &k1r, 0.5 * h);
-            let v2 = add(&v, &k1v, 0.5 * h);
-            let k2v = acc(&r2, &v2);
-            let r3 = add(&r, &v2, 0.5 * h);
-            let v3 = add(&v, &k2v, 0.5 * h);
-            let k3v = acc(&r3, &v3);
-            let r4 = add(&r, &v3, h);
-            let v4 = add(&v, &k3v, h);
-            let k4v = acc(&r4, &v4);
-            for i in 0..3 {
-                r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-                v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
-            }
+            ballistic_step(s, &mut r, &mut v, nav.mass, h);
             t += h;
         }
         if r[2] > 0.0 {
@@ -229,6 +239,46 @@ pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64;
     }
     (kappa, vel)
 }
+
+/// Time from (r, v) to the ground on the drag-only ballistic path [s] (RK4 at 0.25 s, the
+/// crossing interpolated linearly; at most 1 000 s).
+pub fn ballistic_fall_time(s: &Settings, r: [f64; 3], v: [f64; 3], mass: f64) -> f64 {
+    let (mut r, mut v, mut t) = (r, v, 0.0);
+    let h = 0.25;
+    while r[2] > 0.0 && t < 1000.0 {
+        let z0 = r[2];
+        ballistic_step(s, &mut r, &mut v, mass, h);
+        t += h;
+        if r[2] <= 0.0 {
+            return t - h * (-r[2]) / (z0 - r[2]);
+        }
+    }
+    t
+}
+
+/// Touchdown-time adaptation (spec/descendo.md §16, "time of flight as a decision"): the shift
+/// of t_f that keeps the plan's timing when the flight has left it. The drag-only fall time from
+/// the navigated state against the one from the plan's own state at the same time: a stage that
+/// meets more drag than planned falls later by δ, and a plan to the old t_f would have to make
+/// up for it with thrust it cannot point down (the tilt cone), so the plans fail and the held
+/// one goes stale (measured: the high-drag runs of rtls_recovery touched down 20–60 s after t_f
+/// on the terminal descent). t_f moves by δ, only above h_P (SOCP 2's regime: the landing burn
+/// below it keeps its time) and when |δ| > T_F_ADAPT_MIN_S, at most T_F_ADAPT_MAX_S per step.
+pub fn touchdown_time_shift(s: &Settings, nav: &Nav, plan: &Plan) -> f64 {
+    if nav.r[2] <= s.h_p || s.t_f - nav.t < T_F_ADAPT_MIN_T_GO_S {
+        return 0.0;
+    }
+    let (r_p, v_p, m_p) = plan.state_at(nav.t);
+    let delta = ballistic_fall_time(s, nav.r, nav.v, nav.mass) - ballistic_fall_time(s, r_p, v_p, m_p);
+    if delta.abs() > T_F_ADAPT_MIN_S { delta.clamp(-T_F_ADAPT_MAX_S, T_F_ADAPT_MAX_S) } else { 0.0 }
+}
+
+/// Thresholds of `touchdown_time_shift` [s]. Assumed: 0.25 s, a quarter of the guidance period
+/// (below it the replan absorbs the timing error); at most 10 s per step, so one poor prediction
+/// cannot throw the plan far; not within 10 s of t_f, where the landing burn is under way.
+pub const T_F_ADAPT_MIN_S: f64 = 0.25;
+pub const T_F_ADAPT_MAX_S: f64 = 10.0;
+pub const T_F_ADAPT_MIN_T_GO_S: f64 = 10.0;
 
 fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
     [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
@@ -364,6 +414,9 @@ pub struct Descendo {
     pub steps: u32,
     /// The burns committed so far (coast-arc planning only, see `plan_burns`).
     pub burns: Burns,
+    /// The planned touchdown time's shift from Settings::t_f so far [s]
+    /// (`touchdown_time_shift`, with `Settings::adapt_t_f`).
+    pub t_f_shift: f64,
 }
 
 impl Descendo {
@@ -371,34 +424,54 @@ impl Descendo {
         Vehicle { mass, dry_mass: s.dry_mass, isp: s.isp, thrust_min: s.thrust_min, thrust_max: s.thrust_max, tilt_max: s.tilt_max, thrust_rate_max: s.thrust_rate_max }
     }
 
-    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f, taken
-    /// when it passes the acceptance tests. (No t_f re-search on rejection: tried, it moved the
+    /// The settings with the planned touchdown time adapted so far (what the step plans to and
+    /// what the commands' frozen-plan test uses).
+    pub fn effective(&self, s: &Settings) -> Settings {
+        Settings { t_f: s.t_f + self.t_f_shift, ..s.clone() }
+    }
+
+    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f (adapted
+    /// first, `touchdown_time_shift`), taken when it passes the acceptance tests. (No t_f re-search on rejection: tried, it moved the
     /// RTLS touchdown from 400.7 s to 393.1 s at h = 0.01 s but crashed the landing at h = 0.02 s,
     /// and landed the DRL later — see issue #4's notes.)
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
         let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new() };
+        let mut shifted = String::new();
+        if let (true, Some(plan)) = (s.adapt_t_f, &self.plan) {
+            let delta = touchdown_time_shift(&self.effective(s), nav, plan);
+            if delta != 0.0 {
+                self.t_f_shift += delta;
+                shifted = format!(" (t_f moved by {delta:+.2} s to {:.2} s)", s.t_f + self.t_f_shift);
+            }
+        }
+        let s = &self.effective(s);
+        self.step_to_t_f(s, nav, &mut rep);
+        rep.message.push_str(&shifted);
+        rep
+    }
+
+    fn step_to_t_f(&mut self, s: &Settings, nav: &Nav, rep: &mut Report) {
         let t_go = s.t_f - nav.t;
         if self.plan.is_some() && plan_frozen(s, nav) {
             rep.status = 7;
             rep.message = format!("plan frozen (t_go = {t_go:.2} s, h = {:.1} m)", nav.r[2]);
-            return rep;
+            return;
         }
         if t_go < 1.0 {
             rep.message = format!("t_f = {} s leaves no horizon at t = {} s", s.t_f, nav.t);
-            return rep;
+            return;
         }
         let first = self.steps == 0;
         self.steps += 1;
         let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.burns.landing {
-            self.plan_and_judge(s, nav, first, &mut rep)
+            self.plan_and_judge(s, nav, first, rep)
         } else {
-            self.plan_burns(s, nav, first, &mut rep)
+            self.plan_burns(s, nav, first, rep)
         };
         match outcome {
             Ok(tr) => self.plan = Some(Plan::from_trajectory(&tr)),
             Err(why) => rep.message = format!("{why}; the previous plan is kept"),
         }
-        rep
     }
 
     /// Whether this step's successive convexification may start from the held plan.
@@ -554,7 +627,7 @@ impl Descendo {
             incidence: None,
             lift: None,
             burns,
-            stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
+                stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         };
         if seed == Seed::HeldPlan {
             let held = self.plan.as_ref().ok_or("no held plan to start from")?;
@@ -741,6 +814,35 @@ mod tests {
         const CVXPY_SOCP2_FIRST_PASS_KG: f64 = 491.46;
         assert!((plan.propellant() / CVXPY_SOCP2_FIRST_PASS_KG - 1.0).abs() < 0.02, "{} kg", plan.propellant());
         assert_eq!(plan.touchdown_time(), 390.0);
+    }
+
+    /// On its own plan's state the touchdown time stays; a stage that falls 30 m/s slower than
+    /// planned (more drag met) gets t_f moved later by its extra fall time, which is below the
+    /// fall-time difference of a drag-free fall from the same height and speeds (an independent
+    /// bound: drag pulls both falls towards the same terminal speed and erases part of the speed
+    /// difference), and the move is capped at T_F_ADAPT_MAX_S.
+    #[test]
+    fn touchdown_time_follows_the_fall_time_error() {
+        let s = Settings::default();
+        let mut g = Descendo::default();
+        let nav0 = rtls_at_h_s();
+        assert!(g.step(&s, &nav0).accepted);
+        let plan = g.plan.clone().unwrap();
+        let t = nav0.t + 20.0;
+        let (r, v, m) = plan.state_at(t);
+        let on_plan = Nav { t, r, v, mass: m };
+        assert_eq!(touchdown_time_shift(&s, &on_plan, &plan), 0.0);
+        let slow = Nav { v: [v[0], v[1], v[2] + 30.0], ..on_plan };
+        let delta = touchdown_time_shift(&s, &slow, &plan);
+        let vacuum = |vz: f64| (vz + (vz * vz + 2.0 * G0 * r[2]).sqrt()) / G0; // fall time from r_z at v_z (up)
+        let vacuum_delta = vacuum(v[2] + 30.0) - vacuum(v[2]);
+        eprintln!("δ = {delta:.2} s, drag-free {vacuum_delta:.2} s");
+        assert!(delta > T_F_ADAPT_MIN_S && delta < vacuum_delta, "{delta} s against {vacuum_delta} s drag-free");
+        let far = Nav { v: [v[0], v[1], v[2] + 300.0], ..on_plan };
+        assert_eq!(touchdown_time_shift(&s, &far, &plan), T_F_ADAPT_MAX_S);
+        // below h_P the landing burn keeps its time
+        let low = Nav { r: [0.0, 0.0, 400.0], v: [0.0, 0.0, -20.0], ..on_plan };
+        assert_eq!(touchdown_time_shift(&s, &low, &plan), 0.0);
     }
 }
 
