@@ -3,7 +3,9 @@
 
 use crate::air_data::{AirData, WindEstimate, wind_sample};
 use crate::descendo::command::recovery_command;
-use crate::descendo::guidance::{Descendo, Nav, Report, Settings};
+use crate::descendo::guidance::{Descendo, Nav, Report, Settings, air_relative};
+use crate::descendo::socp::norm;
+use crate::drag_estimate::{DragScale, SCALE_MAX, SCALE_MIN, drag_scale_sample, model_drag};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
@@ -102,6 +104,9 @@ pub struct Vars {
 #[derive(Clone)]
 pub struct RobustnessParameters {
     pub gui_adapt_t_f: BooleanVar,
+    pub gui_drag_estimation: BooleanVar,
+    /// The plant's specific force in RP axes (`rp.fx`, `rp.fy`, `rp.fz`, crate::drag_estimate).
+    pub specific_force: [RealVar; 3],
 }
 
 fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, DeclError> {
@@ -111,6 +116,16 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
                 .start(sc::GUI_ADAPT_T_F)
                 .describe("above h_P, move the planned touchdown time by the difference of the drag-only fall times from the navigated state and from the plan's state (the flight's timing error); false: t_f fixed, as the paper"),
         )?,
+        gui_drag_estimation: d.boolean_var(
+            d.real("gui.drag_estimation", Causality::Parameter, Variability::Fixed)
+                .start(sc::GUI_DRAG_ESTIMATION)
+                .describe("scale the onboard drag model by the ratio of the sensed drag (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one, low-passed, where the drag is large and the thrust small; false: the nominal model"),
+        )?,
+        specific_force: [
+            d.add_input("rp.fx", 0.0, "m/s2", "specific force along the RP x axis (accelerometer, for the drag estimate)")?,
+            d.add_input("rp.fy", 0.0, "m/s2", "specific force along the RP y axis (accelerometer, for the drag estimate)")?,
+            d.add_input("rp.fz", 0.0, "m/s2", "specific force along the RP z axis (accelerometer, for the drag estimate)")?,
+        ],
     })
 }
 
@@ -244,6 +259,9 @@ pub struct RlvGuidance {
     /// The wind estimated from the air data in the recovery burn (gui.wind_estimation).
     wind: WindEstimate,
     wind_estimation: bool,
+    /// The drag scale estimated from the specific force in the recovery burn (gui.drag_estimation).
+    drag: DragScale,
+    drag_estimation: bool,
 }
 
 impl RlvGuidance {
@@ -286,6 +304,8 @@ impl RlvGuidance {
             ..Settings::default()
         };
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
+        self.drag_estimation = io.boolean(self.vars.robustness.gui_drag_estimation);
+        self.settings.drag_scale = self.drag.scale;
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
@@ -313,18 +333,30 @@ impl RlvGuidance {
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
         let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
+        let a = &self.vars.air_data;
+        let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
         if self.wind_estimation {
-            let a = &self.vars.air_data;
-            let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
             self.wind.update(wind_sample(&nav.v, &air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
             self.settings.wind = self.wind.wind;
+        }
+        // the drag scale is measured against the wind-corrected model, so it needs the wind estimate
+        if self.drag_estimation && self.wind_estimation {
+            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
+            let v_air = air_relative(&self.settings, &nav.v);
+            let speed = norm(&v_air);
+            let model = model_drag(self.settings.pad_alt + nav.r[2].max(0.0), speed, nav.mass);
+            self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
+            self.settings.drag_scale = self.drag.scale;
         }
         if t >= self.next_solve - 1e-9 {
             let rate = io.real(self.vars.parameters.gui_rate);
             self.next_solve = t + 1.0 / rate;
             self.report = self.descendo.step(&self.settings, &nav);
             let status = if self.report.accepted { Status::Ok } else { Status::Warning };
-            let wind = if self.wind_estimation && self.wind.initialised { format!(" [wind estimate ({:.1}, {:.1}) m/s]", self.wind.wind[0], self.wind.wind[1]) } else { String::new() };
+            let mut wind = if self.wind_estimation && self.wind.initialised { format!(" [wind estimate ({:.1}, {:.1}) m/s]", self.wind.wind[0], self.wind.wind[1]) } else { String::new() };
+            if self.drag_estimation && self.drag.initialised {
+                wind.push_str(&format!(" [drag scale {:.3}]", self.drag.scale));
+            }
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){wind}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
         self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
@@ -394,6 +426,8 @@ impl Model for RlvGuidance {
             configured: false,
             wind: WindEstimate::default(),
             wind_estimation: sc::GUI_WIND_ESTIMATION,
+            drag: DragScale::default(),
+            drag_estimation: sc::GUI_DRAG_ESTIMATION,
         })
     }
 
@@ -452,6 +486,8 @@ impl Model for RlvGuidance {
         w.f64s(&self.wind.wind);
         w.bool(self.wind.initialised);
         w.f64(self.descendo.t_f_shift);
+        w.f64(self.drag.scale);
+        w.bool(self.drag.initialised);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -487,6 +523,11 @@ impl Model for RlvGuidance {
         let wind = r.f64s_exact(3)?;
         let wind_initialised = r.bool()?;
         let t_f_shift = r.f64()?;
+        let drag_scale = r.f64()?;
+        let drag_initialised = r.bool()?;
+        if !(SCALE_MIN..=SCALE_MAX).contains(&drag_scale) && drag_scale != 1.0 {
+            return Err(StateError(format!("drag scale {drag_scale} in state is outside [{SCALE_MIN}, {SCALE_MAX}]")));
+        }
         if !(t_f_shift.abs() <= 2_000.0) {
             return Err(StateError(format!("touchdown-time shift {t_f_shift} s in state is not a time")));
         }
@@ -500,6 +541,7 @@ impl Model for RlvGuidance {
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift };
+        self.drag = DragScale { scale: drag_scale, initialised: drag_initialised };
         self.configured = false;
         Ok(())
     }

@@ -9,6 +9,7 @@
 
 pub mod air_data;
 pub mod descendo;
+pub mod drag_estimate;
 pub mod fmi;
 pub mod onboard;
 pub mod phases;

@@ -34,6 +34,10 @@ pub const GUI_WIND_ESTIMATION: bool = true;
 /// touchdown_time_shift). Default on: a fixed absolute t_f does not survive a drag dispersion of
 /// ±30 % (issue #12); off, t_f is the paper's constant.
 pub const GUI_ADAPT_T_F: bool = true;
+/// Scale the onboard drag model by the drag sensed through the specific force
+/// (crate::drag_estimate). Default on (issue #12): CA and density dispersions put the real drag
+/// 30 % off the model; it needs the wind estimate (the drag acts on the air-relative velocity).
+pub const GUI_DRAG_ESTIMATION: bool = true;
 /// Planned thrust bounds [N]. DESIGN.md §6.
 pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;

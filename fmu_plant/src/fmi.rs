@@ -127,6 +127,24 @@ pub struct Vars {
     pub inputs: Inputs,
     pub outputs: Outputs,
     pub parameters: Parameters,
+    pub sensors: SensorOutputs,
+}
+
+/// Inertial sensing for the guidance's disturbance estimate (issue #12), declared after every
+/// other variable so no earlier value reference moved when they came.
+#[derive(Clone)]
+pub struct SensorOutputs {
+    /// Specific force in RP axes (`rp.fx`, `rp.fy`, `rp.fz`).
+    pub specific_force: [RealVar; 3],
+}
+
+fn declare_sensors(d: &mut Declarations) -> Result<SensorOutputs, DeclError> {
+    let mut f = |axis: &str| {
+        d.real_var(d.output(&format!("rp.f{axis}")).unit("m/s2").describe(&format!(
+            "specific force along the recovery-pad frame {axis} axis: thrust and aerodynamic force over mass, the non-gravitational acceleration an accelerometer senses (0 after touchdown)"
+        )))
+    };
+    Ok(SensorOutputs { specific_force: [f("x")?, f("y")?, f("z")?] })
 }
 
 fn pad_state_outputs(d: &mut Declarations, pad: &str, frame: &str) -> Result<PadState, DeclError> {
@@ -385,6 +403,9 @@ impl RlvPlant {
             io.set_real(h, x);
         }
         io.set_boolean(out.touchdown, o.touchdown);
+        for (h, x) in self.vars.sensors.specific_force.iter().zip(o.specific_force_rp.iter()) {
+            io.set_real(*h, *x);
+        }
     }
 }
 
@@ -408,7 +429,7 @@ impl Model for RlvPlant {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)? })
     }
 
     fn instantiate(ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {

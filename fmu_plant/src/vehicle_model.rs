@@ -138,6 +138,9 @@ pub struct Observation {
     pub yaw: f64,
     pub rates: Vector3<f64>,
     pub aero: AeroState,
+    /// Specific force (thrust and aerodynamic force over mass, what an accelerometer senses) in
+    /// RP axes [m/s²]; zero after touchdown (the state is frozen there).
+    pub specific_force_rp: Vector3<f64>,
     pub touchdown: bool,
 }
 
@@ -168,6 +171,8 @@ struct Evaluated {
     thrust: f64,
     c_bi: Matrix3<f64>,
     geodetic: Geodetic,
+    /// Non-gravitational force over mass in body axes [m/s²].
+    specific_force_b: Vector3<f64>,
 }
 
 impl Plant {
@@ -230,7 +235,7 @@ impl Plant {
         }
         let g_i = cei.transpose() * cfg.gravity.ecef(&r_e); // eq. (4)
         let accel = c_ib * w.force / mass.mass + g_i;
-        Evaluated { accel, moment: w.moment, m_dot: mass_flow(thrust, cfg.isp), aero: a, mass, thrust, c_bi, geodetic: geo }
+        Evaluated { accel, moment: w.moment, m_dot: mass_flow(thrust, cfg.isp), aero: a, mass, thrust, c_bi, geodetic: geo, specific_force_b: w.force / mass.mass }
     }
 
     fn derivative(&self, cfg: &PlantConfig, aero: &AeroData, t: f64, x: &State, cmd: &Commands) -> State {
@@ -378,6 +383,7 @@ impl Plant {
             yaw,
             rates,
             aero: e.aero,
+            specific_force_rp: if self.touchdown.is_some() { Vector3::zeros() } else { cfg.rp.c_pe * c_ei(t) * e.c_bi.transpose() * e.specific_force_b },
             touchdown: self.touchdown.is_some(),
         }
     }
@@ -502,5 +508,36 @@ mod tests {
         }
         let o2 = p.observe(&cfg, &aero, &Commands::default());
         assert!((o2.r_rp - o.r_rp).norm() < 1e-6 && (o2.v_rp - o.v_rp).norm() < 1e-9 && o2.touchdown);
+    }
+
+    /// The specific-force output against two independent references: in vacuum (300 km) under
+    /// thrust, T/m along the commanded body axis (pitch 60° in the pad's x–z plane); in the air,
+    /// the RP-frame acceleration measured by differencing the velocity output over 0.1 s less a
+    /// gravity that this test takes as the flat 9.80 m/s² (plus Coriolis and centrifugal terms
+    /// of ≈ 0.1 m/s², inside the tolerance).
+    #[test]
+    fn specific_force_is_what_an_accelerometer_senses() {
+        let cfg = config(AttitudeMode::Perfect, 0.01);
+        let aero = AeroData::shipped();
+        let pitch = 60f64.to_radians();
+        let vac = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch, yaw: 0.0, propellant: 2000.0, separated: true };
+        let p = Plant::new(&cfg, vac, 0.0).unwrap();
+        let cmd = Commands { thrust: 300e3, roll: 0.0, pitch, yaw: 0.0, ..Default::default() };
+        let o = p.observe(&cfg, &aero, &cmd);
+        let want = Vector3::new(pitch.cos(), 0.0, pitch.sin()) * 300e3 / o.mass.mass;
+        assert!((o.specific_force_rp - want).norm() < 1e-3 * want.norm(), "{:?} against {want:?}", o.specific_force_rp);
+        // falling base first through the air at 10 km, engine off: drag only, upwards
+        let air = Initial::State { r_rp: Vector3::new(0.0, 0.0, 10e3), v_rp: Vector3::new(0.0, 0.0, -300.0), roll: 0.0, pitch: std::f64::consts::FRAC_PI_2, yaw: 0.0, propellant: 2000.0, separated: true };
+        let mut p = Plant::new(&cfg, air, 0.0).unwrap();
+        let cmd = Commands { roll: 0.0, pitch: std::f64::consts::FRAC_PI_2, ..Default::default() };
+        let o0 = p.observe(&cfg, &aero, &cmd);
+        for k in 0..10 {
+            p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
+        }
+        let o1 = p.observe(&cfg, &aero, &cmd);
+        let measured = (o1.v_rp - o0.v_rp) / 0.1 + Vector3::new(0.0, 0.0, 9.80);
+        let sensed = 0.5 * (o0.specific_force_rp + o1.specific_force_rp);
+        assert!(sensed.z > 5.0, "{sensed:?}");
+        assert!((sensed - measured).norm() < 0.2, "sensed {sensed:?}, from the velocity {measured:?}");
     }
 }

@@ -77,6 +77,9 @@ pub struct Settings {
     /// The wind the onboard drag model assumes, RP frame [m/s] (the velocity of the air): the
     /// drag acts on the air-relative velocity v − w. Zero unless estimated (crate::air_data).
     pub wind: [f64; 3],
+    /// Factor on the onboard drag model: 1 unless estimated from the sensed specific force
+    /// (crate::drag_estimate).
+    pub drag_scale: f64,
     /// Move t_f with the flight's timing (`touchdown_time_shift`).
     pub adapt_t_f: bool,
     /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
@@ -116,6 +119,7 @@ impl Default for Settings {
             guidance_period: 1.0 / sc::GUI_RATE_HZ,
             warm_start: sc::GUI_WARM_START,
             wind: [0.0; 3],
+            drag_scale: 1.0,
             adapt_t_f: sc::GUI_ADAPT_T_F,
             sink_tau: super::command::SINK_TAU_S,
         }
@@ -155,6 +159,12 @@ fn status_code(s: &SolverStatus) -> i32 {
     }
 }
 
+/// The onboard drag constant c = ½ρ S C_D / m (crate::onboard) times the estimated drag scale
+/// (`Settings::drag_scale`, crate::drag_estimate).
+pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
+    s.drag_scale * onboard::drag_constant(h, speed, mass)
+}
+
 /// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
 pub fn air_relative(s: &Settings, v: &[f64; 3]) -> [f64; 3] {
     [v[0] - s.wind[0], v[1] - s.wind[1], v[2] - s.wind[2]]
@@ -165,7 +175,7 @@ pub fn air_relative(s: &Settings, v: &[f64; 3]) -> [f64; 3] {
 pub fn drag_acceleration(s: &Settings, r: &[f64; 3], v: &[f64; 3], mass: f64) -> [f64; 3] {
     let va = air_relative(s, v);
     let speed = norm(&va);
-    let c = onboard::drag_constant(s.pad_alt + r[2], speed, mass);
+    let c = drag_constant(s, s.pad_alt + r[2], speed, mass);
     [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]]
 }
 
@@ -232,7 +242,7 @@ pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64;
         }
         if r[2] > 0.0 {
             let speed = norm(&air_relative(s, &v));
-            last = onboard::drag_constant(s.pad_alt + r[2], speed, nav.mass) * speed;
+            last = drag_constant(s, s.pad_alt + r[2], speed, nav.mass) * speed;
         }
         kappa.push(last);
         vel.push(v);
@@ -279,6 +289,11 @@ pub fn touchdown_time_shift(s: &Settings, nav: &Nav, plan: &Plan) -> f64 {
 pub const T_F_ADAPT_MIN_S: f64 = 0.25;
 pub const T_F_ADAPT_MAX_S: f64 = 10.0;
 pub const T_F_ADAPT_MIN_T_GO_S: f64 = 10.0;
+/// Later touchdown times tried when a step's plan fails above h_P [s from t_f]. Assumed: 5 and
+/// 10 s, the size of the fall-time errors a ±30 % drag error makes from h_s (the campaign's
+/// high-drag runs touched down 10–60 s late with a fixed t_f), two at most so a failing step
+/// costs at most three times a normal one.
+pub const T_F_RETRY_S: [f64; 2] = [5.0, 10.0];
 
 fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
     [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
@@ -297,7 +312,7 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
         let (r, v) = (tr.r[k], tr.v[k]);
         let va = air_relative(s, &v);
         let speed = norm(&va).max(1e-3);
-        let c = onboard::drag_constant(s.pad_alt + r[2], speed, tr.mass[k]);
+        let c = drag_constant(s, s.pad_alt + r[2], speed, tr.mass[k]);
         let dstar = [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]];
         let big_h = onboard::scale_height(s.pad_alt + r[2].max(0.0));
         for i in 0..3 {
@@ -339,7 +354,7 @@ fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
         .map(|&t| {
             let (r, v, m) = plan.state_at(t);
             let speed = norm(&air_relative(s, &v));
-            onboard::drag_constant(s.pad_alt + r[2].max(0.0), speed, m) * speed
+            drag_constant(s, s.pad_alt + r[2].max(0.0), speed, m) * speed
         })
         .collect()
 }
@@ -463,15 +478,34 @@ impl Descendo {
         }
         let first = self.steps == 0;
         self.steps += 1;
-        let outcome = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.burns.landing {
-            self.plan_and_judge(s, nav, first, rep)
-        } else {
-            self.plan_burns(s, nav, first, rep)
-        };
+        let mut outcome = self.plan_or_burns(s, nav, first, rep);
+        // A failed step above h_P: a later touchdown may be what the flight needs (a stage that
+        // meets more drag than the model cannot be brought down sooner, the thrust pointing up),
+        // and before the first plan there is no plan for `touchdown_time_shift` to compare with.
+        // Up to two later t_f are tried (bounded SOCPs per step); the first that succeeds stays.
+        if outcome.is_err() && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_ADAPT_MIN_T_GO_S {
+            for later in T_F_RETRY_S {
+                let s_later = Settings { t_f: s.t_f + later, ..s.clone() };
+                let mut rep_later = rep.clone();
+                if let Ok(tr) = self.plan_or_burns(&s_later, nav, first, &mut rep_later) {
+                    self.t_f_shift += later;
+                    rep_later.message.push_str(&format!(" (at t_f {:.2} s, {later:+.0} s: the plan to {:.2} s failed)", s_later.t_f, s.t_f));
+                    *rep = rep_later;
+                    outcome = Ok(tr);
+                    break;
+                }
+                (rep.solves, rep.iterations, rep.solve_time) = (rep_later.solves, rep_later.iterations, rep_later.solve_time);
+            }
+        }
         match outcome {
             Ok(tr) => self.plan = Some(Plan::from_trajectory(&tr)),
             Err(why) => rep.message = format!("{why}; the previous plan is kept"),
         }
+    }
+
+    /// A plan for this step: one burn to touchdown, or coast arcs and ignitions (`plan_burns`).
+    fn plan_or_burns(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.burns.landing { self.plan_and_judge(s, nav, first, rep) } else { self.plan_burns(s, nav, first, rep) }
     }
 
     /// Whether this step's successive convexification may start from the held plan.
@@ -867,7 +901,7 @@ mod closed_loop_tests {
             let plan = g.plan.clone().expect("a plan");
             let (miss, verr) = replay_plan(&s, &nav, &plan);
             // within the replay tolerances of a fresh solution at this time to go
-            let t_go = s.t_f - nav.t;
+            let t_go = g.effective(&s).t_f - nav.t;
             assert!(miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go), "t = {}: held plan misses by {miss} m", nav.t);
             assert!(verr <= s.replay_velocity_tol.max(REPLAY_VELOCITY_PER_S * t_go), "t = {}: held plan lands at {verr} m/s off", nav.t);
             worst = (worst.0.max(miss), worst.1.max(verr));
@@ -883,25 +917,27 @@ mod closed_loop_tests {
     /// against the paper's Fig. 4 (SOCP 1 seeds every step): the same recovery flown on the
     /// onboard model from h_s to t_f under each. The warm start needs under 70 % of the SOCPs,
     /// burns no more propellant (within 1 %), has at least 90 % of its steps accepted, and is
-    /// within 2 m of the pad at t_f. (Measured: 229 against 439 SOCPs, 494.5 against 543.1 kg,
-    /// 109 and 84 of 114 steps accepted, 1.1 m and 28.5 m above the pad at t_f: SOCP 1's seed,
-    /// ≈ 60 m/s² from the converged plan, leaves three passes short of convergence.)
+    /// within 2 m of the pad at its t_f. (Measured: 230 against 435 SOCPs, 494.5 against 636.3
+    /// kg, 109 of 114 and 115 of 120 steps accepted, 1.1 m and 0.6 m above the pad at t_f: SOCP
+    /// 1's seed, ≈ 60 m/s² from the converged plan, leaves three passes short of convergence, the
+    /// SOCP-1-seeded steps fail more often and their retries moved its t_f 5.3 s later.)
     #[test]
     fn warm_start_flies_the_recovery_on_fewer_socps_and_no_more_propellant() {
         let fly = |s: &Settings| {
             let mut g = Descendo::default();
             let mut nav = tests::rtls_at_h_s();
             let (mut steps, mut socps, mut accepted) = (0, 0, 0);
-            while nav.t < s.t_f - 0.05 {
+            // to the touchdown time the guidance plans to (adapted when a step fails)
+            while nav.t < g.effective(s).t_f - 0.05 {
                 let rep = g.step(s, &nav);
                 steps += 1;
                 socps += rep.solves;
                 accepted += rep.accepted as usize;
                 let plan = g.plan.clone().expect("a plan");
-                let dt = 1.0f64.min(s.t_f - nav.t);
+                let dt = 1.0f64.min(g.effective(s).t_f - nav.t);
                 fly_onboard(s, &plan, &mut nav, dt);
             }
-            eprintln!("warm {}: {steps} steps, {socps} SOCPs, {accepted} accepted; at t_f {:.2} s: r = {:?} m, v = {:?} m/s, propellant {:.1} kg", s.warm_start, nav.t, nav.r, nav.v, RTLS_AT_H_S.mass - nav.mass);
+            eprintln!("warm {}: {steps} steps, {socps} SOCPs, {accepted} accepted; at t_f {:.2} s (shifted {:+.1} s): r = {:?} m, v = {:?} m/s, propellant {:.1} kg", s.warm_start, nav.t, g.t_f_shift, nav.r, nav.v, RTLS_AT_H_S.mass - nav.mass);
             (socps, RTLS_AT_H_S.mass - nav.mass, nav, accepted as f64 / steps as f64)
         };
         let warm = Settings::default();
