@@ -9,6 +9,7 @@ use crate::drag_estimate::{DragScale, SCALE_MAX, SCALE_MIN, drag_scale_sample, m
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
+use crate::phases::boostback::{boostback_thrust, earth_rate_in, predict_impact, yaw_at_pitch_180};
 use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
 use model_description::adapter::ffi::Status;
@@ -105,6 +106,7 @@ pub struct Vars {
 pub struct RobustnessParameters {
     pub gui_adapt_t_f: BooleanVar,
     pub gui_drag_estimation: BooleanVar,
+    pub boostback_closed_loop: BooleanVar,
     /// The plant's specific force in RP axes (`rp.fx`, `rp.fy`, `rp.fz`, crate::drag_estimate).
     pub specific_force: [RealVar; 3],
 }
@@ -114,12 +116,17 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         gui_adapt_t_f: d.boolean_var(
             d.real("gui.adapt_t_f", Causality::Parameter, Variability::Fixed)
                 .start(sc::GUI_ADAPT_T_F)
-                .describe("above h_P, move the planned touchdown time by the difference of the drag-only fall times from the navigated state and from the plan's state (the flight's timing error); false: t_f fixed, as the paper"),
+                .describe("when a guidance step fails above h_P, retry it with the planned touchdown time 5 s and then 10 s later and keep the first that succeeds (at most 30 s in all); false: t_f fixed, as the paper"),
         )?,
         gui_drag_estimation: d.boolean_var(
             d.real("gui.drag_estimation", Causality::Parameter, Variability::Fixed)
                 .start(sc::GUI_DRAG_ESTIMATION)
                 .describe("scale the onboard drag model by the ratio of the sensed drag (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one, low-passed, where the drag is large and the thrust small; false: the nominal model"),
+        )?,
+        boostback_closed_loop: d.boolean_var(
+            d.real("boostback.closed_loop", Causality::Parameter, Variability::Fixed)
+                .start(sc::BOOSTBACK_CLOSED_LOOP)
+                .describe("RTLS: steer the boostback (θ = 180°, yaw free, thrust horizontal) along the velocity still to be gained to put the drag-only impact point (spherical rotating Earth) on the recovery pad, throttle down and cut off when under 0.1 m/s, at most twice boostback.duration; false: the paper's fixed burn of boostback.duration at boostback.pitch/yaw"),
         )?,
         specific_force: [
             d.add_input("rp.fx", 0.0, "m/s2", "specific force along the RP x axis (accelerometer, for the drag estimate)")?,
@@ -239,6 +246,15 @@ fn declare_air_data(d: &mut Declarations) -> Result<AirDataInputs, DeclError> {
     })
 }
 
+/// What the closed-loop boostback did at a communication point.
+enum Boostback {
+    /// Not a closed-loop boostback: the sequencer's command stands.
+    NotSteered,
+    Steered(Command),
+    /// Cut off at this point: the second flip begins.
+    CutOff,
+}
+
 /// The RlvGuidance FMU model: the FMI adapter's view of the sequencer and DESCENDO.
 pub struct RlvGuidance {
     vars: Vars,
@@ -246,6 +262,8 @@ pub struct RlvGuidance {
     profile: Profile,
     /// RP → LP rotation for the attitude commands.
     c_lr: [[f64; 3]; 3],
+    /// The Earth's rotation in RP axes (the closed-loop boostback's impact prediction).
+    omega_rp: [f64; 3],
     seq: Sequencer,
     descendo: Descendo,
     command: Command,
@@ -279,6 +297,7 @@ impl RlvGuidance {
             boostback_duration: io.real(p.boostback_duration),
             boostback_pitch: deg(p.boostback_pitch),
             boostback_yaw: deg(p.boostback_yaw),
+            boostback_closed_loop: io.boolean(self.vars.robustness.boostback_closed_loop),
             h_s: io.real(p.h_s),
         };
         let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
@@ -309,6 +328,7 @@ impl RlvGuidance {
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
+        self.omega_rp = earth_rate_in(&rp);
         self.configured = true;
         Ok(())
     }
@@ -328,7 +348,15 @@ impl RlvGuidance {
             log.category("logGuidance", Status::Ok, e);
         }
         if let Some(c) = open_loop {
-            self.command = c;
+            self.command = match self.closed_loop_boostback(io, t, log) {
+                Boostback::NotSteered => c,
+                Boostback::Steered(steered) => steered,
+                // cut off just now: the second flip's command
+                Boostback::CutOff => {
+                    let touchdown = io.boolean(self.vars.inputs.touchdown);
+                    self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, touchdown, self.command.pitch, &mut Vec::new()).unwrap_or(c)
+                }
+            };
             return;
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
@@ -362,6 +390,34 @@ impl RlvGuidance {
         self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
+    /// In the boostback with `boostback.closed_loop`: the steered command, or the cut-off (logged).
+    fn closed_loop_boostback(&mut self, io: &Store, t: f64, log: &Logger) -> Boostback {
+        if self.seq.phase != Phase::Boostback || !self.profile.boostback_closed_loop {
+            return Boostback::NotSteered;
+        }
+        let i = &self.vars.inputs;
+        let (r, v, mass) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3), io.real(i.mass));
+        let impact = predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt);
+        match impact.and_then(|imp| boostback_thrust(&imp, self.profile.boostback_thrust, mass).map(|c| (imp, c))) {
+            Some((_, (thrust, dir_rp))) => {
+                let d_lp = onboard::apply(&self.c_lr, &dir_rp);
+                Boostback::Steered(Command { thrust, roll: PI, pitch: self.profile.boostback_pitch, yaw: yaw_at_pitch_180(&d_lp), separation: true })
+            }
+            None => {
+                let why = match impact {
+                    Some(imp) => format!("boostback cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
+                    None => "boostback cut-off: no impact predicted".to_string(),
+                };
+                let mut events = Vec::new();
+                self.seq.cut_boostback(&self.profile, t, &mut events, why);
+                for e in &events {
+                    log.category("logGuidance", Status::Ok, e);
+                }
+                Boostback::CutOff
+            }
+        }
+    }
+
     fn write_outputs(&self, io: &mut Store) {
         let o = &self.vars.outputs;
         io.set_real(o.thrust_cmd, self.command.thrust);
@@ -381,7 +437,7 @@ impl RlvGuidance {
 }
 
 fn idle_report() -> Report {
-    Report { status: -1, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: "not run yet".into() }
+    Report { status: -1, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: "not run yet".into(), virtual_control: 0.0 }
 }
 
 impl Model for RlvGuidance {
@@ -415,7 +471,7 @@ impl Model for RlvGuidance {
         Ok(RlvGuidance {
             vars: vars.clone(),
             settings: Settings::default(),
-            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, h_s: 0.0 },
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0 },
             c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             seq,
             descendo: Descendo::default(),
@@ -427,6 +483,7 @@ impl Model for RlvGuidance {
             wind: WindEstimate::default(),
             wind_estimation: sc::GUI_WIND_ESTIMATION,
             drag: DragScale::default(),
+            omega_rp: [0.0; 3],
             drag_estimation: sc::GUI_DRAG_ESTIMATION,
         })
     }
@@ -539,7 +596,7 @@ impl Model for RlvGuidance {
         self.command = Command { thrust: f[2], roll: f[3], pitch: f[4], yaw: f[5], separation };
         self.next_solve = f[6];
         self.h_last = f[7];
-        self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new() };
+        self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new(), virtual_control: 0.0 };
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift };
         self.drag = DragScale { scale: drag_scale, initialised: drag_initialised };
         self.configured = false;

@@ -30,14 +30,20 @@ pub const GUI_WARM_START: bool = true;
 /// Estimate the wind from the air data and fly the onboard drag model in it (crate::air_data).
 /// Default on: the recovery is flown in the wind it meets, not in still air (issue #12).
 pub const GUI_WIND_ESTIMATION: bool = true;
-/// Move the planned touchdown time with the flight's timing (descendo::guidance::
-/// touchdown_time_shift). Default on: a fixed absolute t_f does not survive a drag dispersion of
-/// ±30 % (issue #12); off, t_f is the paper's constant.
+/// Retry a guidance step that fails above h_P with t_f 5 s and 10 s later, keeping the first
+/// that succeeds (descendo::guidance, T_F_RETRY_S, at most T_F_SHIFT_MAX_S in all). Default on: a
+/// fixed absolute t_f does not survive a drag dispersion of ±30 % (issue #12); off, t_f is the
+/// paper's constant.
 pub const GUI_ADAPT_T_F: bool = true;
 /// Scale the onboard drag model by the drag sensed through the specific force
-/// (crate::drag_estimate). Default on (issue #12): CA and density dispersions put the real drag
-/// 30 % off the model; it needs the wind estimate (the drag acts on the air-relative velocity).
-pub const GUI_DRAG_ESTIMATION: bool = true;
+/// (crate::drag_estimate; needs the wind estimate, the drag acts on the air-relative velocity).
+/// Default off, the dispersion campaigns switch it on (issue #12): on the nominal RTLS its 0.99
+/// estimate (the onboard C_D table against the plant's CA tables) is right, yet it moves the
+/// 60 kN variant's touchdown from 0.08 to 0.65 m/s horizontal (DESIGN.md §8 asks ≤ 0.5): the
+/// engine that cannot hover ends on the frozen plan, whose last-second horizontal braking the
+/// upright cap of the last half metre cuts, and that landing is at the precision edge whatever
+/// the model. Until that terminal phase is robust the nominal keeps the paper's model.
+pub const GUI_DRAG_ESTIMATION: bool = false;
 /// Planned thrust bounds [N]. DESIGN.md §6.
 pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;
@@ -55,6 +61,9 @@ pub const BOOSTBACK_THRUST_N: f64 = 600e3;
 pub const BOOSTBACK_DURATION_S: f64 = 30.0;
 pub const BOOSTBACK_PITCH_DEG: f64 = 180.0;
 pub const BOOSTBACK_YAW_DEG: f64 = 0.0;
+/// Closed-loop boostback (phases::boostback). Default off: the paper's fixed burn is the nominal
+/// mission; the dispersion campaigns from lift-off switch it on (issue #12).
+pub const BOOSTBACK_CLOSED_LOOP: bool = false;
 /// Flip rates [deg/s]. spec/plant.md §7 ([OWN]: 15 and 2 deg/s).
 pub const FLIP1_RATE_DEG_S: f64 = 15.0;
 pub const FLIP2_RATE_DEG_S: f64 = 2.0;

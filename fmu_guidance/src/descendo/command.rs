@@ -60,6 +60,13 @@ pub const TERMINAL_KV: f64 = 1.0;
 pub const TERMINAL_KP: f64 = 0.25;
 pub const TERMINAL_VH_PER_M: f64 = 0.2;
 pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
+/// The terminal descent law may command up to this factor times the plan's thrust bound
+/// (gui.thrust_max), the engine permitting. Assumed: 1.5, so the plans keep a third of the
+/// feedback's authority in reserve: a fuel-optimal plan brakes at its bound in the last seconds,
+/// and a stage that meets a little less deceleration than planned (thrust tilted to correct the
+/// cross-range, a drag or thrust error) arrives at the hand-over faster than the bound can stop
+/// (seen in the Kourou wind: 20 m up at −45 m/s, touchdown at −2.3 m/s with the bound at 300 kN).
+pub const TERMINAL_THRUST_FACTOR: f64 = 1.5;
 
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (with its own deceleration −v_z/τ fed forward), the horizontal
@@ -110,7 +117,14 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
         // descent law, the stage's state fed back (no replan corrects the open-loop drift here).
         Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && plan_frozen(s, nav)) => {
             let a = terminal_acceleration(s, nav);
-            let thrust = (nav.mass * norm(&a)).clamp(s.thrust_min, s.thrust_max);
+            let wanted = nav.mass * norm(&a);
+            // An engine that cannot throttle below the law's thrust would climb away: it is cut
+            // (the plan is exhausted at the pad; seen: a 60 kN stage stopped 4 cm above the pad,
+            // at t_f, and climbed back on its minimum thrust).
+            if ignition_logic && wanted < s.thrust_min {
+                return Command { thrust: 0.0, ..*previous };
+            }
+            let thrust = wanted.clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
             burn_command(c_lr, previous, thrust, a, nav.r[2])
         }
         Some(plan) => {
@@ -134,10 +148,12 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             let h = s.pad_alt + nav.r[2].max(0.0);
             let speed = norm(&v_air);
             let q = 0.5 * onboard::density(h) * speed * speed;
-            // Below incidence_min_q the normal force is negligible against the thrust and the
-            // body points along the force (an air-relative velocity tilted by a gust must not
-            // tilt a slow stage; seen: 9° of tilt at 14 m/s in severe turbulence, 2 m/s at touchdown).
-            let k = if q > s.incidence_min_q { q * onboard::S_REF * onboard::CN_ALPHA } else { 0.0 };
+            let k = q * onboard::S_REF * onboard::CN_ALPHA;
+            // The body stays within steering_tilt_max of retrograde only where the dynamic
+            // pressure makes that an aerodynamic-load limit (above incidence_min_q, as the plans'
+            // steering bounds): a slow stage whose air-relative velocity a gust tilts must not be
+            // tilted with it (seen: 9° of tilt at 14 m/s in severe turbulence, 2 m/s at touchdown).
+            let tilt_limit = if q > s.incidence_min_q { s.steering_tilt_max } else { std::f64::consts::FRAC_PI_2 };
             // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering; in the
             // frozen last seconds, plus a PD correction towards the plan's state (no replan
             // corrects the open-loop drift there any more), when the stage is still near that plan
@@ -161,7 +177,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
                 track = [track[0] * side_max / side, track[1] * side_max / side, track[2]];
             }
             let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
-            let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, k, s.steering_tilt_max);
+            let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, k, tilt_limit);
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
             burn_command(c_lr, previous, thrust, dir_rp, nav.r[2])
         }

@@ -80,7 +80,7 @@ pub struct Settings {
     /// Factor on the onboard drag model: 1 unless estimated from the sensed specific force
     /// (crate::drag_estimate).
     pub drag_scale: f64,
-    /// Move t_f with the flight's timing (`touchdown_time_shift`).
+    /// Retry a failed step with a later t_f (`Descendo::step_to_t_f`).
     pub adapt_t_f: bool,
     /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
     /// (`command::terminal_acceleration`).
@@ -147,6 +147,9 @@ pub struct Report {
     pub solves: u32,
     pub accepted: bool,
     pub message: String,
+    /// Σ‖ν‖ of the last solution judged [m/s] (0 when none was): a rejection with virtual
+    /// control is a plan that cannot reach the pad by t_f on the model.
+    pub virtual_control: f64,
 }
 
 fn status_code(s: &SolverStatus) -> i32 {
@@ -250,45 +253,12 @@ pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64;
     (kappa, vel)
 }
 
-/// Time from (r, v) to the ground on the drag-only ballistic path [s] (RK4 at 0.25 s, the
-/// crossing interpolated linearly; at most 1 000 s).
-pub fn ballistic_fall_time(s: &Settings, r: [f64; 3], v: [f64; 3], mass: f64) -> f64 {
-    let (mut r, mut v, mut t) = (r, v, 0.0);
-    let h = 0.25;
-    while r[2] > 0.0 && t < 1000.0 {
-        let z0 = r[2];
-        ballistic_step(s, &mut r, &mut v, mass, h);
-        t += h;
-        if r[2] <= 0.0 {
-            return t - h * (-r[2]) / (z0 - r[2]);
-        }
-    }
-    t
-}
-
-/// Touchdown-time adaptation (spec/descendo.md §16, "time of flight as a decision"): the shift
-/// of t_f that keeps the plan's timing when the flight has left it. The drag-only fall time from
-/// the navigated state against the one from the plan's own state at the same time: a stage that
-/// meets more drag than planned falls later by δ, and a plan to the old t_f would have to make
-/// up for it with thrust it cannot point down (the tilt cone), so the plans fail and the held
-/// one goes stale (measured: the high-drag runs of rtls_recovery touched down 20–60 s after t_f
-/// on the terminal descent). t_f moves by δ, only above h_P (SOCP 2's regime: the landing burn
-/// below it keeps its time) and when |δ| > T_F_ADAPT_MIN_S, at most T_F_ADAPT_MAX_S per step.
-pub fn touchdown_time_shift(s: &Settings, nav: &Nav, plan: &Plan) -> f64 {
-    if nav.r[2] <= s.h_p || s.t_f - nav.t < T_F_ADAPT_MIN_T_GO_S {
-        return 0.0;
-    }
-    let (r_p, v_p, m_p) = plan.state_at(nav.t);
-    let delta = ballistic_fall_time(s, nav.r, nav.v, nav.mass) - ballistic_fall_time(s, r_p, v_p, m_p);
-    if delta.abs() > T_F_ADAPT_MIN_S { delta.clamp(-T_F_ADAPT_MAX_S, T_F_ADAPT_MAX_S) } else { 0.0 }
-}
-
-/// Thresholds of `touchdown_time_shift` [s]. Assumed: 0.25 s, a quarter of the guidance period
-/// (below it the replan absorbs the timing error); at most 10 s per step, so one poor prediction
-/// cannot throw the plan far; not within 10 s of t_f, where the landing burn is under way.
-pub const T_F_ADAPT_MIN_S: f64 = 0.25;
-pub const T_F_ADAPT_MAX_S: f64 = 10.0;
-pub const T_F_ADAPT_MIN_T_GO_S: f64 = 10.0;
+/// No t_f retry within this time to go [s]. Assumed: 10 s, the landing burn is under way.
+pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
+/// Largest total move of t_f by the retries [s]. Assumed: 30 s, beyond the fall-time error of a
+/// 1.5 drag factor from h_s (the campaign's latest fixed-t_f touchdowns were 60 s late, on the
+/// terminal descent), so repeated failures cannot push the landing out of the mission's time.
+pub const T_F_SHIFT_MAX_S: f64 = 30.0;
 /// Later touchdown times tried when a step's plan fails above h_P [s from t_f]. Assumed: 5 and
 /// 10 s, the size of the fall-time errors a ±30 % drag error makes from h_s (the campaign's
 /// high-drag runs touched down 10–60 s late with a fixed t_f), two at most so a failing step
@@ -429,8 +399,8 @@ pub struct Descendo {
     pub steps: u32,
     /// The burns committed so far (coast-arc planning only, see `plan_burns`).
     pub burns: Burns,
-    /// The planned touchdown time's shift from Settings::t_f so far [s]
-    /// (`touchdown_time_shift`, with `Settings::adapt_t_f`).
+    /// The planned touchdown time's shift from Settings::t_f so far [s] (the retries of
+    /// `step_to_t_f`, with `Settings::adapt_t_f`).
     pub t_f_shift: f64,
 }
 
@@ -445,27 +415,19 @@ impl Descendo {
         Settings { t_f: s.t_f + self.t_f_shift, ..s.clone() }
     }
 
-    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f (adapted
-    /// first, `touchdown_time_shift`), taken when it passes the acceptance tests. (No t_f re-search on rejection: tried, it moved the
+    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f (moved
+    /// later when the step fails, `step_to_t_f`), taken when it passes the acceptance tests. (No t_f re-search on rejection: tried, it moved the
     /// RTLS touchdown from 400.7 s to 393.1 s at h = 0.01 s but crashed the landing at h = 0.02 s,
     /// and landed the DRL later — see issue #4's notes.)
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
-        let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new() };
-        let mut shifted = String::new();
-        if let (true, Some(plan)) = (s.adapt_t_f, &self.plan) {
-            let delta = touchdown_time_shift(&self.effective(s), nav, plan);
-            if delta != 0.0 {
-                self.t_f_shift += delta;
-                shifted = format!(" (t_f moved by {delta:+.2} s to {:.2} s)", s.t_f + self.t_f_shift);
-            }
-        }
-        let s = &self.effective(s);
-        self.step_to_t_f(s, nav, &mut rep);
-        rep.message.push_str(&shifted);
+        let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new(), virtual_control: 0.0 };
+        let (s_now, shift_max) = (self.effective(s), s.t_f + T_F_SHIFT_MAX_S);
+        self.step_to_t_f(&s_now, nav, shift_max, &mut rep);
         rep
     }
 
-    fn step_to_t_f(&mut self, s: &Settings, nav: &Nav, rep: &mut Report) {
+    /// The step for the touchdown time `s.t_f` (retried up to `t_f_latest`).
+    fn step_to_t_f(&mut self, s: &Settings, nav: &Nav, t_f_latest: f64, rep: &mut Report) {
         let t_go = s.t_f - nav.t;
         if self.plan.is_some() && plan_frozen(s, nav) {
             rep.status = 7;
@@ -479,12 +441,15 @@ impl Descendo {
         let first = self.steps == 0;
         self.steps += 1;
         let mut outcome = self.plan_or_burns(s, nav, first, rep);
-        // A failed step above h_P: a later touchdown may be what the flight needs (a stage that
-        // meets more drag than the model cannot be brought down sooner, the thrust pointing up),
-        // and before the first plan there is no plan for `touchdown_time_shift` to compare with.
-        // Up to two later t_f are tried (bounded SOCPs per step); the first that succeeds stays.
-        if outcome.is_err() && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_ADAPT_MIN_T_GO_S {
-            for later in T_F_RETRY_S {
+        // Time of flight as a decision (spec/descendo.md §16): when a step fails above h_P, a
+        // later touchdown may be what the flight needs (a stage that meets more drag than the
+        // model, or starts slower, cannot be brought down sooner: the thrust points up). Up to two
+        // later t_f are tried (bounded SOCPs per step); the first that succeeds stays.
+        // Only failures that a later t_f can mend: no solution (infeasible or numerical trouble)
+        // or one needing virtual control (a replay miss without it is a model error, not time).
+        let time_short = rep.status == 2 || rep.status == 3 || rep.status == 4 || (rep.status == 5 && rep.virtual_control > s.nu_tol);
+        if outcome.is_err() && time_short && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S {
+            for later in T_F_RETRY_S.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
                 let s_later = Settings { t_f: s.t_f + later, ..s.clone() };
                 let mut rep_later = rep.clone();
                 if let Ok(tr) = self.plan_or_burns(&s_later, nav, first, &mut rep_later) {
@@ -695,6 +660,7 @@ impl Descendo {
         let t_go = best.t.last().copied().unwrap_or(nav.t) - nav.t;
         let gap = best.relaxation_gap_above_minimum(s.thrust_min, s.thrust_max);
         let (miss, verr) = replay(s, nav, &best);
+        rep.virtual_control = best.virtual_control;
         let within = best.virtual_control <= s.nu_tol
             && miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go)
             && verr <= s.replay_velocity_tol.max(REPLAY_VELOCITY_PER_S * t_go);
@@ -850,33 +816,22 @@ mod tests {
         assert_eq!(plan.touchdown_time(), 390.0);
     }
 
-    /// On its own plan's state the touchdown time stays; a stage that falls 30 m/s slower than
-    /// planned (more drag met) gets t_f moved later by its extra fall time, which is below the
-    /// fall-time difference of a drag-free fall from the same height and speeds (an independent
-    /// bound: drag pulls both falls towards the same terminal speed and erases part of the speed
-    /// difference), and the move is capped at T_F_ADAPT_MAX_S.
+    /// A touchdown time the stage cannot make from h_s (the drag-only fall from there takes
+    /// ≈ 100 s and the landing burn more): the step fails at that t_f, and with the retries it
+    /// succeeds at the first later one that is feasible, which the plan then lands at.
     #[test]
-    fn touchdown_time_follows_the_fall_time_error() {
-        let s = Settings::default();
+    fn a_step_that_fails_is_retried_with_a_later_touchdown_time() {
+        let early = Settings { t_f: 378.0, ..Settings::default() };
+        let mut fixed = Descendo::default();
+        let rep = fixed.step(&Settings { adapt_t_f: false, ..early.clone() }, &rtls_at_h_s());
+        assert!(!rep.accepted, "{}", rep.message);
         let mut g = Descendo::default();
-        let nav0 = rtls_at_h_s();
-        assert!(g.step(&s, &nav0).accepted);
-        let plan = g.plan.clone().unwrap();
-        let t = nav0.t + 20.0;
-        let (r, v, m) = plan.state_at(t);
-        let on_plan = Nav { t, r, v, mass: m };
-        assert_eq!(touchdown_time_shift(&s, &on_plan, &plan), 0.0);
-        let slow = Nav { v: [v[0], v[1], v[2] + 30.0], ..on_plan };
-        let delta = touchdown_time_shift(&s, &slow, &plan);
-        let vacuum = |vz: f64| (vz + (vz * vz + 2.0 * G0 * r[2]).sqrt()) / G0; // fall time from r_z at v_z (up)
-        let vacuum_delta = vacuum(v[2] + 30.0) - vacuum(v[2]);
-        eprintln!("δ = {delta:.2} s, drag-free {vacuum_delta:.2} s");
-        assert!(delta > T_F_ADAPT_MIN_S && delta < vacuum_delta, "{delta} s against {vacuum_delta} s drag-free");
-        let far = Nav { v: [v[0], v[1], v[2] + 300.0], ..on_plan };
-        assert_eq!(touchdown_time_shift(&s, &far, &plan), T_F_ADAPT_MAX_S);
-        // below h_P the landing burn keeps its time
-        let low = Nav { r: [0.0, 0.0, 400.0], v: [0.0, 0.0, -20.0], ..on_plan };
-        assert_eq!(touchdown_time_shift(&s, &low, &plan), 0.0);
+        let rep = g.step(&early, &rtls_at_h_s());
+        eprintln!("{}", rep.message);
+        assert!(rep.accepted, "{}", rep.message);
+        assert!(T_F_RETRY_S.contains(&g.t_f_shift), "{}", g.t_f_shift);
+        assert_eq!(g.plan.as_ref().unwrap().touchdown_time(), early.t_f + g.t_f_shift);
+        assert_eq!(g.effective(&early).t_f, early.t_f + g.t_f_shift);
     }
 }
 

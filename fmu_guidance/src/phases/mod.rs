@@ -4,6 +4,7 @@
 //! falls inside a step (the end of a flip) is logged with its exact time.
 
 pub mod ascent;
+pub mod boostback;
 
 use std::f64::consts::PI;
 
@@ -59,7 +60,17 @@ pub struct Profile {
     /// [rad]
     pub boostback_pitch: f64,
     pub boostback_yaw: f64,
+    /// Steer and cut the boostback on the predicted impact point (`boostback`); the burn then
+    /// ends at the latest after BOOSTBACK_MAX_DURATION_FACTOR × boostback_duration.
+    pub boostback_closed_loop: bool,
     pub h_s: f64,
+}
+
+impl Profile {
+    /// The longest the boostback may burn [s].
+    pub fn boostback_max_duration(&self) -> f64 {
+        if self.boostback_closed_loop { boostback::BOOSTBACK_MAX_DURATION_FACTOR * self.boostback_duration } else { self.boostback_duration }
+    }
 }
 
 /// An attitude-and-thrust command, angles relative to the LP frame (eq. 3).
@@ -106,6 +117,13 @@ impl Sequencer {
         self.phase_start = t;
     }
 
+    /// End the boostback at `t` (the closed-loop cut-off, or the burn's duration): the second
+    /// flip starts from the boostback pitch.
+    pub fn cut_boostback(&mut self, p: &Profile, t: f64, log: &mut Vec<String>, why: String) {
+        self.flip_from = p.boostback_pitch;
+        self.enter(Phase::SecondFlip, t, log, why);
+    }
+
     /// Advance the phase logic at communication point `t` with the navigated LP velocity,
     /// altitude and touchdown flag; returns the open-loop command for time `t_cmd` (the middle
     /// of the interval the command will be held over). `None` in the recovery burn: DESCENDO
@@ -137,10 +155,9 @@ impl Sequencer {
                         }
                     }
                 }
-                Phase::Boostback if t_cmd >= self.phase_start + p.boostback_duration => {
-                    self.flip_from = p.boostback_pitch;
-                    let t_end = self.phase_start + p.boostback_duration;
-                    self.enter(Phase::SecondFlip, t_end, log, "boostback cut-off".into());
+                Phase::Boostback if t_cmd >= self.phase_start + p.boostback_max_duration() => {
+                    let t_end = self.phase_start + p.boostback_max_duration();
+                    self.cut_boostback(p, t_end, log, "boostback cut-off".into());
                 }
                 Phase::SecondFlip => {
                     let theta = self.flip_from - p.flip2_rate * (t_cmd - self.phase_start);

@@ -1,0 +1,177 @@
+//! Closed-loop boostback (issue #12, spec/descendo.md §16 "Boostback"): the burn is steered and
+//! cut off on the predicted impact point, as flown operationally, instead of the paper's fixed
+//! 30 s at θ = 180°, ψ = 0 (kept as the default, `boostback.closed_loop` = false). An open-loop
+//! burn turns a 1 % thrust error or the ascent's wind drift into kilometres at h_s; here the
+//! thrust, horizontal, points along the velocity still to be gained to put the drag-only impact
+//! point on the recovery pad, throttles down as that velocity shrinks, and is cut once it is
+//! below BOOSTBACK_DV_DONE_M_S.
+//!
+//! The impact prediction flies the onboard point mass (crate::onboard drag, still air) in the
+//! rotating RP frame over a spherical Earth: gravity μ/|R|² towards the Earth's centre, Coriolis
+//! and centrifugal accelerations. The flight from boostback to the ground lasts ≈ 250 s over
+//! tens of kilometres, where the flat-Earth constant-gravity model of DESCENDO would be
+//! kilometres off (Coriolis alone ≈ 0.1 m/s², gravity 3 % weaker at 100 km).
+
+use crate::onboard;
+
+/// Earth model of the prediction. Assumed: a sphere of the WGS84 equatorial radius [m], the
+/// WGS84 gravitational parameter [m³/s²] and rotation rate [rad/s] (the plant uses J2–J4 or
+/// EGM96 on the ellipsoid; over this flight the difference is well under the 100 m the cut-off
+/// resolves).
+pub const EARTH_RADIUS_M: f64 = 6_378_137.0;
+pub const EARTH_MU: f64 = 3.986_004_418e14;
+pub const EARTH_RATE: f64 = 7.292_115e-5;
+/// Integration step of the prediction [s]. Assumed: 0.5 s (RK4), as the ballistic prediction of
+/// DESCENDO; the prediction stops after PREDICTION_MAX_S.
+pub const PREDICTION_STEP_S: f64 = 0.5;
+pub const PREDICTION_MAX_S: f64 = 1_000.0;
+/// The burn is cut once the velocity still to be gained is below this [m/s]. Assumed: 0.1 m/s,
+/// ≈ 25 m of impact point over the ≈ 250 s fall.
+pub const BOOSTBACK_DV_DONE_M_S: f64 = 0.1;
+/// Throttle-down time constant [s]: thrust T_bb · min(1, |Δv| / (a_bb τ)). Assumed: 0.5 s, fifty
+/// communication steps, so the last metres per second are not overshot by one step at full
+/// thrust (≈ 0.5 m/s, 100 m of impact point).
+pub const BOOSTBACK_THROTTLE_TAU_S: f64 = 0.5;
+/// The closed-loop burn is cut after this many times the paper's duration whatever the impact
+/// point (a propellant guard). Assumed: 2.
+pub const BOOSTBACK_MAX_DURATION_FACTOR: f64 = 2.0;
+
+/// Where and when the drag-only ballistic flight from a state meets the ground.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Impact {
+    /// Horizontal RP coordinates of the impact [m].
+    pub point: [f64; 2],
+    /// Time to the impact [s].
+    pub fall_time: f64,
+}
+
+/// The Earth's rotation vector in a pad frame's axes (`axes`: rows the pad axes in ECEF,
+/// crate::onboard::pad_axes).
+pub fn earth_rate_in(axes: &[[f64; 3]; 3]) -> [f64; 3] {
+    onboard::apply(axes, &[0.0, 0.0, EARTH_RATE])
+}
+
+/// The drag-only impact point from (r, v) in the RP frame (`omega`: the Earth's rate in RP axes,
+/// `pad_alt`: the pad's altitude); None if the flight does not come down within
+/// PREDICTION_MAX_S or the state is not finite.
+pub fn predict_impact(r: [f64; 3], v: [f64; 3], mass: f64, omega: [f64; 3], pad_alt: f64) -> Option<Impact> {
+    if !r.iter().chain(&v).all(|x| x.is_finite()) || !(mass > 0.0) {
+        return None;
+    }
+    let centre = [0.0, 0.0, -(EARTH_RADIUS_M + pad_alt)];
+    let height = |r: &[f64; 3]| {
+        let d = [r[0] - centre[0], r[1] - centre[1], r[2] - centre[2]];
+        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - EARTH_RADIUS_M - pad_alt
+    };
+    let acc = |r: &[f64; 3], v: &[f64; 3]| -> [f64; 3] {
+        let d = [r[0] - centre[0], r[1] - centre[1], r[2] - centre[2]];
+        let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let c = onboard::drag_constant(pad_alt + (dist - EARTH_RADIUS_M - pad_alt).max(0.0), speed, mass);
+        let cor = cross(&omega, v);
+        let cen = cross(&omega, &cross(&omega, &d));
+        std::array::from_fn(|i| -EARTH_MU * d[i] / (dist * dist * dist) - c * speed * v[i] - 2.0 * cor[i] - cen[i])
+    };
+    let (mut r, mut v, mut t) = (r, v, 0.0);
+    let h = PREDICTION_STEP_S;
+    while t < PREDICTION_MAX_S {
+        let z0 = height(&r);
+        let r0 = r;
+        let k1 = acc(&r, &v);
+        let (r2, v2) = (add(&r, &v, 0.5 * h), add(&v, &k1, 0.5 * h));
+        let k2 = acc(&r2, &v2);
+        let (r3, v3) = (add(&r, &v2, 0.5 * h), add(&v, &k2, 0.5 * h));
+        let k3 = acc(&r3, &v3);
+        let (r4, v4) = (add(&r, &v3, h), add(&v, &k3, h));
+        let k4 = acc(&r4, &v4);
+        for i in 0..3 {
+            r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
+            v[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        t += h;
+        let z1 = height(&r);
+        if z1 <= 0.0 && z0 > 0.0 {
+            let f = z0 / (z0 - z1);
+            return Some(Impact { point: [r0[0] + f * (r[0] - r0[0]), r0[1] + f * (r[1] - r0[1])], fall_time: t - h + f * h });
+        }
+    }
+    None
+}
+
+/// The closed-loop boostback command from the predicted impact: the velocity still to be gained
+/// Δv = −(impact − pad)/t_fall (the drag-free sensitivity of the impact point to the horizontal
+/// velocity; drag makes the real one smaller, so the loop closes on it from below), the thrust
+/// horizontal along Δv (RP axes), its magnitude T_bb · min(1, |Δv| / (a_bb τ)) with
+/// a_bb = T_bb/m. Returns (thrust [N], horizontal unit direction in RP axes), or None when
+/// |Δv| < BOOSTBACK_DV_DONE_M_S: cut off.
+pub fn boostback_thrust(impact: &Impact, thrust_max: f64, mass: f64) -> Option<(f64, [f64; 3])> {
+    let t = impact.fall_time.max(1.0);
+    let dv = [-impact.point[0] / t, -impact.point[1] / t];
+    let n = dv[0].hypot(dv[1]);
+    if !(n >= BOOSTBACK_DV_DONE_M_S) {
+        return None;
+    }
+    let a = thrust_max / mass;
+    Some((thrust_max * (n / (a * BOOSTBACK_THROTTLE_TAU_S)).min(1.0), [dv[0] / n, dv[1] / n, 0.0]))
+}
+
+/// The yaw ψ that puts the body axis of a stage at θ = 180° (horizontal, pointing back) along a
+/// horizontal LP-frame direction d: the body axis is (−cos ψ, −sin ψ, 0) (eq. 3).
+pub fn yaw_at_pitch_180(d_lp: &[f64; 3]) -> f64 {
+    (-d_lp[1]).atan2(-d_lp[0])
+}
+
+fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
+    [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
+}
+
+fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Drag-free references (a point mass so heavy that c = ½ρSC_D/m vanishes): on a
+    /// non-rotating Earth a drop from rest at 50 km takes √(2h/ḡ) with the mean gravity of the
+    /// drop (within 0.5 %), a 100 m/s horizontal speed lands 100 m/s × t_fall downrange (1 %),
+    /// and on the rotating Earth the fall from rest is deflected east by ⅓ ω ḡ t³ (5 %).
+    #[test]
+    fn impact_prediction_against_a_drag_free_fall() {
+        let heavy = 1e12;
+        let h0 = 50_000.0;
+        let drop = predict_impact([0.0, 0.0, h0], [0.0; 3], heavy, [0.0; 3], 0.0).unwrap();
+        // constant-gravity estimate with the mean of g over the drop, g(r) = μ/r²
+        let g = |h: f64| EARTH_MU / (EARTH_RADIUS_M + h).powi(2);
+        let g_mean = 0.5 * (g(0.0) + g(h0));
+        let t_ref = (2.0 * h0 / g_mean).sqrt();
+        assert!((drop.fall_time / t_ref - 1.0).abs() < 5e-3, "{} s against {t_ref} s", drop.fall_time);
+        assert!(drop.point[0].abs() < 1e-6 && drop.point[1].abs() < 1e-6);
+        let moving = predict_impact([0.0, 0.0, h0], [100.0, 0.0, 0.0], heavy, [0.0; 3], 0.0).unwrap();
+        assert!((moving.point[0] / (100.0 * moving.fall_time) - 1.0).abs() < 0.01, "{:?}", moving);
+        // at the equator with x pointing north the Earth's rate is along +x, and y = z × x
+        // points west: the eastward deflection is −y
+        let omega = [EARTH_RATE, 0.0, 0.0];
+        let spun = predict_impact([0.0, 0.0, h0], [0.0; 3], heavy, omega, 0.0).unwrap();
+        let east = EARTH_RATE * g_mean * spun.fall_time.powi(3) / 3.0;
+        assert!((-spun.point[1] / east - 1.0).abs() < 0.05, "{:?} against {east} m east", spun.point);
+    }
+
+    #[test]
+    fn boostback_thrust_points_at_the_velocity_still_to_be_gained() {
+        // impact 5 km beyond the pad and 1 km to the side, 200 s of fall: Δv = (−25, −5) m/s
+        let impact = Impact { point: [5000.0, 1000.0], fall_time: 200.0 };
+        let (t, d) = boostback_thrust(&impact, 600e3, 12e3).unwrap();
+        assert_eq!(t, 600e3);
+        let n = 25f64.hypot(5.0);
+        assert!((d[0] + 25.0 / n).abs() < 1e-12 && (d[1] + 5.0 / n).abs() < 1e-12);
+        // 1 m/s to go: throttled to |Δv| / (a τ) of full thrust
+        let (t, _) = boostback_thrust(&Impact { point: [200.0, 0.0], fall_time: 200.0 }, 600e3, 12e3).unwrap();
+        assert!((t - 600e3 * 1.0 / (50.0 * BOOSTBACK_THROTTLE_TAU_S)).abs() < 1e-6, "{t}");
+        assert_eq!(boostback_thrust(&Impact { point: [10.0, 0.0], fall_time: 200.0 }, 600e3, 12e3), None);
+        // the yaw of θ = 180° along LP −x is 0, along −y a quarter turn
+        assert!(yaw_at_pitch_180(&[-1.0, 0.0, 0.0]).abs() < 1e-12);
+        assert!((yaw_at_pitch_180(&[0.0, -1.0, 0.0]) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    }
+}
