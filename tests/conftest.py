@@ -64,6 +64,17 @@ def recovery_burns(history: Path) -> tuple[list[tuple[float, float]], list[float
     return burns, [x for x in thrust if x > 0]
 
 
+# The terminal descent (fmu_guidance descendo::command::terminal_acceleration) takes over from the
+# plan 20 m up or 2 s before t_f and sinks on v_td + h/τ (τ = 1 s): from 20 m that is
+# τ ln(20.5 / 0.5) ≈ 3.7 s to the last half metre, then ≈ 1 s at v_td, against the plan's 2 s.
+TERMINAL_DESCENT_AFTER_T_F_S = 5.0
+
+
+def assert_touches_down_after_t_f(td: dict, t_f: float):
+    """Touchdown at t_f or within the terminal descent's extra time after it (never before)."""
+    assert t_f - 0.5 <= td["time_s"] <= t_f + TERMINAL_DESCENT_AFTER_T_F_S, (td["time_s"], t_f)
+
+
 def assert_within_the_touchdown_criteria(td: dict | None):
     """DESIGN.md §8, written here independently of run_mission.py's own check: miss ≤ 1 m,
     |v_z| ≤ 1 m/s, |v_h| ≤ 0.5 m/s, tilt ≤ 2°, propellant left > 0 and no flame-out before

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import ROOT, assert_same_touchdown, assert_within_the_touchdown_criteria, fly, recovery_burns, scenario_with
+from conftest import ROOT, assert_same_touchdown, assert_touches_down_after_t_f, assert_within_the_touchdown_criteria, fly, recovery_burns, scenario_with
 
 
 @pytest.fixture(scope="module")
@@ -27,7 +27,7 @@ def test_drl_lands_within_the_touchdown_criteria(report):
 def test_drl_touches_down_at_t_f(report):
     td = report["touchdown"]
     assert td["t_f_s"] == 384.0
-    assert td["time_s"] == pytest.approx(td["t_f_s"], abs=1.0)
+    assert_touches_down_after_t_f(td, td["t_f_s"])
 
 
 def test_drl_mission_shape_and_figures(report):
@@ -48,10 +48,10 @@ def test_drl_touchdown_does_not_depend_on_the_communication_step(report, tmp_pat
 @pytest.mark.parametrize("t_f", [382.0, 386.0])
 def test_drl_lands_at_neighbouring_touchdown_times(tmp_path, t_f):
     """examples/scenarios/drl.json's choice of t_f = 384 s is not on a knife edge: 382 and 386 s
-    land within the criteria and within 1 s of their t_f too."""
+    land within the criteria and at their t_f too (conftest.assert_touches_down_after_t_f)."""
     td = fly(scenario_with("drl", {"t_f": t_f}, tmp_path), tmp_path / "out")["touchdown"]
     assert_within_the_touchdown_criteria(td)
-    assert td["time_s"] == pytest.approx(t_f, abs=1.0)
+    assert_touches_down_after_t_f(td, t_f)
 
 
 @pytest.fixture(scope="module")

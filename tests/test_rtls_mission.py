@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT, assert_same_touchdown, assert_within_the_touchdown_criteria, fly, recovery_burns, scenario_with
+from conftest import ROOT, assert_same_touchdown, assert_touches_down_after_t_f, assert_within_the_touchdown_criteria, fly, recovery_burns, scenario_with
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +33,7 @@ def test_rtls_lands_within_the_touchdown_criteria(report):
 def test_rtls_touches_down_at_t_f(report):
     td = report["touchdown"]
     assert td["t_f_s"] == 390.0 and td["t_f_planned_s"] == 390.0
-    assert td["time_s"] == pytest.approx(td["t_f_s"], abs=1.0)
+    assert_touches_down_after_t_f(td, td["t_f_s"])
 
 
 def test_report_has_the_design_sections(report):
