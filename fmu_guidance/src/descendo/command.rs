@@ -49,17 +49,30 @@ pub const CUTOFF_IMPACT_SPEED: f64 = 0.8;
 pub const SINK_TAU_S: f64 = 1.0;
 
 /// Terminal descent law (`terminal_acceleration`), flown once the plan is frozen (below 20 m or
-/// within 2 s of t_f) or exhausted: vertical-speed gain [1/s], horizontal velocity and position
-/// gains [1/s], [1/s²], the horizontal speed allowed per metre of height [1/s] and the largest
-/// tilt [rad]. Assumed: the vertical loop four times faster than the 1 s envelope (the plant's
-/// thrust follows its command within a communication step); the horizontal loop a critically
-/// damped ≈ 2 s one; horizontal speed towards the pad at most h/5 per second, so the stage
-/// arrives with the horizontal speed nulled (never traded for position near the ground).
+/// within 2 s of t_f) or exhausted: vertical-speed gain [1/s], horizontal velocity gain [1/s] and
+/// position time constant [s] (v_ref = −r_h/τ_p), the horizontal speed allowed per metre of height
+/// [1/s] and the largest tilt [rad]. Assumed, from the ≈ 4.7 s the law flies from the 20 m
+/// hand-over: the vertical loop four times faster than the 1 s envelope (the plant's thrust
+/// follows its command within a communication step); the horizontal position loop τ_p = 1.5 s,
+/// three time constants in that descent, around a velocity loop three times faster (K_v = 2 s⁻¹); horizontal speed towards the pad at most h/5 per second, so the stage arrives with the
+/// horizontal speed nulled (never traded for position near the ground).
 pub const TERMINAL_KVZ: f64 = 4.0;
-pub const TERMINAL_KV: f64 = 1.0;
-pub const TERMINAL_KP: f64 = 0.25;
+pub const TERMINAL_KV: f64 = 2.0;
+pub const TERMINAL_POSITION_TAU_S: f64 = 1.5;
 pub const TERMINAL_VH_PER_M: f64 = 0.2;
 pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
+/// Bounded hover of the terminal descent law: while the stage is more than HOVER_RADIUS from the
+/// pad and the time is within HOVER_MAX after t_f, the sink envelope ends at HOVER_HEIGHT instead
+/// of the pad, so the horizontal error can be flown out (the h/5 speed cap allows ≈ 2 m/s there);
+/// then the stage descends whatever the error. Assumed: 0.5 m, half the precision radius of
+/// DESIGN.md §8; 10 m, where h/5 allows 2 m/s; 10 s, ≈ 160 kg of propellant at the RTLS
+/// touchdown mass (hover mass flow m/Isp ≈ 16 kg/s) and room for 20 m of error. Without it the
+/// law can fly out only ≈ h₀τ/5 = 4 m from the 20 m hand-over (seen: 13 m off at the hand-over in
+/// the Kourou wind, 10.4 m at touchdown). An engine that cannot hover (the ignition logic) does not.
+pub const TERMINAL_HOVER_RADIUS_M: f64 = 0.5;
+pub const TERMINAL_HOVER_HEIGHT_M: f64 = 10.0;
+pub const TERMINAL_HOVER_MAX_S: f64 = 10.0;
+
 /// The terminal descent law may command up to this factor times the plan's thrust bound
 /// (gui.thrust_max), the engine permitting. Assumed: 1.5, so the plans keep a third of the
 /// feedback's authority in reserve: a fuel-optimal plan brakes at its bound in the last seconds,
@@ -69,19 +82,23 @@ pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
 pub const TERMINAL_THRUST_FACTOR: f64 = 1.5;
 
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
-/// the envelope −max(v_td, h/τ) (with its own deceleration −v_z/τ fed forward), the horizontal
-/// velocity towards −(K_p/K_v) r_h capped at TERMINAL_VH_PER_M · h, gravity and the onboard
+/// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
+/// velocity towards −r_h/τ_p capped at TERMINAL_VH_PER_M · h, gravity and the onboard
 /// drag compensated, the tilt at most TERMINAL_TILT_MAX.
 pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
-    let on_envelope = h / s.sink_tau > s.v_td;
-    let sink = if on_envelope { h / s.sink_tau } else { s.v_td };
+    let r_h = nav.r[0].hypot(nav.r[1]);
+    let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && nav.t < s.t_f + TERMINAL_HOVER_MAX_S;
+    // the envelope's floor: the pad, or the hover height while the error is flown out
+    let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
+    let above = (h - floor).max(0.0);
+    let on_envelope = above / s.sink_tau > v_floor;
+    let sink = if on_envelope { above / s.sink_tau } else { v_floor };
     let feed_forward = if on_envelope { -nav.v[2] / s.sink_tau } else { 0.0 };
     let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
-    let r_h = nav.r[0].hypot(nav.r[1]);
     let v_ref_max = TERMINAL_VH_PER_M * h;
-    let v_ref_scale = if TERMINAL_KP / TERMINAL_KV * r_h > v_ref_max { v_ref_max / (TERMINAL_KP / TERMINAL_KV * r_h) } else { 1.0 };
-    let v_ref: [f64; 2] = std::array::from_fn(|i| -TERMINAL_KP / TERMINAL_KV * nav.r[i] * v_ref_scale);
+    let v_ref_scale = if r_h / TERMINAL_POSITION_TAU_S > v_ref_max { v_ref_max / (r_h / TERMINAL_POSITION_TAU_S) } else { 1.0 };
+    let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / TERMINAL_POSITION_TAU_S * v_ref_scale);
     let d = super::guidance::drag_acceleration(s, &nav.r, &nav.v, nav.mass);
     let a: [f64; 3] = [TERMINAL_KV * (v_ref[0] - nav.v[0]) - d[0], TERMINAL_KV * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
     let side = a[0].hypot(a[1]);
@@ -270,16 +287,32 @@ mod tests {
         assert!((c_fast.thrust - expected).abs() < 1e-6, "{} against {expected}", c_fast.thrust);
     }
 
+    /// Far from the pad the law holds at the hover height until TERMINAL_HOVER_MAX_S after t_f,
+    /// then descends: 10 m up and 5 m off, at rest, it asks for the weight (plus the horizontal
+    /// push) before the deadline and for less than the weight after it; on the pad's axis it descends.
+    #[test]
+    fn the_terminal_descent_hovers_a_bounded_time_to_fly_out_the_error() {
+        let s = Settings::default();
+        let at = |x: f64, t: f64| terminal_acceleration(&s, &Nav { t, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
+        let hover = at(5.0, s.t_f + 1.0);
+        assert!((hover[2] - onboard::G0).abs() < 1e-9, "{hover:?}");
+        assert!(hover[0] < 0.0, "{hover:?}");
+        let late = at(5.0, s.t_f + TERMINAL_HOVER_MAX_S + 0.1);
+        assert!(late[2] < onboard::G0 - 1.0, "{late:?}");
+        let centred = at(0.1, s.t_f + 1.0);
+        assert!(centred[2] < onboard::G0 - 1.0, "{centred:?}");
+    }
+
     /// Near the ground the horizontal speed is nulled, not traded for position: 2 m up and 20 m
-    /// from the pad, the law asks for at most 0.2 h = 0.4 m/s towards the pad (0.4 m/s² with
-    /// K_v = 1/s), where 40 m up it asks for the uncapped (K_p/K_v) r_h = 5 m/s (5 m/s²).
+    /// from the pad, the law asks for at most 0.2 h = 0.4 m/s towards the pad (0.8 m/s² with
+    /// K_v = 2/s), where 40 m up and 5 m off it asks for the uncapped r_h/τ_p = 3.3 m/s.
     #[test]
     fn the_terminal_descent_does_not_trade_height_for_position() {
         let s = Settings::default();
         // on the envelope (v_z = −h/τ), no horizontal speed
-        let at = |h: f64| terminal_acceleration(&s, &Nav { t: 0.0, r: [20.0, 0.0, h], v: [0.0, 0.0, -h / s.sink_tau], mass: 4600.0 });
-        let (low, high) = (at(2.0), at(40.0));
+        let at = |x: f64, h: f64| terminal_acceleration(&s, &Nav { t: 0.0, r: [x, 0.0, h], v: [0.0, 0.0, -h / s.sink_tau], mass: 4600.0 });
+        let (low, high) = (at(20.0, 2.0), at(5.0, 40.0));
         assert!((low[0] + TERMINAL_KV * TERMINAL_VH_PER_M * 2.0).abs() < 1e-9, "{low:?}");
-        assert!((high[0] + TERMINAL_KP * 20.0).abs() < 1e-9, "{high:?}");
+        assert!((high[0] + TERMINAL_KV * 5.0 / TERMINAL_POSITION_TAU_S).abs() < 1e-9, "{high:?}");
     }
 }
