@@ -73,6 +73,12 @@ pub const TERMINAL_HOVER_RADIUS_M: f64 = 0.5;
 pub const TERMINAL_HOVER_HEIGHT_M: f64 = 10.0;
 pub const TERMINAL_HOVER_MAX_S: f64 = 10.0;
 
+/// Share of the terminal thrust authority (over gravity) the envelope's constant-deceleration part
+/// uses [-]. Assumed: a half, the other half for the feedback and the horizontal correction; it
+/// shapes only descents that arrive faster than √(2 a_b h) (the nominal hand-over, 20 m up at
+/// ≈ 20 m/s, is on the exponential part), and the landing without a plan.
+pub const BRAKING_FRACTION: f64 = 0.5;
+
 /// The terminal descent law may command up to this factor times the plan's thrust bound
 /// (gui.thrust_max), the engine permitting. Assumed: 1.5, so the plans keep a third of the
 /// feedback's authority in reserve: a fuel-optimal plan brakes at its bound in the last seconds,
@@ -80,6 +86,17 @@ pub const TERMINAL_HOVER_MAX_S: f64 = 10.0;
 /// cross-range, a drag or thrust error) arrives at the hand-over faster than the bound can stop
 /// (seen in the Kourou wind: 20 m up at −45 m/s, touchdown at −2.3 m/s with the bound at 300 kN).
 pub const TERMINAL_THRUST_FACTOR: f64 = 1.5;
+
+/// The braking deceleration of the terminal envelope's upper part [m/s²]: BRAKING_FRACTION of
+/// what the terminal thrust bound leaves over gravity at the mass `mass`.
+pub fn braking_deceleration(s: &Settings, mass: f64) -> f64 {
+    (BRAKING_FRACTION * (TERMINAL_THRUST_FACTOR * s.thrust_max / mass - onboard::G0)).max(0.5)
+}
+
+/// Whether a stage at (h, v_z) is beyond the terminal envelope's braking part: it must brake now.
+pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
+    -nav.v[2] > (2.0 * braking_deceleration(s, nav.mass) * nav.r[2].max(0.0)).sqrt()
+}
 
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
@@ -92,9 +109,12 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     // the envelope's floor: the pad, or the hover height while the error is flown out
     let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
     let above = (h - floor).max(0.0);
-    let on_envelope = above / s.sink_tau > v_floor;
-    let sink = if on_envelope { above / s.sink_tau } else { v_floor };
-    let feed_forward = if on_envelope { -nav.v[2] / s.sink_tau } else { 0.0 };
+    // the envelope: the exponential approach above/τ near the floor, a constant braking
+    // deceleration √(2 a_b above) higher up (where above/τ would ask for more than the engine has)
+    let a_b = braking_deceleration(s, nav.mass);
+    let (exponential, braking) = (above / s.sink_tau, (2.0 * a_b * above).sqrt());
+    let sink = exponential.min(braking).max(v_floor);
+    let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
     let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
     let v_ref_max = TERMINAL_VH_PER_M * h;
     let v_ref_scale = if r_h / TERMINAL_POSITION_TAU_S > v_ref_max { v_ref_max / (r_h / TERMINAL_POSITION_TAU_S) } else { 1.0 };
@@ -198,7 +218,14 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
             burn_command(c_lr, previous, thrust, dir_rp, nav.r[2])
         }
-        // No accepted plan yet: coast retrograde with the engine off.
+        // No accepted plan (the pad out of reach of every plan so far): coast retrograde with the
+        // engine off until the stage must brake, then land where it can on the terminal descent
+        // law, steering towards the pad within its tilt limit (never a crash for want of a plan).
+        None if !ignition_logic && must_brake(s, nav) => {
+            let a = terminal_acceleration(s, nav);
+            let thrust = (nav.mass * norm(&a)).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
+            burn_command(c_lr, previous, thrust, a, nav.r[2])
+        }
         None => Command { thrust: 0.0, pitch: retrograde_pitch(v_lp, previous.pitch), ..*previous },
     }
 }
