@@ -67,9 +67,10 @@ def test_the_logged_wind_estimate_follows_the_kourou_profile(windy_recoveries):
 
 
 def test_flying_in_the_estimated_wind_lands_near_the_pad_where_still_air_does_not(windy_recoveries):
-    """Measured: with the estimate, touchdown 7.4 m from the pad at −0.47 m/s (2.6 m/s horizontal:
-    the success criteria's 1 m/s is not met yet); in still air no touchdown by 450 s (every plan
-    after ≈ 300 s rejected, the stage hovering km away)."""
+    """Measured: with the estimate, touchdown 0.05 m from the pad at −0.49 m/s (0.01 m/s
+    horizontal) at 405.0 s, after the terminal descent's bounded hover flew out the 13 m the stage
+    was off at the hand-over (7.4 m off at 2.6 m/s horizontal before the terminal descent law); in
+    still air no touchdown by 450 s, or one km away."""
     _, with_estimate, _ = windy_recoveries[True]
     _, still_air, _ = windy_recoveries[False]
     td = with_estimate["touchdown"]

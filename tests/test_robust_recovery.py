@@ -1,0 +1,80 @@
+"""Robust recovery (issue #12), through the FMUs as a user flies them: the closed-loop boostback
+(fmu_guidance/src/phases/boostback.rs) from lift-off, nominal and in the full Kourou mean wind,
+and the landing when no plan reaches the pad (descendo::command, the terminal descent law)."""
+from __future__ import annotations
+
+import copy
+import json
+import re
+import sys
+
+import pytest
+
+from conftest import FMU_DIR, ROOT, assert_within_the_touchdown_criteria
+
+sys.path.insert(0, str(ROOT / "examples"))
+from campaign_spec import start_from_row  # noqa: E402
+from run_mission import REPORT_COLUMNS, fly, report  # noqa: E402
+
+BASE = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
+
+
+def flown(scenario: dict, tmp_path) -> tuple[dict, str]:
+    log = tmp_path / "fmu.log"
+    with open(log, "w") as f:
+        flight = fly(scenario, FMU_DIR, log=f, progress=False)
+    return report(flight.rows, flight.wall_s, scenario, flight.pads), log.read_text()
+
+
+def with_parameters(**parameters) -> dict:
+    sc = copy.deepcopy(BASE)
+    sc["parameters"].update(parameters)
+    return sc
+
+
+@pytest.fixture(scope="module")
+def closed_loop_boostback(tmp_path_factory):
+    return flown(with_parameters(**{"boostback.closed_loop": True}), tmp_path_factory.mktemp("bb"))
+
+
+def test_closed_loop_boostback_cuts_off_on_the_pad_and_lands(closed_loop_boostback):
+    """The cut-off is logged with the drag-only impact point it reached; within the 0.1 m/s cut-off
+    threshold times the ≈ 220 s fall (22 m) of the pad, and the stage lands within DESIGN.md §8.
+    Measured: cut-off at 157.67 s, impact point (22, 0) m, 222.5 s of fall; touchdown 0.00 m."""
+    rep, log = closed_loop_boostback
+    cut = re.search(r"boostback cut-off: drag-only impact point \((-?\d+), (-?\d+)\) m from the pad, ([\d.]+) s of fall", log)
+    assert cut, "no closed-loop cut-off logged"
+    x, y, fall = float(cut.group(1)), float(cut.group(2)), float(cut.group(3))
+    assert (x * x + y * y) ** 0.5 <= 0.1 * fall + 5.0, cut.group(0)
+    phases = [e["phase"] for e in rep["events"]]
+    assert phases[:5] == ["ascent", "coast to separation", "flip", "boostback", "second flip"]
+    assert_within_the_touchdown_criteria(rep["touchdown"])
+
+
+def test_kourou_wind_rtls_from_lift_off_lands_with_the_closed_loop_boostback(tmp_path):
+    """In the full Kourou mean wind (wind.model 2) the open-loop ascent and the paper's fixed
+    boostback put the stage km cross-range at h_s (with the wind estimate it lands softly 1.9 km
+    off); the closed-loop boostback nulls the impact point's cross-range at cut-off, and the
+    recovery lands within DESIGN.md §8. Measured: 0.06 m, −0.49 m/s, 0.01 m/s, 0.23°, 401.85 s."""
+    rep, _ = flown(with_parameters(**{"wind.model": 2, "boostback.closed_loop": True}), tmp_path)
+    assert_within_the_touchdown_criteria(rep["touchdown"])
+
+
+def test_an_unreachable_pad_ends_in_a_soft_upright_touchdown_away_from_it(tmp_path):
+    """From the calm nominal h_s state moved 8 km cross-range no plan reaches the pad: the stage
+    coasts, brakes on the terminal envelope and touches down softly and upright far from the pad
+    (spec/plant.md §11's v_z, v_h and tilt met), and the report names the miss, and only the miss,
+    among the criteria it failed. Measured: 9.19 km off, −0.49 m/s, 0.01 m/s, 0.08°, 1670 kg left."""
+    to_hs = fly(BASE, FMU_DIR, columns=[*REPORT_COLUMNS, "plant.roll"], progress=False, until=lambda r: r["guidance.phase"] >= 6)
+    start = start_from_row(to_hs.rows[-1])
+    state = dict(start["state"])
+    state["init.rp.y"] += 8000.0
+    sc = with_parameters(**state, **{"init.mode": 1, "init.separated": True, "init.phase": 6})
+    sc["start_time"] = start["time_s"]
+    rep, _ = flown(sc, tmp_path)
+    td = rep["touchdown"]
+    assert td is not None, "no touchdown"
+    assert td["miss_m"] > 1000.0, td
+    # the report's own criteria lists (run_mission: spec/plant.md §11 success, DESIGN.md §8)
+    for failures in (rep["success_failures"], rep["criteria_failures"]):
+        assert len(failures) == 1 and failures[0].startswith("miss_m"), failures
