@@ -111,23 +111,16 @@ pub struct RobustnessParameters {
     pub specific_force: [RealVar; 3],
 }
 
+/// A fixed Boolean parameter (a guidance switch).
+fn flag(d: &mut Declarations, name: &str, start: bool, what: &str) -> Result<BooleanVar, DeclError> {
+    d.boolean_var(d.real(name, Causality::Parameter, Variability::Fixed).start(start).describe(what))
+}
+
 fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, DeclError> {
     Ok(RobustnessParameters {
-        gui_adapt_t_f: d.boolean_var(
-            d.real("gui.adapt_t_f", Causality::Parameter, Variability::Fixed)
-                .start(sc::GUI_ADAPT_T_F)
-                .describe("when a guidance step fails above h_P, retry it with the planned touchdown time 5 s and then 10 s later and keep the first that succeeds (at most 30 s in all); false: t_f fixed, as the paper"),
-        )?,
-        gui_drag_estimation: d.boolean_var(
-            d.real("gui.drag_estimation", Causality::Parameter, Variability::Fixed)
-                .start(sc::GUI_DRAG_ESTIMATION)
-                .describe("scale the onboard drag model by the ratio of the sensed drag (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one, low-passed, where the drag is large and the thrust small; false: the nominal model"),
-        )?,
-        boostback_closed_loop: d.boolean_var(
-            d.real("boostback.closed_loop", Causality::Parameter, Variability::Fixed)
-                .start(sc::BOOSTBACK_CLOSED_LOOP)
-                .describe("RTLS: steer the boostback (θ = 180°, yaw free, thrust horizontal) along the velocity still to be gained to put the drag-only impact point (spherical rotating Earth) on the recovery pad, throttle down and cut off when under 0.1 m/s, at most twice boostback.duration; false: the paper's fixed burn of boostback.duration at boostback.pitch/yaw"),
-        )?,
+        gui_adapt_t_f: flag(d, "gui.adapt_t_f", sc::GUI_ADAPT_T_F, "when a guidance step fails above h_P, retry it with the planned touchdown time 5 s and then 10 s later and keep the first that succeeds (at most 30 s in all); false: t_f fixed, as the paper")?,
+        gui_drag_estimation: flag(d, "gui.drag_estimation", sc::GUI_DRAG_ESTIMATION, "scale the onboard drag model by the ratio of the sensed drag (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one, low-passed, where the drag is large and the thrust small; false: the nominal model")?,
+        boostback_closed_loop: flag(d, "boostback.closed_loop", sc::BOOSTBACK_CLOSED_LOOP, "RTLS: steer the boostback (θ = 180°, yaw free, thrust horizontal) along the velocity still to be gained to put the drag-only impact point (spherical rotating Earth) on the recovery pad, throttle down and cut off when under 0.1 m/s, at most twice boostback.duration; false: the paper's fixed burn of boostback.duration at boostback.pitch/yaw")?,
         specific_force: [
             d.add_input("rp.fx", 0.0, "m/s2", "specific force along the RP x axis (accelerometer, for the drag estimate)")?,
             d.add_input("rp.fy", 0.0, "m/s2", "specific force along the RP y axis (accelerometer, for the drag estimate)")?,
@@ -221,16 +214,8 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
         flip2_rate: real(d, "flip2.rate", sc::FLIP2_RATE_DEG_S, "deg/s", 0.01, 100.0, "pitch rate of the flip to retrograde")?,
         init_phase: int(d, "init.phase", 0, 0.0, 7.0, "phase at the experiment's start time (start mid-mission)")?,
         // declared last, so the value references of the earlier variables stay as they were
-        gui_warm_start: d.boolean_var(
-            d.real("gui.warm_start", Causality::Parameter, Variability::Fixed)
-                .start(sc::GUI_WARM_START)
-                .describe("above h_P, start the SOCP 2 passes from the held plan (SOCP 1 only when there is none or they fail); false: SOCP 1 seeds every step, as the paper's Fig. 4"),
-        )?,
-        gui_wind_estimation: d.boolean_var(
-            d.real("gui.wind_estimation", Causality::Parameter, Variability::Fixed)
-                .start(sc::GUI_WIND_ESTIMATION)
-                .describe("estimate the wind from the air data inputs (mach, alpha, beta and the attitude) during the recovery burn and fly the onboard drag model on the air-relative velocity; false: still air, as before"),
-        )?,
+        gui_warm_start: flag(d, "gui.warm_start", sc::GUI_WARM_START, "above h_P, start the SOCP 2 passes from the held plan (SOCP 1 only when there is none or they fail); false: SOCP 1 seeds every step, as the paper's Fig. 4")?,
+        gui_wind_estimation: flag(d, "gui.wind_estimation", sc::GUI_WIND_ESTIMATION, "estimate the wind from the air data inputs (mach, alpha, beta and the attitude) during the recovery burn and fly the onboard drag model on the air-relative velocity; false: still air, as before")?,
     })
 }
 
