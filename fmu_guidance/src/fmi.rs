@@ -372,7 +372,13 @@ impl RlvGuidance {
             }
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){wind}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
-        self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav, t_cmd, v_lp, &self.c_lr, &self.command);
+        // The commands act on the height above the ground (the plant's: altitude over the recovery
+        // pad's), not on the flat RP frame's z, which the Earth's curvature puts 75 m above the
+        // ground 31 km from the pad (seen: a stage landing there on the terminal law sank at v_td
+        // from "z = 0" and had not touched down by the end of the run). Near the pad they agree
+        // within centimetres (8 cm at 1 km).
+        let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.pad_alt], ..nav };
+        self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
     /// In the boostback with `boostback.closed_loop`: the steered command, or the cut-off (logged).
