@@ -64,7 +64,7 @@ def test_an_unreachable_pad_ends_in_a_soft_upright_touchdown_away_from_it(tmp_pa
     """From the calm nominal h_s state moved 8 km cross-range no plan reaches the pad: the stage
     coasts, brakes on the terminal envelope and touches down softly and upright far from the pad
     (spec/plant.md §11's v_z, v_h and tilt met), and the report names the miss, and only the miss,
-    among the criteria it failed. Measured: 9.19 km off, −0.49 m/s, 0.01 m/s, 0.08°, 1670 kg left."""
+    among the criteria it failed. Measured: 9.21 km off, −0.46 m/s, 0.08 m/s, 0.77°, 2093 kg left."""
     to_hs = fly(BASE, FMU_DIR, columns=[*REPORT_COLUMNS, "plant.roll"], progress=False, until=lambda r: r["guidance.phase"] >= 6)
     start = start_from_row(to_hs.rows[-1])
     state = dict(start["state"])

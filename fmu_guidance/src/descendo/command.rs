@@ -93,10 +93,19 @@ pub fn braking_deceleration(s: &Settings, mass: f64) -> f64 {
     (BRAKING_FRACTION * (TERMINAL_THRUST_FACTOR * s.thrust_max / mass - onboard::G0)).max(0.5)
 }
 
-/// Whether a stage at (h, v_z) is beyond the terminal envelope's braking part: it must brake now.
+/// Whether a stage at (h, v_z) without a plan must hand over to the terminal law: faster than
+/// BRAKING_ONSET of the law's envelope (its braking and its exponential part). Below 1, so the law, which throttles down while
+/// the stage is slower than its envelope, is already in charge when the envelope is reached (with
+/// the test on the envelope itself the command chattered between coast and full thrust every
+/// step, half the braking, and the stage hit the ground at −5.8 m/s).
 pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
-    -nav.v[2] > (2.0 * braking_deceleration(s, nav.mass) * nav.r[2].max(0.0)).sqrt()
+    let h = nav.r[2].max(0.0);
+    let envelope = (h / s.sink_tau).min((2.0 * braking_deceleration(s, nav.mass) * h).sqrt()).max(s.v_td);
+    -nav.v[2] > BRAKING_ONSET * envelope
 }
+
+/// See `must_brake`. Assumed: 0.8.
+pub const BRAKING_ONSET: f64 = 0.8;
 
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
