@@ -10,6 +10,7 @@
 //! held. No plant truth: the plant's `rp.f*` outputs, the attitude and the navigated state.
 
 use crate::air_data::{AirData, flow_direction_rp};
+use crate::descendo::socp::norm;
 use crate::onboard;
 
 /// Least modelled drag deceleration a sample needs [m/s²]. Assumed: 3 m/s², where the flat
@@ -34,7 +35,7 @@ pub const SCALE_MAX: f64 = 2.0;
 /// along the same direction (`v_air` [m/s, RP]). None where the sample carries too little drag or
 /// too much thrust.
 pub fn drag_scale_sample(f_rp: &[f64; 3], thrust_cmd: f64, mass: f64, air: &AirData, c_lr: &[[f64; 3]; 3], v_air: &[f64; 3], model_drag: f64) -> Option<f64> {
-    let speed = (v_air[0] * v_air[0] + v_air[1] * v_air[1] + v_air[2] * v_air[2]).sqrt();
+    let speed = norm(v_air);
     let thrust_acc = thrust_cmd / mass;
     if !(model_drag >= MIN_DRAG_M_S2) || !(thrust_acc <= MAX_THRUST_FRACTION * model_drag) || !(speed > 1.0) || !f_rp.iter().all(|x| x.is_finite()) {
         return None;

@@ -265,7 +265,8 @@ pub const T_F_SHIFT_MAX_S: f64 = 30.0;
 /// costs at most three times a normal one.
 pub const T_F_RETRY_S: [f64; 2] = [5.0, 10.0];
 
-fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
+/// a + h b.
+pub(crate) fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
     [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
 }
 
@@ -447,7 +448,7 @@ impl Descendo {
         // later t_f are tried (bounded SOCPs per step); the first that succeeds stays.
         // Only failures that a later t_f can mend: no solution (infeasible or numerical trouble)
         // or one needing virtual control (a replay miss without it is a model error, not time).
-        let time_short = rep.status == 2 || rep.status == 3 || rep.status == 4 || (rep.status == 5 && rep.virtual_control > s.nu_tol);
+        let time_short = matches!(rep.status, 2..=4) || (rep.status == 5 && rep.virtual_control > s.nu_tol);
         if outcome.is_err() && time_short && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S {
             for later in T_F_RETRY_S.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
                 let s_later = Settings { t_f: s.t_f + later, ..s.clone() };

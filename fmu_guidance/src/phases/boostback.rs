@@ -12,6 +12,8 @@
 //! tens of kilometres, where the flat-Earth constant-gravity model of DESCENDO would be
 //! kilometres off (Coriolis alone ≈ 0.1 m/s², gravity 3 % weaker at 100 km).
 
+use crate::descendo::guidance::add;
+use crate::descendo::socp::norm;
 use crate::onboard;
 
 /// Earth model of the prediction. Assumed: a sphere of the WGS84 equatorial radius [m], the
@@ -59,14 +61,11 @@ pub fn predict_impact(r: [f64; 3], v: [f64; 3], mass: f64, omega: [f64; 3], pad_
         return None;
     }
     let centre = [0.0, 0.0, -(EARTH_RADIUS_M + pad_alt)];
-    let height = |r: &[f64; 3]| {
-        let d = [r[0] - centre[0], r[1] - centre[1], r[2] - centre[2]];
-        (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt() - EARTH_RADIUS_M - pad_alt
-    };
+    let from_centre = |r: &[f64; 3]| [r[0] - centre[0], r[1] - centre[1], r[2] - centre[2]];
+    let height = |r: &[f64; 3]| norm(&from_centre(r)) - EARTH_RADIUS_M - pad_alt;
     let acc = |r: &[f64; 3], v: &[f64; 3]| -> [f64; 3] {
-        let d = [r[0] - centre[0], r[1] - centre[1], r[2] - centre[2]];
-        let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        let speed = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let d = from_centre(r);
+        let (dist, speed) = (norm(&d), norm(v));
         let c = onboard::drag_constant(pad_alt + (dist - EARTH_RADIUS_M - pad_alt).max(0.0), speed, mass);
         let cor = cross(&omega, v);
         let cen = cross(&omega, &cross(&omega, &d));
@@ -119,10 +118,6 @@ pub fn boostback_thrust(impact: &Impact, thrust_max: f64, mass: f64) -> Option<(
 /// horizontal LP-frame direction d: the body axis is (−cos ψ, −sin ψ, 0) (eq. 3).
 pub fn yaw_at_pitch_180(d_lp: &[f64; 3]) -> f64 {
     (-d_lp[1]).atan2(-d_lp[0])
-}
-
-fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
-    [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
 }
 
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
