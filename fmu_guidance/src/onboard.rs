@@ -75,6 +75,16 @@ pub fn drag_coefficient(mach: f64) -> f64 {
 /// theory), for the normal force of a stage tilted from its retrograde direction.
 pub const CN_ALPHA: f64 = 2.0;
 
+/// Lift slope of the stage flying base first, tilted by a small angle φ from its retrograde
+/// direction [per radian]: the axial force Q S CA tilts with the body and pushes towards the
+/// tilt, the normal force Q S CN_α φ pushes against it, so the force across the flow is
+/// −Q S (CN_α − CA) φ (spec/plant.md §5: CL = CN cos α − CA sin α, differentiated at the
+/// retrograde attitude), with CA the base-first axial coefficient (≈ the drag coefficient
+/// there). CN_α alone overstated it 1.7× at low speed (CA 0.85) and 4.4× at Mach 3 (CA 1.55).
+pub fn lift_slope(mach: f64) -> f64 {
+    CN_ALPHA - drag_coefficient(mach)
+}
+
 /// Reference area of the stage [m²] (Ø 3 m).
 pub const S_REF: f64 = std::f64::consts::PI * 1.5 * 1.5;
 
@@ -94,6 +104,20 @@ mod tests {
         assert!((mid - (0.04008f64 * 0.01841).sqrt()).abs() < 1e-9);
         assert!((scale_height(27e3) - 5e3 / (0.04008f64 / 0.01841).ln()).abs() < 1e-9);
         assert!(density(-10.0) == 1.225 && density(90e3) < density(80e3));
+    }
+
+    #[test]
+    fn lift_slope_is_the_normal_force_slope_less_the_axial_coefficient() {
+        // spec/plant.md §5, stage base first: CA_aft 0.85 at rest, 1.55 at Mach 3
+        assert!((lift_slope(0.0) - (2.0 - 0.85)).abs() < 1e-12);
+        assert!((lift_slope(3.0) - (2.0 - 1.55)).abs() < 1e-12);
+        // the velocity-frame lift of spec/plant.md §5, CL = CN cos α − CA sin α, for the body-axis
+        // coefficients of a base-first stage tilted by a small φ (α_eff = π − φ, signed CA = −CA_aft
+        // cos² φ, CN = CN_α φ): −CL/φ → CN_α − CA_aft
+        let (phi, ca_aft, mach) = (1e-4f64, 1.55, 3.0);
+        let a = std::f64::consts::PI - phi;
+        let cl = CN_ALPHA * phi * a.cos() - (-ca_aft * phi.cos().powi(2)) * a.sin();
+        assert!((-cl / phi - lift_slope(mach)).abs() < 1e-6, "{}", -cl / phi);
     }
 
     #[test]

@@ -163,6 +163,13 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
         // descent law, the stage's state fed back (no replan corrects the open-loop drift here).
         Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && plan_frozen(s, nav)) => {
             let a = terminal_acceleration(s, nav);
+            // A stage slower than the law's envelope (a plan exhausted high up): no thrust wanted,
+            // so it coasts retrograde, base first, until the envelope reaches it (without an
+            // attitude to realise, the thrust direction would be undefined; seen: pitch 0, the
+            // stage falling broadside from 1.7 km).
+            if a[2] <= 0.0 && !ignition_logic {
+                return coast_command(s, c_lr, previous, s.thrust_min, v_lp, dynamic_pressure(s, nav));
+            }
             let wanted = nav.mass * norm(&a);
             // An engine that cannot throttle below the law's thrust would climb away: it is cut
             // (the plan is exhausted at the pad; seen: a 60 kN stage stopped 4 cm above the pad,
@@ -184,17 +191,15 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // A coast: the engine off (coast-arc planning), or idling near the minimum thrust;
             // with the ignition logic, the minimum thrust is a burn.
             let coast = if ignition_logic { engine_off } else { thrust < COAST_THRUST_FACTOR * s.thrust_min };
+            let q = dynamic_pressure(s, nav);
             if coast && !steering {
                 // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
                 // as in the ballistic phase, where the stage has no lift the plan does not model.
-                return Command { thrust, roll: PI, pitch: retrograde_pitch(v_lp, previous.pitch), yaw: 0.0, separation: true };
+                return coast_command(s, c_lr, previous, thrust, v_lp, q);
             }
-            // Realise the planned force with thrust plus the normal force of the tilted stage
-            // (the plan models drag only).
-            let h = s.pad_alt + nav.r[2].max(0.0);
-            let speed = norm(&v_air);
-            let q = 0.5 * onboard::density(h) * speed * speed;
-            let k = q * onboard::S_REF * onboard::CN_ALPHA;
+            // Realise the planned force with thrust plus the aerodynamic force of the tilted
+            // stage (the plan models drag only).
+            let k = super::guidance::lift_force_slope(s.pad_alt + nav.r[2].max(0.0), norm(&v_air));
             // The body stays within steering_tilt_max of retrograde only where the dynamic
             // pressure makes that an aerodynamic-load limit (above incidence_min_q, as the plans'
             // steering bounds): a slow stage whose air-relative velocity a gust tilts must not be
@@ -235,7 +240,27 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             let thrust = (nav.mass * norm(&a)).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
             burn_command(c_lr, previous, thrust, a, nav.r[2])
         }
-        None => Command { thrust: 0.0, pitch: retrograde_pitch(v_lp, previous.pitch), ..*previous },
+        None => Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, dynamic_pressure(s, nav)) },
+    }
+}
+
+/// The onboard dynamic pressure of the air-relative velocity [Pa].
+fn dynamic_pressure(s: &Settings, nav: &Nav) -> f64 {
+    let speed = norm(&air_relative(s, &nav.v));
+    0.5 * onboard::density(s.pad_alt + nav.r[2].max(0.0)) * speed * speed
+}
+
+/// A coast at the thrust `thrust`: retrograde (α_eff = 180°, from the LP-frame air-relative
+/// velocity `v_lp`) where the dynamic pressure `q` [Pa] makes the attitude an aerodynamic matter
+/// (above `incidence_min_q`, as the plans' incidence limit), upright (base down, along the pad's
+/// vertical) where it does not: the retrograde direction of a slow stage is the wind's or a
+/// gust's, any direction at all while it hovers (seen: 220 m up at 5 m/s, the body commanded
+/// from 82° to −5° of pitch and back within a second, pushing it 8 m/s sideways).
+fn coast_command(s: &Settings, c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, v_lp: [f64; 3], q: f64) -> Command {
+    if q > s.incidence_min_q {
+        Command { thrust, roll: PI, pitch: retrograde_pitch(v_lp, previous.pitch), yaw: 0.0, separation: true }
+    } else {
+        burn_command(c_lr, previous, thrust, [0.0, 0.0, 1.0], f64::INFINITY)
     }
 }
 
@@ -321,6 +346,36 @@ mod tests {
         let d = crate::descendo::guidance::drag_acceleration(&s, &fast.r, &fast.v, fast.mass);
         let expected = 4600.0 * (onboard::G0 + 12.0 + TERMINAL_KVZ * 2.0 - d[2]);
         assert!((c_fast.thrust - expected).abs() < 1e-6, "{} against {expected}", c_fast.thrust);
+    }
+
+    #[test]
+    fn a_slow_coast_is_flown_upright_a_fast_one_retrograde() {
+        // the plan idling (minimum thrust, no steering) with the stage nearly hovering 220 m up,
+        // drifting up and sideways at a few m/s: upright, not along the drift's opposite
+        let s = Settings::default();
+        let idle = s.thrust_min / 3500.0;
+        let p = plan(100.0, 130.0, [0.0, 0.0, idle], 220.0, 3500.0);
+        let v = [3.0, 4.0, 2.0];
+        let nav = Nav { t: 105.0, r: [0.0, 0.0, 220.0], v, mass: 3500.0 };
+        let c = recovery_command(&s, Some(&p), false, &nav, 105.005, v, &IDENTITY, &PREVIOUS);
+        assert!((c.pitch - PI / 2.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
+        // falling at 300 m/s along −x and −z (q ≈ 50 kPa): retrograde, base first along −v
+        let v = [-300.0, 0.0, -300.0];
+        let c = recovery_command(&s, Some(&p), false, &Nav { v, ..nav }, 105.005, v, &IDENTITY, &PREVIOUS);
+        // (the body axis at 45° elevation towards +x)
+        assert!((c.pitch - PI / 4.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
+    }
+
+    #[test]
+    fn a_stage_slower_than_the_envelope_after_its_plan_coasts_retrograde() {
+        // the plan exhausted 1.7 km up, falling at 50 m/s (the envelope allows far more): the
+        // law asks for no thrust, so the stage idles base first along its velocity, not broadside
+        let s = Settings::default();
+        let p = plan(100.0, 110.0, [0.0, 0.0, 9.81], 0.0, 3900.0);
+        let nav = Nav { t: 111.0, r: [1200.0, 0.0, 1700.0], v: [0.0, 0.0, -50.0], mass: 3900.0 };
+        let c = recovery_command(&s, Some(&p), false, &nav, 111.005, [0.0, 0.0, -50.0], &IDENTITY, &PREVIOUS);
+        assert_eq!(c.thrust, s.thrust_min);
+        assert!((c.pitch - PI / 2.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
     }
 
     /// Far from the pad the law holds at the hover height until TERMINAL_HOVER_MAX_S after t_f,

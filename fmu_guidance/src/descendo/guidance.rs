@@ -168,6 +168,14 @@ pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
     s.drag_scale * onboard::drag_constant(h, speed, mass)
 }
 
+/// The onboard aerodynamic force across the flow per radian of tilt from retrograde,
+/// K = Q S (CN_α − CA) [N] (`onboard::lift_slope`, against the tilt), at the height `h` [m] for
+/// the air-relative speed [m/s].
+pub fn lift_force_slope(h: f64, air_speed: f64) -> f64 {
+    let q = 0.5 * onboard::density(h) * air_speed * air_speed;
+    q * onboard::S_REF * onboard::lift_slope(air_speed / onboard::speed_of_sound(h))
+}
+
 /// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
 pub fn air_relative(s: &Settings, v: &[f64; 3]) -> [f64; 3] {
     [v[0] - s.wind[0], v[1] - s.wind[1], v[2] - s.wind[2]]
@@ -253,6 +261,32 @@ pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64;
     (kappa, vel)
 }
 
+/// Horizontal distance from the pad of the drag-only ballistic impact (r_z = 0) from `nav` [m]:
+/// where the stage lands without a plan (it coasts until the terminal law brakes it,
+/// `command::must_brake`, and that law can move it only a little). Infinite when it does not
+/// come down within 600 s.
+pub fn ballistic_miss(s: &Settings, nav: &Nav) -> f64 {
+    let (mut r, mut v) = (nav.r, nav.v);
+    let h = 0.5;
+    for _ in 0..1200 {
+        let (r0, z0) = (r, r[2]);
+        if z0 <= 0.0 {
+            return r[0].hypot(r[1]);
+        }
+        ballistic_step(s, &mut r, &mut v, nav.mass, h);
+        if r[2] <= 0.0 {
+            let f = z0 / (z0 - r[2]);
+            return (r0[0] + f * (r[0] - r0[0])).hypot(r0[1] + f * (r[1] - r0[1]));
+        }
+    }
+    f64::INFINITY
+}
+
+/// Weight of the landing error in the nearest-point SOCP 1 [per km, against −z[N]]. Assumed: 100,
+/// so a metre of miss outweighs 10 % of the mass (≈ 400 kg at the landing): the nearest point
+/// first, then the propellant.
+pub const LANDING_ERROR_WEIGHT_PER_KM: f64 = 100.0;
+
 /// No t_f retry within this time to go [s]. Assumed: 10 s, the landing burn is under way.
 pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
 /// Largest total move of t_f by the retries [s]. Assumed: 30 s, beyond the fall-time error of a
@@ -300,19 +334,21 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
 
 /// Aerodynamic steering bounds along an iterate (see `Problem::lift`): where the dynamic pressure
 /// exceeds `incidence_min_q`, tilting the body by up to `steering_tilt_max` from retrograde gives a
-/// lateral acceleration (σ* − Q S CN_α / m*) sin φ (thrust tilted with the body, normal force
-/// against the tilt), so R = |σ* − Q S CN_α / m*| sin φ_max; elsewhere R = 0.
+/// lateral acceleration (σ* − K / m*) sin φ (thrust tilted with the body, the aerodynamic force
+/// across the flow K = Q S (CN_α − CA) per radian against the tilt, `lift_force_slope`), so
+/// R = |σ* − K / m*| sin φ_max; elsewhere R = 0.
 pub fn steering_bounds(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec<([f64; 3], f64)> {
     (0..tr.t.len())
         .map(|k| {
             let v = air_relative(s, &v_ref[k]);
             let speed = norm(&v);
-            let q = 0.5 * onboard::density(s.pad_alt + tr.r[k][2].max(0.0)) * speed * speed;
+            let h = s.pad_alt + tr.r[k][2].max(0.0);
+            let q = 0.5 * onboard::density(h) * speed * speed;
             if speed < 5.0 || q <= s.incidence_min_q {
                 return ([0.0, 0.0, 1.0], 0.0);
             }
             let u = [-v[0] / speed, -v[1] / speed, -v[2] / speed];
-            let k_over_m = q * onboard::S_REF * onboard::CN_ALPHA / tr.mass[k];
+            let k_over_m = lift_force_slope(h, speed) / tr.mass[k];
             (u, (tr.sigma[k] - k_over_m).abs() * s.steering_tilt_max.sin())
         })
         .collect()
@@ -364,6 +400,7 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
         lift: None,
         burns: BurnSchedule::always(s.nodes),
         stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
+        landing_error_weight: None,
     }
 }
 
@@ -589,10 +626,10 @@ impl Descendo {
         Ok((problem, best))
     }
 
-    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine burning on
-    /// the windows of `burns` and the given minimum thrust; with `Seed::HeldPlan`, the SOCP 2
-    /// passes about the held plan instead of SOCP 1. Err: why no solution.
-    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, seed: Seed, burns: BurnSchedule, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
+    /// The SOCP 1 of a landing at `s.t_f` from `nav` with the engine burning on the windows of
+    /// `burns` and the given minimum thrust: drag frozen along the held plan (or a ballistic
+    /// prediction without one), the mass expansion of the held plan (or of full thrust).
+    fn socp1_problem(&self, s: &Settings, nav: &Nav, burns: BurnSchedule, thrust_min: f64) -> Problem {
         let (nodes, tf) = (s.nodes, s.t_f);
         let veh = Vehicle { thrust_min, ..Self::vehicle(s, nav.mass) };
         let dt = (tf - nav.t) / (nodes - 1) as f64;
@@ -611,7 +648,7 @@ impl Descendo {
         // enforces the real one. Below h_P SOCP 1 is the plan and carries every bound.
         let seed_vehicle = Vehicle { tilt_max: s.tilt_max.max(SEED_TILT_MAX), ..veh };
         let seeding = nav.r[2] > s.h_p;
-        let mut problem = Problem {
+        Problem {
             r0: nav.r,
             v0: nav.v,
             w0,
@@ -627,8 +664,18 @@ impl Descendo {
             incidence: None,
             lift: None,
             burns,
-                stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
-        };
+            stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
+            landing_error_weight: None,
+        }
+    }
+
+    /// SOCP 1, then above h_P the SOCP 2 passes, for a landing at t_f, with the engine burning on
+    /// the windows of `burns` and the given minimum thrust; with `Seed::HeldPlan`, the SOCP 2
+    /// passes about the held plan instead of SOCP 1. Err: why no solution.
+    fn plan_to(&mut self, s: &Settings, nav: &Nav, first: bool, seed: Seed, burns: BurnSchedule, thrust_min: f64, rep: &mut Report) -> Result<(Trajectory, &'static str, Problem), String> {
+        let mut problem = self.socp1_problem(s, nav, burns, thrust_min);
+        let seeding = nav.r[2] > s.h_p;
+        let times: Vec<f64> = (0..s.nodes).map(|k| nav.t + k as f64 * problem.dt()).collect();
         if seed == Seed::HeldPlan {
             let held = self.plan.as_ref().ok_or("no held plan to start from")?;
             let start = resample(held, nav, &times);
@@ -639,12 +686,30 @@ impl Descendo {
             // SOCP 1 (frozen drag, no steering) can be infeasible where SOCP 2 is not: seed the
             // successive convexification from the held plan instead, above h_P.
             (Err(_), Some(held)) if seeding => resample(held, nav, &times),
+            // Below h_P, where SOCP 1 is the plan: when the pad is out of reach, the nearest
+            // reachable point (the two-problem approach, spec/descendo.md §16), so the stage still
+            // has a soft landing plan that the next steps may bring nearer, instead of a held plan
+            // flown open loop as it goes stale (seen: a 46 m miss after six infeasible steps). An
+            // engine that cannot hover searches its ignition nodes instead (`plan_burns`).
+            (Err((code, why)), _) if !seeding && thrust_min < IGNITION_LOGIC_THRUST_MIN && matches!(code, 2..=4) => {
+                let nearest = Problem { landing_error_weight: Some(LANDING_ERROR_WEIGHT_PER_KM), ..problem.clone() };
+                match self.solve_one(s, &nearest, rep) {
+                    Ok(t) => {
+                        problem = nearest;
+                        t
+                    }
+                    Err((code2, why2)) => {
+                        rep.status = code2;
+                        return Err(format!("SOCP 1 failed: {why}; to the nearest point: {why2}"));
+                    }
+                }
+            }
             (Err((code, why)), _) => {
                 rep.status = code;
                 return Err(format!("SOCP 1 failed: {why}"));
             }
         };
-        let mut stage = "SOCP 1";
+        let mut stage = if problem.landing_error_weight.is_some() { "SOCP 1 to the nearest reachable point" } else { "SOCP 1" };
         if seeding {
             let passes = if first { s.passes_first } else { s.passes };
             (problem, best) = self.socp2_passes(s, nav, problem, best, passes, false, rep)?;
@@ -666,7 +731,15 @@ impl Descendo {
             && miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go)
             && verr <= s.replay_velocity_tol.max(REPLAY_VELOCITY_PER_S * t_go);
         let held = self.plan.as_ref().map(|p| replay_plan(s, nav, p));
-        let better_than_held = held.is_some_and(|(m0, v0)| miss + 10.0 * verr < m0 + 10.0 * v0);
+        // Without a held plan the alternative is the plan-free landing near the ballistic impact
+        // point: a plan that lands nearer (in its replay) is taken, and the later steps, from a
+        // state nearer the pad, may reach it (seen: a first plan needing 19 m/s of virtual control
+        // rejected, every later one too, and a soft landing 3.7 km off).
+        let coast_miss = if held.is_none() { ballistic_miss(s, nav) } else { f64::INFINITY };
+        let better_than_held = match held {
+            Some((m0, v0)) => miss + 10.0 * verr < m0 + 10.0 * v0,
+            None => miss + 10.0 * verr < coast_miss,
+        };
         let reason = if gap > s.gap_tol {
             Some(format!("relaxation not lossless: max(σ − |w|) = {gap:.4} m/s²"))
         } else if best.mass.last().copied().unwrap_or(0.0) < s.dry_mass - 1e-6 {
@@ -675,7 +748,7 @@ impl Descendo {
             Some(format!(
                 "virtual control Σ|ν| = {:.3} m/s, replay miss {miss:.2} m / {verr:.2} m/s, not better than the held plan{}",
                 best.virtual_control,
-                held.map(|(a, b)| format!(" ({a:.1} m / {b:.2} m/s)")).unwrap_or_default()
+                held.map(|(a, b)| format!(" ({a:.1} m / {b:.2} m/s)")).unwrap_or_else(|| format!(" (none held; the ballistic impact {coast_miss:.0} m off)"))
             ))
         } else {
             None
@@ -815,6 +888,18 @@ mod tests {
         const CVXPY_SOCP2_FIRST_PASS_KG: f64 = 491.46;
         assert!((plan.propellant() / CVXPY_SOCP2_FIRST_PASS_KG - 1.0).abs() < 0.02, "{} kg", plan.propellant());
         assert_eq!(plan.touchdown_time(), 390.0);
+    }
+
+    #[test]
+    fn the_ballistic_miss_in_vacuum_is_the_parabola_s() {
+        // no drag (scale 0): the fall from z0 at v_z meets the ground after (v_z + √(v_z² + 2 g z0))/g
+        let s = Settings { drag_scale: 0.0, ..Settings::default() };
+        let nav = Nav { t: 0.0, r: [1000.0, -200.0, 5000.0], v: [-30.0, 4.0, -100.0], mass: 4000.0 };
+        let t = (-100.0 + (100.0f64 * 100.0 + 2.0 * G0 * 5000.0).sqrt()) / G0;
+        let want = (1000.0 - 30.0 * t).hypot(-200.0 + 4.0 * t);
+        // (RK4 is exact for the parabola; the impact is interpolated linearly within its 0.5 s
+        // step, ≈ g h²/8 = 0.3 m of height there, a few centimetres along the ground)
+        assert!((ballistic_miss(&s, &nav) - want).abs() < 0.1, "{} against {want}", ballistic_miss(&s, &nav));
     }
 
     /// A touchdown time the stage cannot make from h_s (the drag-only fall from there takes

@@ -75,8 +75,9 @@ impl Plan {
 /// Body attitude and thrust that realise a planned thrust acceleration on a stage flying nearly
 /// base first (the plan models drag, not the normal force of a tilted body). With u = −v̂ the
 /// retrograde direction, a body tilted by φ towards e ⊥ u with thrust T produces
-/// T cos φ u + (T − K) sin φ e, where K = Q S CN_α is the normal force per radian
-/// (the cross-flow pushes against the tilt). Solving for the planned force F = m w gives
+/// T cos φ u + (T − K) sin φ e, where K = Q S (CN_α − CA) is the aerodynamic force across the
+/// flow per radian of tilt (the normal force against the tilt less the tilted axial force,
+/// `descendo::guidance::lift_force_slope`). Solving for the planned force F = m w gives
 /// T cos φ = F·u and (T − K) sin φ = |F⊥|: at high dynamic pressure (K > T) the body tilts away
 /// from the wanted side and the air does the steering. The tilt is limited to `tilt_limit`.
 /// Returns (thrust [N], unit body/thrust direction).

@@ -98,6 +98,11 @@ pub struct Problem {
     /// windows, within the full lossless bounds inside them.
     pub burns: BurnSchedule,
     pub stage: Stage,
+    /// None: the pinpoint landing, r_h[N] = 0. Some(w): the nearest-point landing of the
+    /// two-problem approach (spec/descendo.md §16, Blackmore, Açıkmeşe & Scharf 2010): r_h[N] free
+    /// and w·‖r_h[N]‖ [per km, in units of the objective's −z[N]] added to the objective, with w
+    /// large enough that the landing error comes first and the propellant second.
+    pub landing_error_weight: Option<f64>,
 }
 
 /// (P, q, A, b, cones) in Clarabel's form, plus the layout to read a solution back.
@@ -119,6 +124,8 @@ pub struct Layout {
     pub has_eta: bool,
     pub has_lift: bool,
     pub has_nu: bool,
+    /// One more variable after all others: ρ ≥ ‖r_h[N]‖ (the nearest-point landing).
+    pub has_miss: bool,
 }
 
 impl Layout {
@@ -150,8 +157,12 @@ impl Layout {
     pub fn nu_abs(&self, k: usize, i: usize) -> usize {
         self.nodes * self.per_node + 6 * k + 3 + i
     }
-    pub fn len(&self) -> usize {
+    /// The landing-error epigraph ρ (with `has_miss`).
+    pub fn miss(&self) -> usize {
         self.nodes * self.per_node + if self.has_nu { 6 * (self.nodes - 1) } else { 0 }
+    }
+    pub fn len(&self) -> usize {
+        self.miss() + self.has_miss as usize
     }
 }
 
@@ -268,7 +279,7 @@ impl Problem {
     pub fn layout(&self) -> Layout {
         let socp2 = matches!(self.stage, Stage::Socp2 { .. });
         let lift = self.lift.is_some();
-        Layout { nodes: self.nodes, per_node: 11 + socp2 as usize + 3 * lift as usize, has_eta: socp2, has_lift: lift, has_nu: socp2 }
+        Layout { nodes: self.nodes, per_node: 11 + socp2 as usize + 3 * lift as usize, has_eta: socp2, has_lift: lift, has_nu: socp2, has_miss: self.landing_error_weight.is_some() }
     }
 
     /// Build the cone program.
@@ -338,8 +349,21 @@ impl Problem {
         }
         // --- terminal conditions
         let last = nn - 1;
-        for i in 0..3 {
-            zero.row(&[(lay.r(last, i), 1.0)], 0.0);
+        match self.landing_error_weight {
+            None => {
+                for i in 0..3 {
+                    zero.row(&[(lay.r(last, i), 1.0)], 0.0);
+                }
+            }
+            Some(_) => {
+                // on the ground, anywhere: ρ ≥ ‖(r_x[N], r_y[N])‖
+                zero.row(&[(lay.r(last, 2), 1.0)], 0.0);
+                let mut c = Block::default();
+                c.row(&[(lay.miss(), -1.0)], 0.0);
+                c.row(&[(lay.r(last, 0), -1.0)], 0.0);
+                c.row(&[(lay.r(last, 1), -1.0)], 0.0);
+                socs.push(c);
+            }
         }
         zero.row(&[(lay.v(last, 0), 1.0)], 0.0);
         zero.row(&[(lay.v(last, 1), 1.0)], 0.0);
@@ -500,6 +524,9 @@ impl Problem {
         let n = lay.len();
         let mut q = vec![0.0; n];
         q[lay.z(last)] = -1.0;
+        if let Some(w) = self.landing_error_weight {
+            q[lay.miss()] = w;
+        }
         match &self.stage {
             Stage::Socp1 { w_vz, .. } => q[lay.v(last, 2)] = -w_vz,
             Stage::Socp2 { w_eta, w_nu, .. } => {
@@ -760,6 +787,7 @@ mod tests {
             lift: None,
             burns: BurnSchedule::always(nodes),
             stage,
+            landing_error_weight: None,
         }
     }
 
@@ -783,6 +811,32 @@ mod tests {
         let p = drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -250.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 });
         let (s, tr) = p.solve_trajectory(100).ok()?;
         matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then_some(tr)
+    }
+
+    /// The two-problem approach's first problem: 5 km off with 25 s to go the pad is out of the
+    /// vertical landing's reach (pinpoint infeasible); the nearest-point problem lands softly on
+    /// the ground at the point nearest the pad, which is minimal: a pinpoint landing there is
+    /// feasible, 2 % nearer it is not.
+    #[test]
+    fn out_of_reach_the_nearest_point_landing_is_soft_and_minimal() {
+        let (_, base) = vertical_landing();
+        let base = Problem { vehicle: Vehicle { thrust_min: 0.0, ..base.vehicle }, ..base };
+        let far = Problem { r0: [5000.0, 0.0, 3000.0], ..base.clone() };
+        assert!(matches!(solved(&far).0, SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible));
+        let (status, tr) = solved(&Problem { landing_error_weight: Some(100.0), ..far.clone() });
+        assert_eq!(status, SolverStatus::Solved);
+        let last = tr.r.len() - 1;
+        let (x, y) = (tr.r[last][0], tr.r[last][1]);
+        eprintln!("nearest point ({x:.1}, {y:.1}) m, {:.1} kg", tr.propellant());
+        assert!(x > 0.0 && x < 5000.0 && y.abs() < 1e-3 && tr.r[last][2].abs() < 1e-3, "({x}, {y}, {})", tr.r[last][2]);
+        assert!(tr.v[last][0].abs() < 1e-3 && tr.v[last][1].abs() < 1e-3 && tr.v[last][2] <= 1e-6, "{:?}", tr.v[last]);
+        // the same landing as a pinpoint problem with the pad moved there, and 2 % nearer
+        let moved = |f: f64| Problem { r0: [5000.0 - f * x, 0.0, 3000.0], ..base.clone() };
+        assert!(matches!(solved(&moved(1.0)).0, SolverStatus::Solved | SolverStatus::AlmostSolved));
+        assert!(matches!(solved(&moved(0.98)).0, SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible));
+        // a reachable pad: the nearest point is the pad
+        let (_, near) = solved(&Problem { landing_error_weight: Some(100.0), r0: [300.0, 0.0, 3000.0], ..base.clone() });
+        assert!(near.r[last][0].hypot(near.r[last][1]) < 0.01, "{:?}", near.r[last]);
     }
 
     #[test]
