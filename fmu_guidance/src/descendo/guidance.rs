@@ -287,6 +287,15 @@ pub fn ballistic_miss(s: &Settings, nav: &Nav) -> f64 {
 /// first, then the propellant.
 pub const LANDING_ERROR_WEIGHT_PER_KM: f64 = 100.0;
 
+/// Most SOCP solves one guidance step makes, over all its rungs (held-plan start, SOCP 1 start,
+/// the later t_f of the retries); a step that runs out keeps the held plan, and the next step,
+/// one guidance period later, starts the ladder again from a newer state (spec/descendo.md §8:
+/// the recovery ladder may be spread across calls). Assumed: 10, from the step-time budget of
+/// DESIGN.md §9 (p99 ≤ 150 ms) at the ≈ 10–15 ms a solve takes on one core; without a bound a
+/// failing step made up to 21 solves (p99 250–470 ms over the recovery campaigns). Counted, not
+/// timed, so a run stays a pure function of its inputs.
+pub const STEP_SOLVE_BUDGET: u32 = 10;
+
 /// No t_f retry within this time to go [s]. Assumed: 10 s, the landing burn is under way.
 pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
 /// Largest total move of t_f by the retries [s]. Assumed: 30 s, beyond the fall-time error of a
@@ -588,6 +597,9 @@ impl Descendo {
 
     /// Build and solve one problem; Err((status code, why)).
     fn solve_one(&mut self, s: &Settings, p: &Problem, rep: &mut Report) -> Result<Trajectory, (i32, String)> {
+        if rep.solves >= STEP_SOLVE_BUDGET {
+            return Err((4, format!("the step's {STEP_SOLVE_BUDGET} solves are spent")));
+        }
         let (sol, tr) = p.solve_trajectory(s.max_iter).map_err(|e| (6, e))?;
         rep.iterations += sol.iterations;
         rep.solve_time += sol.solve_time;
