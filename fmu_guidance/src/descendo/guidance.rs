@@ -693,6 +693,17 @@ impl Descendo {
             let start = resample(held, nav, &times);
             return self.socp2_passes(s, nav, problem, start, s.passes, true, rep).map(|(p, tr)| (tr, "SOCP 2", p));
         }
+        // Below h_P SOCP 1 is the plan: it gets SOCP 2's incidence limit and aerodynamic steering,
+        // about the held plan (it is flown from there, and its slow last nodes fall under
+        // incidence_min_q and are free), so that it asks only for what the command can realise
+        // (the body within steering_tilt_max of retrograde above incidence_min_q; seen: a SOCP 1
+        // plan tilted 45° at 6 kPa, the command capped at 10°, and the pad out of reach a second
+        // later by 55 m). An engine that cannot hover keeps the unconstrained SOCP 1.
+        if let (false, Some(held), true) = (seeding, &self.plan, thrust_min < IGNITION_LOGIC_THRUST_MIN) {
+            let reference = resample(held, nav, &times);
+            problem.incidence = Some((retrograde(s, &reference.r, &reference.v), s.incidence_max.cos()));
+            problem.lift = Some(steering_bounds(s, &reference, &reference.v));
+        }
         let mut best = match (self.solve_one(s, &problem, rep), &self.plan) {
             (Ok(t), _) => t,
             // SOCP 1 (frozen drag, no steering) can be infeasible where SOCP 2 is not: seed the
@@ -739,7 +750,15 @@ impl Descendo {
         let gap = best.relaxation_gap_above_minimum(s.thrust_min, s.thrust_max);
         let (miss, verr) = replay(s, nav, &best);
         rep.virtual_control = best.virtual_control;
+        // A relaxation that is not lossless (σ > |w|) books more propellant than the thrust |w|
+        // burns; the replay flies |w|, so it tells whether the plan still lands. For an engine
+        // that can idle (the 3 kN default) that is what counts, and a gap is a soft criterion like
+        // the virtual control (seen: eight steps in a row rejected for gaps of 0.015–1.8 m/s²,
+        // 2–0.5 km up, the held plan flown open loop, 40 m off at the hand-over). An engine that
+        // cannot throttle below T_min cannot fly a |w| under it: there the gap stays a hard test.
+        let gap_hard = s.thrust_min >= IGNITION_LOGIC_THRUST_MIN;
         let within = best.virtual_control <= s.nu_tol
+            && gap <= s.gap_tol
             && miss <= s.replay_position_tol.max(REPLAY_POSITION_PER_S * t_go)
             && verr <= s.replay_velocity_tol.max(REPLAY_VELOCITY_PER_S * t_go);
         let held = self.plan.as_ref().map(|p| replay_plan(s, nav, p));
@@ -752,13 +771,13 @@ impl Descendo {
             Some((m0, v0)) => miss + 10.0 * verr < m0 + 10.0 * v0,
             None => miss + 10.0 * verr < coast_miss,
         };
-        let reason = if gap > s.gap_tol {
+        let reason = if gap_hard && gap > s.gap_tol {
             Some(format!("relaxation not lossless: max(σ − |w|) = {gap:.4} m/s²"))
         } else if best.mass.last().copied().unwrap_or(0.0) < s.dry_mass - 1e-6 {
             Some("plan ends below the dry mass".into())
         } else if !within && !better_than_held {
             Some(format!(
-                "virtual control Σ|ν| = {:.3} m/s, replay miss {miss:.2} m / {verr:.2} m/s, not better than the held plan{}",
+                "virtual control Σ|ν| = {:.3} m/s, max(σ − |w|) = {gap:.4} m/s², replay miss {miss:.2} m / {verr:.2} m/s, not better than the held plan{}",
                 best.virtual_control,
                 held.map(|(a, b)| format!(" ({a:.1} m / {b:.2} m/s)")).unwrap_or_else(|| format!(" (none held; the ballistic impact {coast_miss:.0} m off)"))
             ))
