@@ -33,7 +33,10 @@ V, A = L / TS, L / TS / TS
 # The independent models are solved at Clarabel-rs's own tolerances (spec/descendo.md §10: 1e-6).
 # At ECOS's 1e-8 defaults the SOCP 2 model stalls at iteration 19 as "optimal_inaccurate", with the
 # same objective.
-TOLERANCES = {"ECOS": {"abstol": 1e-6, "reltol": 1e-6, "feastol": 1e-6},
+# ECOS's gap tolerances at 1e-5: on the DRL SOCP 2 (with the lift slope CN_α − CA of the steering
+# bounds) it stalls at a relative gap of ≈ 2e-6 and reports "optimal_inaccurate" at 1e-6, with the
+# objective it reaches at 1e-5 (3.663197 against Clarabel.rs's 3.662988); the comparisons are to 1e-3.
+TOLERANCES = {"ECOS": {"abstol": 1e-5, "reltol": 1e-5, "feastol": 1e-6},
               "CLARABEL": {"tol_gap_abs": 1e-6, "tol_gap_rel": 1e-6, "tol_feas": 1e-6}}
 
 
