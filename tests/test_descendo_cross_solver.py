@@ -138,8 +138,10 @@ def test_independent_cvxpy_model_of_socp2_gives_the_same_fuel(dumps, solver):
 
 
 # The guidance's documented onboard constants (fmu_guidance/doc/guidance.html): reference area of the
-# Ø 3 m stage, normal-force slope, the dynamic pressure above which incidence limit and steering
-# apply, the incidence limit, the steering tilt, the flight-path cone's floor.
+# Ø 3 m stage, normal-force slope (the steering's lift slope is CN_α − CA, with CA the base-first
+# drag coefficient the guidance dumps at the steering velocity), the dynamic pressure above which
+# incidence limit and steering apply, the incidence limit, the steering tilt, the flight-path cone's
+# floor.
 S_REF, CN_ALPHA, Q_MIN, INCIDENCE_MAX, STEERING_TILT, GAMMA_MIN = math.pi * 1.5 ** 2, 2.0, 1e3, math.radians(2.0), math.radians(10.0), math.radians(5.0)
 
 
@@ -167,7 +169,8 @@ def socp2_data_from_spec(ph: dict, ref: dict) -> dict:
         q = 0.5 * ref["rho_steering"][k] * speed ** 2
         u = (-v_now[k] / speed).tolist() if speed > 5.0 and q > Q_MIN else None
         incidence.append(u)
-        lift.append([u, abs(ref["sigma"][k] - q * S_REF * CN_ALPHA / m[k]) * math.sin(STEERING_TILT)] if u else [[0.0, 0.0, 1.0], 0.0])
+        lift_slope = CN_ALPHA - ref["cd_steering"][k]
+        lift.append([u, abs(ref["sigma"][k] - q * S_REF * lift_slope / m[k]) * math.sin(STEERING_TILT)] if u else [[0.0, 0.0, 1.0], 0.0])
     r0 = ph["r0"]
     gamma = max(math.atan(math.hypot(r0[0], r0[1]) / max(r0[2], 1.0)), GAMMA_MIN)
     return {"drag": {"c0": c0, "jv": jv, "jz": np.zeros((n, 3)), "jh": jh}, "z_expansion": np.log(m / ph["mass"]),

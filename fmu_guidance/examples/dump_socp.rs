@@ -147,8 +147,19 @@ fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr:
     let rho_steer: Vec<f64> = h.iter().map(|&h| onboard::density(h.max(s.pad_alt))).collect();
     let big_h: Vec<f64> = h.iter().map(|&h| onboard::scale_height(h.max(0.0))).collect();
     let cd: Vec<f64> = h.iter().zip(&speed).map(|(&h, &v)| onboard::drag_coefficient(v.max(1e-3) / onboard::speed_of_sound(h))).collect();
+    // the steering bounds' lift slope CN_α − CA is taken at the velocity SOCP 2 steers about: the
+    // navigated one at node 0, the reference's after it
+    let cd_steer: Vec<f64> = h
+        .iter()
+        .zip(&speed)
+        .enumerate()
+        .map(|(k, (&h, &v))| {
+            let v = if k == 0 { (nav.v[0] * nav.v[0] + nav.v[1] * nav.v[1] + nav.v[2] * nav.v[2]).sqrt() } else { v };
+            onboard::drag_coefficient(v.max(1e-3) / onboard::speed_of_sound(h.max(s.pad_alt)))
+        })
+        .collect();
     format!(
-        "{{\"t\":[{}],\"r\":[{}],\"v\":[{}],\"mass\":[{}],\"sigma\":[{}],\"w\":[{}],\"lift\":[{}],\"nav_v\":[{}],\"rho\":[{}],\"rho_steering\":[{}],\"scale_height\":[{}],\"cd\":[{}]}}",
+        "{{\"t\":[{}],\"r\":[{}],\"v\":[{}],\"mass\":[{}],\"sigma\":[{}],\"w\":[{}],\"lift\":[{}],\"nav_v\":[{}],\"rho\":[{}],\"rho_steering\":[{}],\"scale_height\":[{}],\"cd\":[{}],\"cd_steering\":[{}]}}",
         list(&tr.t),
         vecs(&tr.r),
         vecs(&tr.v),
@@ -160,6 +171,7 @@ fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr:
         list(&rho),
         list(&rho_steer),
         list(&big_h),
-        list(&cd)
+        list(&cd),
+        list(&cd_steer)
     )
 }
