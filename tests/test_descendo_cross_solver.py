@@ -138,11 +138,26 @@ def test_independent_cvxpy_model_of_socp2_gives_the_same_fuel(dumps, solver):
 
 
 # The guidance's documented onboard constants (fmu_guidance/doc/guidance.html): reference area of the
-# Ø 3 m stage, normal-force slope (the steering's lift slope is CN_α − CA, with CA the base-first
-# drag coefficient the guidance dumps at the steering velocity), the dynamic pressure above which
-# incidence limit and steering apply, the incidence limit, the steering tilt, the flight-path cone's
-# floor.
+# Ø 3 m stage, normal-force slope, the dynamic pressure above which incidence limit and steering
+# apply, the incidence limit, the steering tilt, the flight-path cone's floor.
 S_REF, CN_ALPHA, Q_MIN, INCIDENCE_MAX, STEERING_TILT, GAMMA_MIN = math.pi * 1.5 ** 2, 2.0, 1e3, math.radians(2.0), math.radians(10.0), math.radians(5.0)
+
+
+# spec/plant.md §5, stage configuration: viscous cross-flow drag coefficient against M sin α, η, S_p/S_ref
+CDC = [(0.0, 1.2), (0.4, 1.2), (0.8, 1.5), (1.0, 1.7), (1.5, 1.6), (2.0, 1.45), (4.0, 1.3), (10.0, 1.3)]
+ETA, PLANFORM = 0.65, 4.71
+
+
+def lift_slope_at_steering_tilt(mach: float, ca: float) -> float:
+    """The force across the flow of the base-first stage tilted by the steering tilt φ, per Q S and
+    per sin φ (spec/plant.md §5's nominal normal force CN = |sin 2φ cos(φ/2)| + η C_Dc(M sin φ)
+    S_p/S sin² φ against the cross-flow, the axial force CA cos² φ along the body):
+    (CN cos φ − CA cos² φ sin φ)/sin φ, with CA the guidance's base-first drag coefficient."""
+    phi = STEERING_TILT
+    s, c = math.sin(phi), math.cos(phi)
+    cdc = float(np.interp(mach * s, [p[0] for p in CDC], [p[1] for p in CDC]))
+    cn = abs(math.sin(2 * phi) * math.cos(phi / 2)) * CN_ALPHA / 2 + ETA * cdc * PLANFORM * s * s
+    return (cn * c - ca * c * c * s) / s
 
 
 def socp2_data_from_spec(ph: dict, ref: dict) -> dict:
@@ -169,7 +184,7 @@ def socp2_data_from_spec(ph: dict, ref: dict) -> dict:
         q = 0.5 * ref["rho_steering"][k] * speed ** 2
         u = (-v_now[k] / speed).tolist() if speed > 5.0 and q > Q_MIN else None
         incidence.append(u)
-        lift_slope = CN_ALPHA - ref["cd_steering"][k]
+        lift_slope = lift_slope_at_steering_tilt(ref["mach_steering"][k], ref["cd_steering"][k])
         lift.append([u, abs(ref["sigma"][k] - q * S_REF * lift_slope / m[k]) * math.sin(STEERING_TILT)] if u else [[0.0, 0.0, 1.0], 0.0])
     r0 = ph["r0"]
     gamma = max(math.atan(math.hypot(r0[0], r0[1]) / max(r0[2], 1.0)), GAMMA_MIN)

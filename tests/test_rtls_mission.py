@@ -131,16 +131,21 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_coast_arcs(tmp_path):
     (spec/descendo.md §7) must work too. With gui.thrust_min = 60 kN the engine is off at h_s,
     lights at most twice (descendo::ignition::MAX_RECOVERY_BURNS; the relaxed plan asks for a
     short re-entry burn), never burns below 60 kN, is cut just above the pad (at that thrust the
-    stage cannot hover), and the stage lands within the criteria at t_f (tolerance 1 s).
-    Measured: a re-entry burn 297.0–306.6 s, coast, landing burn from 386.7 s, touchdown at
-    390.04 s, 0.02 m, −0.67 m/s, 0.08 m/s, 1.33°, 478 kg of recovery propellant."""
+    stage cannot hover), and the stage lands within the criteria at t_f (tolerance 1 s), after a
+    real coast arc (≥ 10 s unpowered before or between the burns). Measured: a burn at h_s
+    276.05–279.99 s (the plan removes part of h_s's 1.2 km cross-range with thrust while the air
+    is thin: the onboard lift model of the tilted stage, the secant at the 10° steering tilt, gives
+    it less aerodynamic steering than CN_α alone did), a 107 s coast, the landing burn from
+    386.97 s, touchdown at 390.09 s, 0.05 m, −0.85 m/s, 0.24 m/s, 0.99°. (With CN_α alone: a
+    re-entry burn 297.0–306.6 s, landing burn from 386.7 s, 0.02 m, 0.08 m/s.)"""
     out = tmp_path / "out"
     td = fly(scenario_with("rtls", {"gui.thrust_min": 60e3, "engine.thrust_min": 60e3}, tmp_path), out)["touchdown"]
     assert_within_the_touchdown_criteria(td)
     assert td["time_s"] == pytest.approx(390.0, abs=1.0)
     burns, lit = recovery_burns(out / "history.csv")
     assert 1 <= len(burns) <= 2, burns
-    assert burns[0][0] > 276.0 + 10.0, burns                      # a real coast arc from h_s
+    coasts = [burns[0][0] - 276.0] + [b[0] - a[1] for a, b in zip(burns, burns[1:])]
+    assert max(coasts) > 10.0, burns                               # a real coast arc
     assert lit and all(x >= 60e3 for x in lit)   # the plant's engine enforces it: its delivered thrust
     assert td["time_s"] - burns[-1][1] < 0.5, burns              # cut off just above the pad
 

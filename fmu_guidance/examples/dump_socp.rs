@@ -149,17 +149,18 @@ fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr:
     let cd: Vec<f64> = h.iter().zip(&speed).map(|(&h, &v)| onboard::drag_coefficient(v.max(1e-3) / onboard::speed_of_sound(h))).collect();
     // the steering bounds' lift slope CN_α − CA is taken at the velocity SOCP 2 steers about: the
     // navigated one at node 0, the reference's after it
-    let cd_steer: Vec<f64> = h
+    let mach_steer: Vec<f64> = h
         .iter()
         .zip(&speed)
         .enumerate()
         .map(|(k, (&h, &v))| {
             let v = if k == 0 { (nav.v[0] * nav.v[0] + nav.v[1] * nav.v[1] + nav.v[2] * nav.v[2]).sqrt() } else { v };
-            onboard::drag_coefficient(v.max(1e-3) / onboard::speed_of_sound(h.max(s.pad_alt)))
+            v.max(1e-3) / onboard::speed_of_sound(h.max(s.pad_alt))
         })
         .collect();
+    let cd_steer: Vec<f64> = mach_steer.iter().map(|&m| onboard::drag_coefficient(m)).collect();
     format!(
-        "{{\"t\":[{}],\"r\":[{}],\"v\":[{}],\"mass\":[{}],\"sigma\":[{}],\"w\":[{}],\"lift\":[{}],\"nav_v\":[{}],\"rho\":[{}],\"rho_steering\":[{}],\"scale_height\":[{}],\"cd\":[{}],\"cd_steering\":[{}]}}",
+        "{{\"t\":[{}],\"r\":[{}],\"v\":[{}],\"mass\":[{}],\"sigma\":[{}],\"w\":[{}],\"lift\":[{}],\"nav_v\":[{}],\"rho\":[{}],\"rho_steering\":[{}],\"scale_height\":[{}],\"cd\":[{}],\"cd_steering\":[{}],\"mach_steering\":[{}]}}",
         list(&tr.t),
         vecs(&tr.r),
         vecs(&tr.v),
@@ -172,6 +173,7 @@ fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr:
         list(&rho_steer),
         list(&big_h),
         list(&cd),
-        list(&cd_steer)
+        list(&cd_steer),
+        list(&mach_steer)
     )
 }

@@ -75,14 +75,48 @@ pub fn drag_coefficient(mach: f64) -> f64 {
 /// theory), for the normal force of a stage tilted from its retrograde direction.
 pub const CN_ALPHA: f64 = 2.0;
 
-/// Lift slope of the stage flying base first, tilted by a small angle φ from its retrograde
-/// direction [per radian]: the axial force Q S CA tilts with the body and pushes towards the
-/// tilt, the normal force Q S CN_α φ pushes against it, so the force across the flow is
-/// −Q S (CN_α − CA) φ (spec/plant.md §5: CL = CN cos α − CA sin α, differentiated at the
-/// retrograde attitude), with CA the base-first axial coefficient (≈ the drag coefficient
-/// there). CN_α alone overstated it 1.7× at low speed (CA 0.85) and 4.4× at Mach 3 (CA 1.55).
-pub fn lift_slope(mach: f64) -> f64 {
-    CN_ALPHA - drag_coefficient(mach)
+/// Viscous cross-flow of the nominal stage model, spec/plant.md §5 (stage configuration): the
+/// cross-flow drag coefficient C_Dc against the cross-flow Mach number M sin α (held beyond the
+/// table), the efficiency η and the planform over reference area S_p/S_ref = 3 · 11.1 / 7.07: the
+/// nominal aerodynamic data the vehicle's designers publish (the plant's dispersions of them are
+/// what the guidance does not know).
+const CDC: [(f64, f64); 8] = [(0.0, 1.2), (0.4, 1.2), (0.8, 1.5), (1.0, 1.7), (1.5, 1.6), (2.0, 1.45), (4.0, 1.3), (10.0, 1.3)];
+const CROSS_FLOW_ETA: f64 = 0.65;
+const PLANFORM_RATIO: f64 = 4.71;
+
+fn cross_flow_drag_coefficient(mach_c: f64) -> f64 {
+    let m = mach_c.max(0.0);
+    let t = &CDC;
+    if m >= t[t.len() - 1].0 {
+        return t[t.len() - 1].1;
+    }
+    let i = t.partition_point(|p| p.0 <= m) - 1;
+    let f = (m - t[i].0) / (t[i + 1].0 - t[i].0);
+    t[i].1 + f * (t[i + 1].1 - t[i].1)
+}
+
+/// The aerodynamic force across the flow of the stage flying base first with its body tilted by
+/// φ ∈ [0, π/2] from retrograde, per Q S, against the tilt (spec/plant.md §5's nominal stage model:
+/// the normal force CN = |sin 2φ cos(φ/2)| + η C_Dc(M sin φ) (S_p/S) sin² φ against the
+/// cross-flow, the axial force CA cos² φ along the body, towards the tilt, projected across the
+/// flow): CN cos φ − CA cos² φ sin φ, with CA the base-first drag coefficient. Its slope at φ = 0
+/// is CN_α − CA (spec/plant.md §5's CL = CN cos α − CA sin α at the retrograde attitude).
+pub fn lateral_force_coefficient(phi: f64, mach: f64) -> f64 {
+    let phi = phi.clamp(0.0, std::f64::consts::FRAC_PI_2);
+    let (s, c) = phi.sin_cos();
+    let cn_potential = ((2.0 * phi).sin() * (0.5 * phi).cos()).abs() * CN_ALPHA / 2.0;
+    let cn = cn_potential + CROSS_FLOW_ETA * cross_flow_drag_coefficient(mach * s) * PLANFORM_RATIO * s * s;
+    cn * c - drag_coefficient(mach) * c * c * s
+}
+
+/// The lift slope of the plans' and the command's linear model, K/(Q S) [per unit sin φ]: the
+/// secant of `lateral_force_coefficient` at the tilt `tilt` (the steering tilt limit, where the
+/// plans' steering bounds sit), so the model is exact there and the bounds are what the body can
+/// give. The tangent at 0, CN_α − CA, understates the force at 10° 1.5× subsonic and 2.4× at Mach
+/// 3 (the viscous cross-flow); CN_α alone, the model before, overstated it 1.2× and 1.8×.
+pub fn lift_slope(mach: f64, tilt: f64) -> f64 {
+    let tilt = tilt.clamp(1e-3, std::f64::consts::FRAC_PI_2);
+    lateral_force_coefficient(tilt, mach) / tilt.sin()
 }
 
 /// Reference area of the stage [m²] (Ø 3 m).
@@ -107,17 +141,20 @@ mod tests {
     }
 
     #[test]
-    fn lift_slope_is_the_normal_force_slope_less_the_axial_coefficient() {
+    fn the_lateral_force_has_the_tangent_cn_alpha_less_ca_and_the_cross_flow_beyond() {
         // spec/plant.md §5, stage base first: CA_aft 0.85 at rest, 1.55 at Mach 3
-        assert!((lift_slope(0.0) - (2.0 - 0.85)).abs() < 1e-12);
-        assert!((lift_slope(3.0) - (2.0 - 1.55)).abs() < 1e-12);
-        // the velocity-frame lift of spec/plant.md §5, CL = CN cos α − CA sin α, for the body-axis
-        // coefficients of a base-first stage tilted by a small φ (α_eff = π − φ, signed CA = −CA_aft
-        // cos² φ, CN = CN_α φ): −CL/φ → CN_α − CA_aft
-        let (phi, ca_aft, mach) = (1e-4f64, 1.55, 3.0);
-        let a = std::f64::consts::PI - phi;
-        let cl = CN_ALPHA * phi * a.cos() - (-ca_aft * phi.cos().powi(2)) * a.sin();
-        assert!((-cl / phi - lift_slope(mach)).abs() < 1e-6, "{}", -cl / phi);
+        for (mach, ca) in [(0.0, 0.85), (3.0, 1.55)] {
+            let phi = 1e-5;
+            assert!((lateral_force_coefficient(phi, mach) / phi - (CN_ALPHA - ca)).abs() < 1e-4, "Mach {mach}");
+        }
+        // at 10°, Mach 0.5 (C_Dc(0.087) = 1.2, CA 0.9125 interpolated):
+        // CN = sin 20° cos 5° + 0.65 · 1.2 · 4.71 sin² 10°
+        let phi = 10f64.to_radians();
+        let cn = (2.0 * phi).sin() * (0.5 * phi).cos() + 0.65 * 1.2 * 4.71 * phi.sin().powi(2);
+        let want = cn * phi.cos() - drag_coefficient(0.5) * phi.cos().powi(2) * phi.sin();
+        assert!((lateral_force_coefficient(phi, 0.5) - want).abs() < 1e-12);
+        // the secant slope at 10° reproduces it there
+        assert!((lift_slope(0.5, phi) * phi.sin() - want).abs() < 1e-12);
     }
 
     #[test]

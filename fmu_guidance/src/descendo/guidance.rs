@@ -169,11 +169,12 @@ pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
 }
 
 /// The onboard aerodynamic force across the flow per radian of tilt from retrograde,
-/// K = Q S (CN_α − CA) [N] (`onboard::lift_slope`, against the tilt), at the height `h` [m] for
-/// the air-relative speed [m/s].
-pub fn lift_force_slope(h: f64, air_speed: f64) -> f64 {
+/// K = Q S L [N] with L the lift slope of the base-first stage at the steering tilt limit
+/// (`onboard::lift_slope`, against the tilt), at the height `h` [m] for the air-relative speed
+/// [m/s].
+pub fn lift_force_slope(s: &Settings, h: f64, air_speed: f64) -> f64 {
     let q = 0.5 * onboard::density(h) * air_speed * air_speed;
-    q * onboard::S_REF * onboard::lift_slope(air_speed / onboard::speed_of_sound(h))
+    q * onboard::S_REF * onboard::lift_slope(air_speed / onboard::speed_of_sound(h), s.steering_tilt_max)
 }
 
 /// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
@@ -344,7 +345,7 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
 /// Aerodynamic steering bounds along an iterate (see `Problem::lift`): where the dynamic pressure
 /// exceeds `incidence_min_q`, tilting the body by up to `steering_tilt_max` from retrograde gives a
 /// lateral acceleration (σ* − K / m*) sin φ (thrust tilted with the body, the aerodynamic force
-/// across the flow K = Q S (CN_α − CA) per radian against the tilt, `lift_force_slope`), so
+/// across the flow K sin φ against the tilt, `lift_force_slope`), so
 /// R = |σ* − K / m*| sin φ_max; elsewhere R = 0.
 pub fn steering_bounds(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec<([f64; 3], f64)> {
     (0..tr.t.len())
@@ -357,7 +358,7 @@ pub fn steering_bounds(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec
                 return ([0.0, 0.0, 1.0], 0.0);
             }
             let u = [-v[0] / speed, -v[1] / speed, -v[2] / speed];
-            let k_over_m = lift_force_slope(h, speed) / tr.mass[k];
+            let k_over_m = lift_force_slope(s, h, speed) / tr.mass[k];
             (u, (tr.sigma[k] - k_over_m).abs() * s.steering_tilt_max.sin())
         })
         .collect()
