@@ -61,8 +61,13 @@ const CD_BASE_FIRST: [(f64, f64); 9] =
     [(0.0, 0.85), (0.8, 0.95), (1.0, 1.15), (1.2, 1.32), (1.5, 1.45), (2.0, 1.52), (3.0, 1.55), (5.0, 1.50), (10.0, 1.45)];
 
 pub fn drag_coefficient(mach: f64) -> f64 {
-    let m = mach.max(0.0);
-    let t = &CD_BASE_FIRST;
+    interpolate(&CD_BASE_FIRST, mach)
+}
+
+/// Linear interpolation in a table of (x, y) rows with increasing x from 0, the end values held
+/// beyond it (x clamped at 0 from below).
+fn interpolate(t: &[(f64, f64)], x: f64) -> f64 {
+    let m = x.max(0.0);
     if m >= t[t.len() - 1].0 {
         return t[t.len() - 1].1;
     }
@@ -85,14 +90,7 @@ const CROSS_FLOW_ETA: f64 = 0.65;
 const PLANFORM_RATIO: f64 = 4.71;
 
 fn cross_flow_drag_coefficient(mach_c: f64) -> f64 {
-    let m = mach_c.max(0.0);
-    let t = &CDC;
-    if m >= t[t.len() - 1].0 {
-        return t[t.len() - 1].1;
-    }
-    let i = t.partition_point(|p| p.0 <= m) - 1;
-    let f = (m - t[i].0) / (t[i + 1].0 - t[i].0);
-    t[i].1 + f * (t[i + 1].1 - t[i].1)
+    interpolate(&CDC, mach_c)
 }
 
 /// The aerodynamic force across the flow of the stage flying base first with its body tilted by
