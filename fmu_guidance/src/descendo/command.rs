@@ -107,6 +107,19 @@ pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
 /// See `must_brake`. Assumed: 0.8.
 pub const BRAKING_ONSET: f64 = 0.8;
 
+/// Whether a stage flying a plan falls faster than BRAKING_ONSET of the terminal law's braking
+/// envelope √(2 a_b h): the plan, held through rejected steps and flown open loop, would take it
+/// into the ground faster than the law can stop it from the 20 m hand-over, so the law takes
+/// over now (an engine that can hover; spec/descendo.md §16: the terminal phase must always finish
+/// soft). Seen: the Kourou-wind DRL, 99 of 106 steps rejected, the stage 30 m up at −59 m/s on
+/// its stale plan, the law braking from 19 m, touchdown at −3.65 m/s; 51 drl_full runs hit the
+/// ground harder. Only the braking part of the envelope, not h/τ: a plan on its nominal approach
+/// (20 m/s at the 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here) keeps flying.
+pub fn overruns_braking(s: &Settings, nav: &Nav) -> bool {
+    let h = nav.r[2].max(0.0);
+    -nav.v[2] > BRAKING_ONSET * (2.0 * braking_deceleration(s, nav.mass) * h).sqrt()
+}
+
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
 /// velocity towards −r_h/τ_p capped at TERMINAL_VH_PER_M · h, gravity and the onboard
@@ -161,7 +174,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
     match plan {
         // The plan frozen (an engine that can hover) or exhausted without touchdown: the terminal
         // descent law, the stage's state fed back (no replan corrects the open-loop drift here).
-        Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && plan_frozen(s, nav)) => {
+        Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && (plan_frozen(s, nav) || overruns_braking(s, nav))) => {
             let a = terminal_acceleration(s, nav);
             // A stage slower than the law's envelope (a plan exhausted high up): no thrust wanted,
             // so it coasts retrograde, base first, until the envelope reaches it (without an
@@ -349,6 +362,24 @@ mod tests {
     }
 
     #[test]
+    fn a_stage_overrunning_the_braking_envelope_on_its_plan_is_braked_by_the_law() {
+        // a held plan idling the engine 30 m up while the stage falls at 59 m/s (the braking
+        // envelope there: √(2 a_b 30) ≈ 52 m/s at 8800 kg and 600 kN): the law brakes at full
+        // authority; at 25 m/s it keeps to the plan
+        let s = Settings { thrust_max: 600e3, ..Settings::default() };
+        let idle = s.thrust_min / 8800.0;
+        let p = plan(100.0, 130.0, [0.0, 0.0, idle], 30.0, 8800.0);
+        let fast = Nav { t: 110.0, r: [0.0, 0.0, 30.0], v: [0.0, 0.0, -59.0], mass: 8800.0 };
+        assert!(overruns_braking(&s, &fast));
+        let c = recovery_command(&s, Some(&p), false, &fast, 110.005, fast.v, &IDENTITY, &PREVIOUS);
+        assert!(c.thrust > 8800.0 * onboard::G0 * 2.0, "{}", c.thrust);
+        let slow = Nav { v: [0.0, 0.0, -25.0], ..fast };
+        assert!(!overruns_braking(&s, &slow));
+        let c = recovery_command(&s, Some(&p), false, &slow, 110.005, slow.v, &IDENTITY, &PREVIOUS);
+        assert!((c.thrust - s.thrust_min).abs() < 1.0, "{}", c.thrust);
+    }
+
+    #[test]
     fn a_slow_coast_is_flown_upright_a_fast_one_retrograde() {
         // the plan idling (minimum thrust, no steering) with the stage nearly hovering 220 m up,
         // drifting up and sideways at a few m/s: upright, not along the drift's opposite
@@ -359,9 +390,10 @@ mod tests {
         let nav = Nav { t: 105.0, r: [0.0, 0.0, 220.0], v, mass: 3500.0 };
         let c = recovery_command(&s, Some(&p), false, &nav, 105.005, v, &IDENTITY, &PREVIOUS);
         assert!((c.pitch - PI / 2.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
-        // falling at 300 m/s along −x and −z (q ≈ 50 kPa): retrograde, base first along −v
+        // 5 km up, falling at 300 m/s along −x and −z (q ≈ 40 kPa, well inside the braking
+        // envelope): retrograde, base first along −v
         let v = [-300.0, 0.0, -300.0];
-        let c = recovery_command(&s, Some(&p), false, &Nav { v, ..nav }, 105.005, v, &IDENTITY, &PREVIOUS);
+        let c = recovery_command(&s, Some(&p), false, &Nav { v, r: [0.0, 0.0, 5000.0], ..nav }, 105.005, v, &IDENTITY, &PREVIOUS);
         // (the body axis at 45° elevation towards +x)
         assert!((c.pitch - PI / 4.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
     }
