@@ -99,8 +99,7 @@ pub fn braking_deceleration(s: &Settings, mass: f64) -> f64 {
 /// the test on the envelope itself the command chattered between coast and full thrust every
 /// step, half the braking, and the stage hit the ground at −5.8 m/s).
 pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
-    let h = nav.r[2].max(0.0);
-    let envelope = (h / s.sink_tau).min((2.0 * braking_deceleration(s, nav.mass) * h).sqrt()).max(s.v_td);
+    let envelope = (nav.r[2].max(0.0) / s.sink_tau).min(braking_envelope(s, nav)).max(s.v_td);
     -nav.v[2] > BRAKING_ONSET * envelope
 }
 
@@ -116,8 +115,12 @@ pub const BRAKING_ONSET: f64 = 0.8;
 /// ground harder. Only the braking part of the envelope, not h/τ: a plan on its nominal approach
 /// (20 m/s at the 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here) keeps flying.
 pub fn overruns_braking(s: &Settings, nav: &Nav) -> bool {
-    let h = nav.r[2].max(0.0);
-    -nav.v[2] > BRAKING_ONSET * (2.0 * braking_deceleration(s, nav.mass) * h).sqrt()
+    -nav.v[2] > BRAKING_ONSET * braking_envelope(s, nav)
+}
+
+/// The braking part of the terminal law's sink envelope, √(2 a_b h) [m/s] at the stage's height.
+fn braking_envelope(s: &Settings, nav: &Nav) -> f64 {
+    (2.0 * braking_deceleration(s, nav.mass) * nav.r[2].max(0.0)).sqrt()
 }
 
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
@@ -181,7 +184,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // attitude to realise, the thrust direction would be undefined; seen: pitch 0, the
             // stage falling broadside from 1.7 km).
             if a[2] <= 0.0 && !ignition_logic {
-                return coast_command(s, c_lr, previous, s.thrust_min, v_lp, dynamic_pressure(s, nav));
+                return coast_command(s, c_lr, previous, s.thrust_min, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v));
             }
             let wanted = nav.mass * norm(&a);
             // An engine that cannot throttle below the law's thrust would climb away: it is cut
@@ -204,7 +207,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // A coast: the engine off (coast-arc planning), or idling near the minimum thrust;
             // with the ignition logic, the minimum thrust is a burn.
             let coast = if ignition_logic { engine_off } else { thrust < COAST_THRUST_FACTOR * s.thrust_min };
-            let q = dynamic_pressure(s, nav);
+            let q = super::guidance::dynamic_pressure(s, &nav.r, &nav.v);
             if coast && !steering {
                 // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
                 // as in the ballistic phase, where the stage has no lift the plan does not model.
@@ -253,15 +256,10 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             let thrust = (nav.mass * norm(&a)).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
             burn_command(c_lr, previous, thrust, a, nav.r[2])
         }
-        None => Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, dynamic_pressure(s, nav)) },
+        None => Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)) },
     }
 }
 
-/// The onboard dynamic pressure of the air-relative velocity [Pa].
-fn dynamic_pressure(s: &Settings, nav: &Nav) -> f64 {
-    let speed = norm(&air_relative(s, &nav.v));
-    0.5 * onboard::density(s.pad_alt + nav.r[2].max(0.0)) * speed * speed
-}
 
 /// A coast at the thrust `thrust`: retrograde (α_eff = 180°, from the LP-frame air-relative
 /// velocity `v_lp`) where the dynamic pressure `q` [Pa] makes the attitude an aerodynamic matter

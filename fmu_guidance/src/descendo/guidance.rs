@@ -202,15 +202,22 @@ pub fn frozen_drag(s: &Settings, kappa: &[f64]) -> AffineDrag {
     d
 }
 
+/// The onboard dynamic pressure ½ρ|v − w|² [Pa] at the RP-frame position `r` (density at the
+/// pad's altitude plus r_z) for the Earth-relative velocity `v` in the assumed wind.
+pub fn dynamic_pressure(s: &Settings, r: &[f64; 3], v: &[f64; 3]) -> f64 {
+    let n = norm(&air_relative(s, v));
+    0.5 * onboard::density(s.pad_alt + r[2].max(0.0)) * n * n
+}
+
 /// Unit retrograde directions of a reference trajectory, where its dynamic pressure exceeds
 /// `q_min` [Pa] (None elsewhere: there the lift of an inclined stage is small).
 pub fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<[f64; 3]>> {
     rs.iter()
         .zip(vs)
         .map(|(r, v)| {
+            let q = dynamic_pressure(s, r, v);
             let v = air_relative(s, v);
             let n = norm(&v);
-            let q = 0.5 * onboard::density(s.pad_alt + r[2].max(0.0)) * n * n;
             (n > 5.0 && q > s.incidence_min_q).then(|| [-v[0] / n, -v[1] / n, -v[2] / n])
         })
         .collect()
@@ -353,7 +360,7 @@ pub fn steering_bounds(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec
             let v = air_relative(s, &v_ref[k]);
             let speed = norm(&v);
             let h = s.pad_alt + tr.r[k][2].max(0.0);
-            let q = 0.5 * onboard::density(h) * speed * speed;
+            let q = dynamic_pressure(s, &tr.r[k], &v_ref[k]);
             if speed < 5.0 || q <= s.incidence_min_q {
                 return ([0.0, 0.0, 1.0], 0.0);
             }
