@@ -277,6 +277,22 @@ REPORT_COLUMNS = ["plant.touchdown", "plant.altitude", "plant.mach", "plant.lp.v
 PAD_NAMES = [f"{p}.{k}" for p in ("lp", "rp") for k in ("lat", "lon", "azimuth")]
 
 
+# The FMUs a scenario may list under "fmus" (default: plant and guidance), by instance name; the
+# master connects every output to the inputs of the same name (DESIGN.md §4).
+FMU_FILES = {"plant": "RlvPlant.fmu", "guidance": "RlvGuidance.fmu", "control": "RlvControl.fmu"}
+DEFAULT_FMUS = ["plant", "guidance"]
+
+
+def components(scenario: dict, fmu_dir: Path) -> list:
+    """The scenario's FMUs, loaded: "fmus" lists instance names of FMU_FILES (plant and guidance
+    are required; "control" adds RlvControl for the plant's closed-attitude mode)."""
+    names = scenario.get("fmus", DEFAULT_FMUS)
+    unknown = [n for n in names if n not in FMU_FILES]
+    if unknown or "plant" not in names or "guidance" not in names or len(set(names)) != len(names):
+        raise MasterError(f"scenario \"fmus\" must list plant, guidance and optionally control, each once; got {names}")
+    return [load(fmu_dir / FMU_FILES[n], n) for n in names]
+
+
 @dataclass
 class Flight:
     """A flown mission: the time history (one row per communication point), the wall clock of
@@ -296,15 +312,15 @@ def fly(scenario: dict, fmu_dir: Path = FMU_DIR, log=None, columns: list | None 
     FMU, and fmpy's exception when an FMU call fails."""
     h, stop = scenario["step_size"], scenario["stop_time"]
     t0 = float(scenario.get("start_time", 0.0))
-    plant = load(fmu_dir / "RlvPlant.fmu", "plant")
-    guidance = load(fmu_dir / "RlvGuidance.fmu", "guidance")
-    m = Master([plant, guidance], log=log)
+    comps = components(scenario, fmu_dir)
+    guidance = next(c for c in comps if c.name == "guidance")
+    m = Master(comps, log=log)
     try:
         wall0 = time.perf_counter()
         m.initialize(scenario["parameters"], t0, stop)
         want = set(columns) if columns is not None else None
-        outs = [(prefix, Channel(c, [n for n, v in c.variables.items() if v.causality == "output"
-                                     and (want is None or f"{prefix}.{n}" in want)])) for prefix, c in (("plant", plant), ("guidance", guidance))]
+        outs = [(c.name, Channel(c, [n for n, v in c.variables.items() if v.causality == "output"
+                                     and (want is None or f"{c.name}.{n}" in want)])) for c in comps]
 
         def sample(t):
             row = {"time": t}

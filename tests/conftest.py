@@ -16,6 +16,7 @@ FMU_DIR = ROOT / "target" / "fmu"
 FMUS = {
     "RlvPlant": FMU_DIR / "RlvPlant.fmu",
     "RlvGuidance": FMU_DIR / "RlvGuidance.fmu",
+    "RlvControl": FMU_DIR / "RlvControl.fmu",
     "Oscillator": FMU_DIR / "test" / "Oscillator.fmu",
 }
 

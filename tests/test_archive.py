@@ -12,7 +12,7 @@ from fmpy.validation import validate_fmu
 
 from fmi2_capi import PROTOTYPES
 
-NAMES = ["RlvPlant", "RlvGuidance", "Oscillator"]
+NAMES = ["RlvPlant", "RlvGuidance", "RlvControl", "Oscillator"]
 
 
 @pytest.mark.parametrize("name", NAMES)

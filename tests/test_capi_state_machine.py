@@ -1,7 +1,7 @@
 """Every FMI 2.0 CS function in every state of the state machine (spec/fmi2.md §1.5, checklist
-items 18–22), through the raw C API of the Oscillator test FMU (the same generic adapter serves
-RlvPlant and RlvGuidance). The table of legal states below is written from the standard's
-table, independently of the adapter's masks."""
+items 18–22), through the raw C API of the Oscillator test FMU and of RlvControl (the same
+generic adapter serves RlvPlant and RlvGuidance). The table of legal states below is written from
+the standard's table, independently of the adapter's masks."""
 from __future__ import annotations
 
 import ctypes as C
@@ -49,12 +49,30 @@ LEGAL = {
 }
 
 
+# The variables each FMU's calls use: one of each type to get and to set (None: the FMU has no
+# such variable, and the call is made with zero values, which is as well-formed), and how a step
+# fails (a Boolean test hook, or a Real input out of the model's domain). RlvControl has no panic
+# hook, so its Fatal state is not reachable.
+PROBES = {
+    "Oscillator": {"get_real": "x", "get_integer": "steps", "get_boolean": "at_rest", "get_string": "label_out",
+                   "set_real": ("u", 0.5), "set_integer": "steps", "set_boolean": "test.inject_nan", "set_string": "label",
+                   "fail": ("boolean", "test.inject_nan", True), "panic": "test.inject_panic"},
+    "RlvControl": {"get_real": "tvc_y", "get_integer": "phase", "get_boolean": "sat.tvc", "get_string": None,
+                   "set_real": ("pitch_cmd", 1.2), "set_integer": "phase", "set_boolean": "touchdown", "set_string": None,
+                   "fail": ("real", "inertia_lateral", -1.0), "panic": None},
+}
+
+
 def call(inst: Instance, name: str) -> int:
     """Call `name` with well-formed arguments."""
     lib, c = inst.lib, inst.c
+    probe = PROBES[inst.fmu_name]
     d, i, s, p = C.c_double(), C.c_int(), C.c_char_p(), C.c_void_p()
     n = C.c_size_t()
     one = lambda v: vrs(inst.vr(v))  # noqa: E731
+    # (value references, count) of a probe; a missing one is a zero-length call
+    ref = lambda key: (one(probe[key]), 1) if probe[key] else (None, 0)  # noqa: E731
+    sr = probe["set_real"]
     calls = {
         "SetDebugLogging": lambda: lib.SetDebugLogging(c, 1, 0, None),
         "SetupExperiment": lambda: lib.SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
@@ -62,14 +80,14 @@ def call(inst: Instance, name: str) -> int:
         "ExitInitializationMode": lambda: lib.ExitInitializationMode(c),
         "Terminate": lambda: lib.Terminate(c),
         "Reset": lambda: lib.Reset(c),
-        "GetReal": lambda: lib.GetReal(c, one("x"), 1, C.byref(d)),
-        "GetInteger": lambda: lib.GetInteger(c, one("steps"), 1, C.byref(i)),
-        "GetBoolean": lambda: lib.GetBoolean(c, one("at_rest"), 1, C.byref(i)),
-        "GetString": lambda: lib.GetString(c, one("label_out"), 1, C.byref(s)),
-        "SetReal": lambda: lib.SetReal(c, one("u"), 1, C.byref(C.c_double(0.5))),
-        "SetInteger": lambda: lib.SetInteger(c, one("steps"), 1, C.byref(C.c_int(1))),
-        "SetBoolean": lambda: lib.SetBoolean(c, one("test.inject_nan"), 1, C.byref(C.c_int(0))),
-        "SetString": lambda: lib.SetString(c, one("label"), 1, C.byref(C.c_char_p(b"x"))),
+        "GetReal": lambda: lib.GetReal(c, *ref("get_real"), C.byref(d)),
+        "GetInteger": lambda: lib.GetInteger(c, *ref("get_integer"), C.byref(i)),
+        "GetBoolean": lambda: lib.GetBoolean(c, *ref("get_boolean"), C.byref(i)),
+        "GetString": lambda: lib.GetString(c, *ref("get_string"), C.byref(s)),
+        "SetReal": lambda: lib.SetReal(c, one(sr[0]), 1, C.byref(C.c_double(sr[1]))),
+        "SetInteger": lambda: lib.SetInteger(c, *ref("set_integer"), C.byref(C.c_int(1))),
+        "SetBoolean": lambda: lib.SetBoolean(c, *ref("set_boolean"), C.byref(C.c_int(0))),
+        "SetString": lambda: lib.SetString(c, *ref("set_string"), C.byref(C.c_char_p(b"x"))),
         "GetFMUstate": lambda: lib.GetFMUstate(c, C.byref(p)),
         "SetFMUstate": lambda: lib.SetFMUstate(c, None),
         "FreeFMUstate": lambda: lib.FreeFMUstate(c, C.byref(C.c_void_p())),
@@ -108,23 +126,26 @@ def reach(inst: Instance, state: str):
     assert inst.lib.ExitInitializationMode(inst.c) == OK
     if state == "StepComplete":
         return
+    probe = PROBES[inst.fmu_name]
     if state == "StepFailed":
-        assert inst.set_boolean(**{"test.inject_nan": True}) == OK
+        kind, name, value = probe["fail"]
+        assert (inst.set_boolean if kind == "boolean" else inst.set_real)(**{name: value}) == OK
         assert inst.step(0.01) == DISCARD
     elif state == "Terminated":
         assert inst.lib.Terminate(inst.c) == OK
     elif state == "Fatal":
-        assert inst.set_boolean(**{"test.inject_panic": True}) == OK
+        assert inst.set_boolean(**{probe["panic"]: True}) == OK
         assert inst.step(0.01) == FATAL
     inst.log.clear()
 
 
-CASES = [(f, s) for f in LEGAL for s in STATES]
+CASES = [(m, f, s) for m in PROBES for f in LEGAL for s in STATES if s != "Fatal" or PROBES[m]["panic"]]
 
 
-@pytest.mark.parametrize("func,state", CASES, ids=[f"{f}-{s}" for f, s in CASES])
-def test_function_in_state(osc_lib, osc, func, state):
-    inst = Instance(osc_lib, osc, name=f"{func}-{state}")
+@pytest.mark.parametrize("fmu,func,state", CASES, ids=[f"{m}-{f}-{s}" for m, f, s in CASES])
+def test_function_in_state(libs, unpacked, fmu, func, state):
+    inst = Instance(libs[fmu], unpacked[fmu], name=f"{func}-{state}")
+    inst.fmu_name = fmu
     try:
         reach(inst, state)
         r = call(inst, func)
@@ -173,10 +194,12 @@ def test_terminate_after_error_is_refused_but_reset_and_free_work(osc_lib, osc):
     inst.free()
 
 
-def test_every_variable_readable_in_initialization_mode(osc_lib, osc):
-    inst = Instance(osc_lib, osc)
+@pytest.mark.parametrize("fmu", list(PROBES))
+def test_every_variable_readable_in_initialization_mode(libs, unpacked, fmu):
+    inst = Instance(libs[fmu], unpacked[fmu])
+    inst.fmu_name = fmu
     reach(inst, "InitializationMode")
-    for v in osc.variables.values():
+    for v in unpacked[fmu].variables.values():
         vr = vrs(v.vr)
         out = {"Real": C.c_double(), "Integer": C.c_int(), "Boolean": C.c_int(), "String": C.c_char_p()}[v.type]
         f = getattr(inst.lib, f"Get{v.type}")
@@ -186,6 +209,7 @@ def test_every_variable_readable_in_initialization_mode(osc_lib, osc):
 
 def test_fatal_after_panic_keeps_the_host_alive(osc_lib, osc):
     inst = Instance(osc_lib, osc)
+    inst.fmu_name = "Oscillator"
     reach(inst, "Fatal")
     inst2 = Instance(osc_lib, osc, name="other")  # the library is still usable
     inst2.init()

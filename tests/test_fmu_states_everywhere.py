@@ -32,7 +32,7 @@ def reach(inst: Instance, state: str):
         assert inst.lib.Terminate(inst.c) == OK
 
 
-@pytest.mark.parametrize("fmu", ["Oscillator", "RlvPlant", "RlvGuidance"])
+@pytest.mark.parametrize("fmu", ["Oscillator", "RlvPlant", "RlvGuidance", "RlvControl"])
 @pytest.mark.parametrize("state", STATES)
 def test_every_returned_state_restores_and_round_trips(libs, unpacked, fmu, state):
     inst = Instance(libs[fmu], unpacked[fmu])

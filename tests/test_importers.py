@@ -70,7 +70,7 @@ def test_libcosim_connects_two_oscillators(fmu_paths, cosim):
     assert abs(ub - analytic_x(2.99)) < 1e-9     # the value a had one communication step earlier
 
 
-@pytest.mark.parametrize("name", ["RlvPlant", "RlvGuidance"])
+@pytest.mark.parametrize("name", ["RlvPlant", "RlvGuidance", "RlvControl"])
 def test_libcosim_loads_and_steps_the_benchmark_fmus(fmu_paths, cosim, name):
     CosimExecution, CosimLocalSlave, CosimObserver = cosim
     ex = CosimExecution.from_step_size(step_size=int(1e7))

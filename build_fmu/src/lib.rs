@@ -50,6 +50,13 @@ pub fn registry() -> Vec<FmuCrate> {
             describe: description_of::<fmu_guidance::RlvGuidance>,
         },
         FmuCrate {
+            cdylib_package: "rlv_control_cdylib",
+            lib_name: "rlv_control_fmi",
+            resources: None,
+            out_subdir: "",
+            describe: description_of::<fmu_control::RlvControl>,
+        },
+        FmuCrate {
             cdylib_package: "oscillator_cdylib",
             lib_name: "oscillator_fmi",
             resources: Some("tests/oscillator/resources"),
@@ -220,6 +227,47 @@ mod tests {
             assert_eq!((&a.unit, a.base_type), (&b.unit, b.base_type), "{n}");
         }
         assert!(matches!(p.by_name("mission").unwrap().start, Some(Start::Integer(0))));
+    }
+
+    /// RlvControl wires name to name too: each of its inputs is a plant or guidance output of the
+    /// same name, unit and type; each actuator output a plant input of the same name, unit and
+    /// range (so the controller's limits are the plant's).
+    #[test]
+    fn control_wires_name_to_name_with_the_plant_and_the_guidance() {
+        let p = description_of::<fmu_plant::RlvPlant>().unwrap();
+        let g = description_of::<fmu_guidance::RlvGuidance>().unwrap();
+        let c = description_of::<fmu_control::RlvControl>().unwrap();
+        for v in c.variables.iter().filter(|v| v.causality == Causality::Input) {
+            let w = p.by_name(&v.name).filter(|w| w.causality == Causality::Output).or_else(|| g.by_name(&v.name).filter(|w| w.causality == Causality::Output));
+            let w = w.unwrap_or_else(|| panic!("control input {} is no plant or guidance output", v.name));
+            assert_eq!((&w.unit, w.base_type), (&v.unit, v.base_type), "{}", v.name);
+        }
+        let actuators = ["tvc_y", "tvc_z", "fin_1", "fin_2", "fin_3", "fin_4", "rcs_y", "rcs_z"];
+        for n in actuators {
+            let (a, b) = (c.by_name(n).unwrap(), p.by_name(n).unwrap());
+            assert_eq!((a.causality, b.causality), (Causality::Output, Causality::Input), "{n}");
+            assert_eq!((&a.unit, a.base_type), (&b.unit, b.base_type), "{n}");
+            assert!((a.min.unwrap() - b.min.unwrap()).abs() < 1e-12 && (a.max.unwrap() - b.max.unwrap()).abs() < 1e-12, "{n}: range");
+        }
+        // no control output collides with a guidance output (the master connects by name)
+        for v in c.variables.iter().filter(|v| v.causality == Causality::Output) {
+            assert!(g.by_name(&v.name).is_none_or(|w| w.causality != Causality::Output), "{} is an output of both", v.name);
+        }
+    }
+
+    /// The controller's onboard vehicle data are the plant's nominal data (spec/plant.md §4).
+    #[test]
+    fn control_onboard_data_are_the_plants_nominal_data() {
+        use fmu_control::onboard as c;
+        use fmu_plant::vehicle as p;
+        let pairs = [
+            (c::X_PIVOT, p::X_PIVOT), (c::TVC_MAX, p::TVC_MAX), (c::TVC_RATE_MAX, p::TVC_RATE_MAX), (c::TVC_OMEGA_N, p::TVC_OMEGA_N),
+            (c::TVC_ZETA, p::TVC_ZETA), (c::FIN_C, p::FIN_C_MAX), (c::FIN_AREA, p::FIN_AREA), (c::X_FIN, p::X_FIN), (c::FIN_MAX, p::FIN_MAX),
+            (c::FIN_RATE_MAX, p::FIN_RATE_MAX), (c::RCS_THRUST, p::RCS_THRUST), (c::X_RCS, p::X_RCS), (c::S_REF, p::S_REF),
+        ];
+        for (i, (a, b)) in pairs.iter().enumerate() {
+            assert_eq!(a, b, "pair {i}");
+        }
     }
 
     #[test]

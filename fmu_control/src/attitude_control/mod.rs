@@ -1,0 +1,375 @@
+//! Attitude control (the paper's Fig. 1 block): the moment about the body y and z axes that makes
+//! the body axis follow the guidance's attitude reference.
+//!
+//! Per lateral axis the rigid body is J_N θ̈ = M (eq. 5's Euler equations with J = diag(J_A, J_N,
+//! J_N); the gyroscopic term ω × Jω is negligible at the stage's roll rates). The law is a PID
+//! on the pointing error e with
+//! - **aerodynamic trim feed-forward**: the aerodynamic moment the onboard normal-force model
+//!   ([`crate::onboard::normal_force_coefficient`], eq. 12, and the undeflected fins) predicts at
+//!   the *reference* attitude (the measured air direction turned into the reference body frame,
+//!   at the measured Q, x_CP and x_CG) is cancelled, so the actuators hold the trim the guidance
+//!   asks for without waiting for the integral. The aerodynamic stiffness about that trim stays in
+//!   the loop: cancelling the moment at the *measured* attitude instead would ask the rate-limited
+//!   fins (40°/s) to follow every change of incidence against the stage's own stiffness, which at
+//!   the DRL's 57 kPa is ≈ 50 s⁻² per J_N (seen: a limit cycle of 50°). Statically unstable in
+//!   ascent (x_CP 11 m ahead of the CG at max Q, ≈ 2.3 s⁻²) the loop keeps its margins with the
+//!   whole stiffness in it ([`design`]). Outside the linear range (the flips) the reference is no
+//!   trim to hold and the feed-forward fades out;
+//! - **gain scheduling** on the control authority: the bandwidth ω = √(a_max / e_lin), clamped to
+//!   [ω_min, ω_max], where a_max is the angular acceleration all actuators together can give at
+//!   this flight condition ([`crate::allocation::authority`]: thrust, dynamic pressure, x_CG,
+//!   J_N) and e_lin the error at which the law reaches it: the loop stays linear up to e_lin and
+//!   is as fast as the actuators allow;
+//! - **rate-limited slews**: the rate asked on top of the reference rate is at most
+//!   √(a_max |e|) (a braking curve at half the authority) and `rate_max`, so a large error (the
+//!   flips) is closed at a rate the actuators can stop;
+//! - **integral action with anti-windup**: conditional integration, only while |e| is within the
+//!   integral band (0.2 e_lin) and the allocation gave the whole commanded moment; the integral
+//!   term is bounded by half the linear range;
+//! - **delay compensation**: the master's Jacobi exchange applies a command computed from the
+//!   attitude at t over [t + h, t + 2h]; the error is predicted 1.5 h ahead from the rates.
+//!
+//! [`design`] computes the bandwidths and the loop margins at the scheduling points.
+
+pub mod design;
+pub mod pointing;
+
+use crate::allocation::actuators::fins_moment;
+use crate::allocation::{Allocation, FlightCondition, allocate, authority};
+use crate::onboard::{S_REF, normal_force_coefficient};
+use nalgebra::Vector3;
+use pointing::{body_axis, c_bl, pointing_error, turn_rate};
+
+/// Largest closed-loop bandwidth ω_max [rad/s] (assumed: a decade below the TVC actuator's
+/// 30 rad/s and a factor 20 below the 100 Hz control rate, so the delay costs ≈ 15° of phase).
+pub const BANDWIDTH_MAX: f64 = 3.0;
+/// Smallest bandwidth ω_min [rad/s] (assumed: the cold gas alone at J_N = 5×10⁴ kg m² gives
+/// 0.05 rad/s², ≈ 0.75 rad/s at e_lin; below 0.3 rad/s a wind gust outruns the loop).
+pub const BANDWIDTH_MIN: f64 = 0.3;
+/// The bandwidth's floor over an unstable aerodynamic stiffness a: ω² ≥ 2 a [-] (assumed: the
+/// loop's stiffness twice the air's, so a 50 % error in the onboard model leaves it stable).
+pub const STIFFNESS_MARGIN: f64 = 2.0;
+/// The bandwidth the stiffness floor may reach [rad/s] (assumed: 8 rad/s, a factor 4 below
+/// the TVC actuator and still 12° of phase lost to the 15 ms delay).
+pub const BANDWIDTH_CEILING: f64 = 8.0;
+/// Damping ratio ζ [-] (assumed: 0.8, little overshoot with phase margin to spare).
+pub const DAMPING: f64 = 0.8;
+/// Linear range e_lin [rad] (assumed: 5°, the largest error the guidance's smooth references
+/// produce outside the flips).
+pub const LINEAR_RANGE: f64 = 5.0 * std::f64::consts::PI / 180.0;
+/// Integral corner as a fraction of the bandwidth, ω_i = 0.2 ω [-] (assumed: the PID's zero a
+/// factor five below the crossover costs ≈ 10° of phase margin).
+pub const INTEGRAL_RATIO: f64 = 0.2;
+/// The integral acts while the error is within this fraction of the linear range, 0.2 (1°)
+/// [-] (assumed: it is there for the steady moments, a TVC misalignment, the aerodynamic model's
+/// error, not for the transients of a new reference, where it would wind up and overshoot).
+pub const INTEGRAL_BAND: f64 = 0.2;
+/// Largest slew rate added to the reference rate [rad/s] (assumed: 20°/s, above the guidance's
+/// 15°/s flip).
+pub const RATE_MAX: f64 = 20.0 * std::f64::consts::PI / 180.0;
+
+/// The law's tuning (the `ctl.*` parameters).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Settings {
+    pub bandwidth_max: f64,
+    pub bandwidth_min: f64,
+    pub damping: f64,
+    pub linear_range: f64,
+    pub integral_ratio: f64,
+    pub rate_max: f64,
+    /// Factor on the aerodynamic trim feed-forward (1: full, 0: none).
+    pub aero_compensation: f64,
+    /// Predict the error 1.5 communication steps ahead.
+    pub delay_compensation: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            bandwidth_max: BANDWIDTH_MAX,
+            bandwidth_min: BANDWIDTH_MIN,
+            damping: DAMPING,
+            linear_range: LINEAR_RANGE,
+            integral_ratio: INTEGRAL_RATIO,
+            rate_max: RATE_MAX,
+            aero_compensation: 1.0,
+            delay_compensation: true,
+        }
+    }
+}
+
+/// The guidance's attitude reference (eq. 3 angles relative to LP) [rad].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+}
+
+/// What the controller measures (plant outputs of the same names).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurements {
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    /// Body rates (p, q, r) [rad/s].
+    pub rates: Vector3<f64>,
+    pub flight: FlightCondition,
+    /// Lateral moment of inertia J_N [kg m²].
+    pub j_lateral: f64,
+    /// Centre of pressure from the stage base [m].
+    pub x_cp: f64,
+}
+
+/// The air direction (α, β of eq. 8) seen from the reference attitude: the measured air velocity
+/// direction in body axes, (cos β cos α, sin β, cos β sin α), turned by the inverse of the pointing
+/// error rotation `e` (the minimal rotation from the body to the reference axis; the roll is kept).
+pub fn air_angles_at(alpha: f64, beta: f64, e: &Vector3<f64>) -> (f64, f64) {
+    let v = Vector3::new(beta.cos() * alpha.cos(), beta.sin(), beta.cos() * alpha.sin());
+    let angle = e.norm();
+    let v = if angle > 0.0 {
+        // passive: the vector's components in the frame turned by e (Rodrigues with −e)
+        let k = -e / angle;
+        v * angle.cos() + k.cross(&v) * angle.sin() + k * k.dot(&v) * (1.0 - angle.cos())
+    } else {
+        v
+    };
+    (v.z.atan2(v.x), v.y.clamp(-1.0, 1.0).asin())
+}
+
+/// The aerodynamic moment (M_y, M_z) [N m] at Q, α, β with the actuators neutral: the body's,
+/// eq. (12) with the onboard normal force, plus the undeflected fins' at their incidence
+/// (eqs. 18–22 at b = 0). The body's cross-flow direction ê_c is the body-frame air velocity's
+/// (v̂_y, v̂_z) = (sin β, cos β sin α) normalised; the normal force −Q S CN ê_c acts at x_CP:
+/// M = (x_CP − x_CG) i_B × F.
+pub fn aero_moment(m: &Measurements) -> [f64; 2] {
+    let f = &m.flight;
+    let (vy, vz) = (f.beta.sin(), f.beta.cos() * f.alpha.sin());
+    let n = vy.hypot(vz);
+    if !(f.q > 0.0) {
+        return [0.0; 2];
+    }
+    let fins = fins_moment([0.0; 2], f.q, f.alpha, f.beta, f.x_cg);
+    if n < 1e-12 {
+        return fins;
+    }
+    let alpha_eff = (f.alpha.cos() * f.beta.cos()).clamp(-1.0, 1.0).acos();
+    let force = f.q * S_REF * normal_force_coefficient(alpha_eff);
+    let arm = m.x_cp - f.x_cg;
+    [arm * force * vz / n + fins[0], -arm * force * vy / n + fins[1]]
+}
+
+/// The scheduled gains at one flight condition.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// Bandwidth ω [rad/s].
+    pub omega: f64,
+    /// Angular acceleration all actuators can give [rad/s²].
+    pub a_max: f64,
+}
+
+/// The aerodynamic stiffness per J_N [1/s²] about the current attitude, the larger of the two
+/// lateral axes (positive: statically unstable): the change of the onboard aerodynamic moment
+/// ([`aero_moment`]) about body y (z) when the body turns by ±δ about y (z), by central differences.
+/// Base first the stage body is unstable too (its CP 0.3–1.5 m above the leading base, the CG
+/// at 4.5 m); the undeflected fins at the trailing top give back part of it.
+pub fn aero_stiffness(m: &Measurements) -> f64 {
+    let d = 1e-4;
+    let mut worst = f64::NEG_INFINITY;
+    for axis in [1, 2] {
+        let turned = |sign: f64| {
+            let mut e = Vector3::zeros();
+            e[axis] = sign * d;
+            let (alpha, beta) = air_angles_at(m.flight.alpha, m.flight.beta, &e);
+            aero_moment(&Measurements { flight: FlightCondition { alpha, beta, ..m.flight }, ..*m })[axis - 1]
+        };
+        worst = worst.max((turned(1.0) - turned(-1.0)) / (2.0 * d) / m.j_lateral.max(1.0));
+    }
+    worst
+}
+
+/// The bandwidth: ω = √(a_max / e_lin) clamped to [ω_min, ω_max], and at least
+/// √(STIFFNESS_MARGIN · a_aero) where the air makes the stage statically unstable (a_aero > 0,
+/// [`aero_stiffness`]), up to [`BANDWIDTH_CEILING`]: a PD loop on J θ̈ = J a θ + M needs ω² > a to
+/// be stable at all.
+pub fn schedule(s: &Settings, m: &Measurements) -> Gains {
+    let a_max = authority(&m.flight).total() / m.j_lateral.max(1.0);
+    let by_authority = (a_max / s.linear_range).sqrt().clamp(s.bandwidth_min, s.bandwidth_max);
+    let stiffness = aero_stiffness(m).max(0.0);
+    let omega = by_authority.max((STIFFNESS_MARGIN * stiffness).sqrt().min(BANDWIDTH_CEILING));
+    Gains { omega, a_max }
+}
+
+/// One step's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Output {
+    pub allocation: Allocation,
+    /// Pointing error (0, e_y, e_z) in body axes [rad] (not predicted).
+    pub error: Vector3<f64>,
+    /// Commanded moment (M_y, M_z) [N m].
+    pub moment: [f64; 2],
+    pub gains: Gains,
+}
+
+/// The controller's memory between steps.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Controller {
+    /// Integral of the pointing error (body y, z) [rad s].
+    pub integral: [f64; 2],
+    /// The reference body axis (LP) of the previous step, for the reference rate.
+    pub previous_reference: Option<[f64; 3]>,
+}
+
+impl Controller {
+    /// The moment and actuator commands for the interval after this communication point; `h` the
+    /// communication step [s].
+    pub fn step(&mut self, s: &Settings, r: &Reference, m: &Measurements, h: f64) -> Output {
+        let c = c_bl(m.roll, m.pitch, m.yaw);
+        let d_l = body_axis(r.pitch, r.yaw);
+        let e = pointing_error(&(c * d_l));
+        // Reference rate from the change of the reference axis; a jump (a phase change, a new
+        // plan) faster than rate_max is a step, not a rate.
+        let w_ref_l = match self.previous_reference {
+            Some(p) => turn_rate(&Vector3::from(p), &d_l, h),
+            None => Vector3::zeros(),
+        };
+        let w_ref_l = if w_ref_l.norm() > s.rate_max { Vector3::zeros() } else { w_ref_l };
+        self.previous_reference = Some([d_l.x, d_l.y, d_l.z]);
+        let w_ref = c * w_ref_l;
+        let g = schedule(s, m);
+        let (w, zeta) = (g.omega, s.damping);
+        let rate_err = Vector3::new(0.0, w_ref.y - m.rates.y, w_ref.z - m.rates.z);
+        let e_pred = if s.delay_compensation { e + rate_err * (1.5 * h) } else { e };
+        // outer loop: the rate to close the error, bounded by the braking curve and rate_max
+        let mut v = e_pred * (w / (2.0 * zeta));
+        let v_max = (g.a_max * e_pred.norm()).sqrt().min(s.rate_max);
+        if v.norm() > v_max {
+            v *= v_max / v.norm();
+        }
+        let j = m.j_lateral;
+        let k_i = j * w * w * s.integral_ratio * w;
+        // trim feed-forward: the aerodynamic moment at the reference attitude, full within the
+        // linear range, none beyond twice it
+        let fade = (2.0 - e.norm() / s.linear_range).clamp(0.0, 1.0);
+        let (alpha_ref, beta_ref) = air_angles_at(m.flight.alpha, m.flight.beta, &e);
+        let at_ref = Measurements { flight: FlightCondition { alpha: alpha_ref, beta: beta_ref, ..m.flight }, ..*m };
+        let aero = aero_moment(&at_ref).map(|x| x * fade);
+        let moment = [
+            j * 2.0 * zeta * w * (rate_err.y + v.y) + k_i * self.integral[0] - s.aero_compensation * aero[0],
+            j * 2.0 * zeta * w * (rate_err.z + v.z) + k_i * self.integral[1] - s.aero_compensation * aero[1],
+        ];
+        let allocation = allocate(moment, &m.flight);
+        // conditional integration (anti-windup), the integral term within half the linear range
+        if e.norm() < INTEGRAL_BAND * s.linear_range && !allocation.short_of(moment) {
+            let bound = 0.5 * s.linear_range / (s.integral_ratio * w);
+            for (i, ei) in [e.y, e.z].into_iter().enumerate() {
+                self.integral[i] = (self.integral[i] + ei * h).clamp(-bound, bound);
+            }
+        }
+        Output { allocation, error: e, moment, gains: g }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn meas(pitch: f64, q: f64, thrust: f64) -> Measurements {
+        Measurements { roll: PI, pitch, yaw: 0.0, rates: Vector3::zeros(), flight: FlightCondition { q, thrust, x_cg: 4.45, alpha: PI, beta: 0.0 }, j_lateral: 5e4, x_cp: 1.0 }
+    }
+
+    /// eq. (12) against a hand computation: nose first at α = 2° (air from below the axis, v_z > 0),
+    /// the normal force pushes −z at x_CP ahead of the CG and pitches the nose further up (+M_y).
+    #[test]
+    fn aero_moment_is_eq_12_with_the_slender_body_slope() {
+        let a = 2f64.to_radians();
+        let m = Measurements { flight: FlightCondition { q: 50e3, thrust: 2e6, x_cg: 9.0, alpha: a, beta: 0.0 }, x_cp: 20.3, ..meas(1.0, 0.0, 0.0) };
+        // the undeflected fins at α: F_z = 2 Q S_fin C̄ sin(−α), 1.5 m ahead of the CG
+        let fins = -(10.5 - 9.0) * 2.0 * 50e3 * 0.54 * 6.0 * (-a).sin();
+        let want = (20.3 - 9.0) * 50e3 * S_REF * normal_force_coefficient(a) + fins;
+        let got = aero_moment(&m);
+        assert!((got[0] - want).abs() < 1e-6 * want && got[1].abs() < 1e-9, "{got:?}");
+        assert!((normal_force_coefficient(a) - 2.0 * a).abs() < 2e-3 * a);
+    }
+
+    /// The air direction seen from the reference: the body level (roll, pitch, yaw 0), the air
+    /// arriving 10° above its axis (α = 10°), the reference 3° nose-up: from the reference the air
+    /// arrives 7° above the axis. Out of the plane, a 2° yaw reference turns β by 2°.
+    #[test]
+    fn air_angles_at_the_reference_attitude() {
+        let c = c_bl(0.0, 0.0, 0.0);
+        let e = pointing_error(&(c * body_axis(3f64.to_radians(), 0.0)));
+        let (a, b) = air_angles_at(10f64.to_radians(), 0.0, &e);
+        assert!((a.to_degrees() - 7.0).abs() < 1e-9 && b.abs() < 1e-12, "{} {}", a.to_degrees(), b.to_degrees());
+        let e = pointing_error(&(c * body_axis(0.0, 2f64.to_radians())));
+        let (a, b) = air_angles_at(0.0, 0.0, &e);
+        assert!(a.abs() < 1e-12 && (b.abs().to_degrees() - 2.0).abs() < 1e-9, "{} {}", a, b.to_degrees());
+        assert_eq!(air_angles_at(0.3, -0.2, &Vector3::zeros()), (0.3, -0.2));
+    }
+
+    #[test]
+    fn schedule_follows_the_authority_within_its_clamps() {
+        let s = Settings::default();
+        let at = |flight: FlightCondition, j_lateral: f64, x_cp: f64| Measurements { flight, j_lateral, x_cp, ..meas(1.0, 0.0, 0.0) };
+        // boostback: 600 kN of TVC on 3.65 m saturates at ω_max
+        assert_eq!(schedule(&s, &at(FlightCondition { q: 30.0, thrust: 600e3, x_cg: 4.45, alpha: 2.5, beta: 0.0 }, 7e4, 3.0)).omega, BANDWIDTH_MAX);
+        // second flip: cold gas only, √(2.58e3/5e4/e_lin)
+        let g = schedule(&s, &at(FlightCondition { q: 0.0, thrust: 0.0, x_cg: 4.45, alpha: 1.0, beta: 0.0 }, 5e4, 4.0));
+        assert!((g.omega - (400.0 * 6.45 / 5e4 / LINEAR_RANGE).sqrt()).abs() < 1e-9, "{g:?}");
+        // the DRL's recovery at 58 kPa, base first: statically unstable, the floor √(2 a) lifts ω
+        let m = at(FlightCondition { q: 58.1e3, thrust: 3.2e3, x_cg: 4.5, alpha: (-178.7f64).to_radians(), beta: 0.0 }, 7.85e4, 0.54);
+        let a = aero_stiffness(&m);
+        assert!(a > 5.0, "{a}");
+        assert!((schedule(&s, &m).omega - (2.0 * a).sqrt().min(BANDWIDTH_CEILING)).abs() < 1e-9);
+    }
+
+    /// The stiffness against a hand computation nose first at small incidence: Q S CN_α (x_CP − x_CG)
+    /// / J_N with CN_α = 2 for the body, plus the undeflected fins' 2 Q S_fin C̄ (x_fin − x_CG) / J_N.
+    #[test]
+    fn stiffness_of_the_ascent_at_max_q() {
+        let m = Measurements { flight: FlightCondition { q: 64.9e3, thrust: 2.43e6, x_cg: 8.93, alpha: 0.001, beta: 0.0 }, j_lateral: 4.59e6, x_cp: 20.24, ..meas(1.0, 0.0, 0.0) };
+        let body = 64.9e3 * S_REF * 2.0 * (20.24 - 8.93) / 4.59e6;
+        let fins = 2.0 * 64.9e3 * 0.54 * 6.0 * (10.5 - 8.93) / 4.59e6;
+        assert!((aero_stiffness(&m) - (body + fins)).abs() < 0.01 * body, "{} vs {}", aero_stiffness(&m), body + fins);
+    }
+
+    /// The rigid body J θ̈ = M about one axis under the law and the allocation, from a 3° error:
+    /// with the master's one-step delay it settles with < 10 % overshoot, and the integral holds a
+    /// constant disturbance moment (a 0.1° TVC misalignment) to zero error.
+    #[test]
+    fn closes_a_step_and_rejects_a_constant_disturbance() {
+        let s = Settings::default();
+        let mut ctl = Controller::default();
+        let r = Reference { roll: PI, pitch: 80f64.to_radians(), yaw: 0.0 };
+        let (j, h) = (5e4, 0.01);
+        let mut m = meas(83f64.to_radians(), 0.0, 300e3);
+        let mut theta_rate = 0.0;
+        let disturbance = 300e3 * 0.1f64.to_radians().sin() * (4.45 - 0.8);
+        let mut overshoot: f64 = 0.0;
+        let mut applied = 0.0;
+        for k in 0..3000 {
+            let o = ctl.step(&s, &r, &m, h);
+            // the plant: J q̇ = M_y, the moment held over the step after the one it was computed
+            // for (the master's exchange delay)
+            let my = applied + if k > 1000 { disturbance } else { 0.0 };
+            applied = o.allocation.moment[0];
+            m.rates.y += my / j * h;
+            theta_rate = m.rates.y;
+            // a body rate q about y_B turns i_B about y_B
+            let c = c_bl(m.roll, m.pitch, m.yaw);
+            let axis_l = c.transpose() * Vector3::new(0.0, 1.0, 0.0);
+            let i_b = c.transpose() * Vector3::x();
+            let turned = i_b + axis_l.cross(&i_b) * (m.rates.y * h);
+            let turned = turned / turned.norm();
+            m.pitch = turned.z.asin();
+            let err = m.pitch - r.pitch;
+            if k > 200 && k < 1000 {
+                overshoot = overshoot.max(-err);
+            }
+        }
+        assert!((m.pitch - r.pitch).abs() < 1e-4, "residual error {}°", (m.pitch - r.pitch).to_degrees());
+        assert!(theta_rate.abs() < 1e-4);
+        assert!(overshoot < 0.3f64.to_radians(), "overshoot {}°", overshoot.to_degrees());
+    }
+}

@@ -1,0 +1,385 @@
+//! The FMI glue of RlvControl: every input, output and parameter declared once (DESIGN.md §4,
+//! RlvControl's part). The models are [`crate::attitude_control`] and [`crate::allocation`]; this
+//! file only maps values.
+
+use crate::allocation::{Allocation, FlightCondition};
+use crate::attitude_control::{self as law, Controller, Measurements, Reference, Settings};
+use crate::onboard::{FIN_MAX, TVC_MAX};
+use model_description::adapter::ffi::Status;
+use model_description::*;
+use nalgebra::Vector3;
+use std::f64::consts::PI;
+
+/// The guidance's outputs the controller reads (same names).
+#[derive(Clone)]
+pub struct GuidanceInputs {
+    pub roll_cmd: RealVar,
+    pub pitch_cmd: RealVar,
+    pub yaw_cmd: RealVar,
+    pub thrust_cmd: RealVar,
+    pub phase: IntegerVar,
+}
+
+/// The plant's outputs the controller reads (same names): attitude, rates, flight condition.
+#[derive(Clone)]
+pub struct PlantInputs {
+    pub roll: RealVar,
+    pub pitch: RealVar,
+    pub yaw: RealVar,
+    pub p: RealVar,
+    pub q: RealVar,
+    pub r: RealVar,
+    pub dynamic_pressure: RealVar,
+    pub mach: RealVar,
+    pub thrust: RealVar,
+    pub mass: RealVar,
+    pub x_cg: RealVar,
+    pub x_cp: RealVar,
+    pub inertia_axial: RealVar,
+    pub inertia_lateral: RealVar,
+    pub alpha: RealVar,
+    pub beta: RealVar,
+    pub touchdown: BooleanVar,
+}
+
+/// The plant's actuator inputs (same names) and the controller's diagnostics.
+#[derive(Clone)]
+pub struct Outputs {
+    pub tvc: [RealVar; 2],
+    pub fins: [RealVar; 4],
+    pub rcs: [RealVar; 2],
+    pub error: RealVar,
+    pub error_yz: [RealVar; 2],
+    pub moment_cmd: [RealVar; 2],
+    pub moment_alloc: [RealVar; 2],
+    pub sat_tvc: BooleanVar,
+    pub sat_fins: BooleanVar,
+    pub sat_rcs: BooleanVar,
+    pub bandwidth: RealVar,
+}
+
+#[derive(Clone)]
+pub struct Parameters {
+    pub bandwidth_max: RealVar,
+    pub bandwidth_min: RealVar,
+    pub damping: RealVar,
+    pub linear_range: RealVar,
+    pub integral_ratio: RealVar,
+    pub rate_max: RealVar,
+    pub aero_compensation: RealVar,
+    pub delay_compensation: BooleanVar,
+}
+
+#[derive(Clone)]
+pub struct Vars {
+    pub guidance: GuidanceInputs,
+    pub plant: PlantInputs,
+    pub outputs: Outputs,
+    pub parameters: Parameters,
+}
+
+/// Start values of the plant inputs: the vehicle on the launch pad (RlvPlant's outputs at t = 0
+/// of the nominal RTLS), so the three FMUs connected with no parameter set start consistent.
+const PAD_MASS_KG: f64 = 138_000.0;
+const PAD_X_CG_M: f64 = 8.68;
+const PAD_X_CP_M: f64 = 20.3;
+const PAD_J_AXIAL: f64 = 1.0e5;
+const PAD_J_LATERAL: f64 = 5.01e6;
+
+fn declare_guidance(d: &mut Declarations) -> Result<GuidanceInputs, DeclError> {
+    let mut i = |n: &str, start: f64, unit: &str, what: &str| d.add_input(n, start, unit, &format!("{what} (from the guidance)"));
+    Ok(GuidanceInputs {
+        roll_cmd: i("roll_cmd", PI, "rad", "roll reference φ relative to LP (eq. 3; the stage has no roll actuator, so it is not tracked)")?,
+        pitch_cmd: i("pitch_cmd", PI / 2.0, "rad", "pitch reference θ relative to LP (eq. 3)")?,
+        yaw_cmd: i("yaw_cmd", 0.0, "rad", "yaw reference ψ relative to LP (eq. 3)")?,
+        thrust_cmd: i("thrust_cmd", 0.0, "N", "commanded thrust (read for the log; the allocation uses the delivered thrust)")?,
+        phase: d.integer_var(d.real("phase", Causality::Input, Variability::Discrete).start(0).describe("mission phase (from the guidance): 7 = landed sets every actuator to neutral"))?,
+    })
+}
+
+fn declare_plant(d: &mut Declarations) -> Result<PlantInputs, DeclError> {
+    let mut i = |n: &str, start: f64, unit: &str, what: &str| d.add_input(n, start, unit, &format!("{what} (from the plant)"));
+    Ok(PlantInputs {
+        roll: i("roll", PI, "rad", "roll φ relative to LP (eq. 3)")?,
+        pitch: i("pitch", PI / 2.0, "rad", "pitch θ relative to LP (eq. 3)")?,
+        yaw: i("yaw", 0.0, "rad", "yaw ψ relative to LP (eq. 3)")?,
+        p: i("p", 0.0, "rad/s", "body roll rate")?,
+        q: i("q", 0.0, "rad/s", "body pitch rate")?,
+        r: i("r", 0.0, "rad/s", "body yaw rate")?,
+        dynamic_pressure: i("dynamic_pressure", 0.0, "Pa", "dynamic pressure Q (fin authority, aerodynamic moment)")?,
+        mach: i("mach", 0.0, "1", "Mach number")?,
+        thrust: i("thrust", 0.0, "N", "thrust delivered by the engine (TVC authority)")?,
+        mass: i("mass", PAD_MASS_KG, "kg", "total mass")?,
+        x_cg: i("x_cg", PAD_X_CG_M, "m", "CG height from the stage base (actuator lever arms)")?,
+        x_cp: i("x_cp", PAD_X_CP_M, "m", "CP height from the stage base (aerodynamic moment)")?,
+        inertia_axial: i("inertia_axial", PAD_J_AXIAL, "kg.m2", "axial moment of inertia J_A")?,
+        inertia_lateral: i("inertia_lateral", PAD_J_LATERAL, "kg.m2", "lateral moment of inertia J_N (the gains scale with it)")?,
+        alpha: i("alpha", 0.0, "rad", "angle of attack α (eq. 8; fin incidence, aerodynamic moment)")?,
+        beta: i("beta", 0.0, "rad", "sideslip β (eq. 8)")?,
+        touchdown: d.boolean_var(d.real("touchdown", Causality::Input, Variability::Discrete).start(false).describe("ground contact (from the plant): every actuator to neutral"))?,
+    })
+}
+
+fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
+    let out = |d: &mut Declarations, n: &str, unit: &str, lim: f64, what: &str| {
+        d.real_var(d.real(n, Causality::Output, Variability::Discrete).unit(unit).range(-lim, lim).describe(what))
+    };
+    let diag = |d: &mut Declarations, n: &str, unit: &str, what: &str| d.real_var(d.real(n, Causality::Output, Variability::Discrete).unit(unit).describe(what));
+    let flag = |d: &mut Declarations, n: &str, what: &str| d.boolean_var(d.real(n, Causality::Output, Variability::Discrete).describe(what));
+    Ok(Outputs {
+        tvc: [
+            out(d, "tvc_y", "rad", TVC_MAX, "TVC deflection command about body y (to the plant; eqs. 14–16)")?,
+            out(d, "tvc_z", "rad", TVC_MAX, "TVC deflection command about body z (to the plant; eqs. 14–16)")?,
+        ],
+        fins: [
+            out(d, "fin_1", "rad", FIN_MAX, "fin 1 deflection command (pitch pair; to the plant; eqs. 18–22)")?,
+            out(d, "fin_2", "rad", FIN_MAX, "fin 2 deflection command (pitch pair; to the plant; eqs. 18–22)")?,
+            out(d, "fin_3", "rad", FIN_MAX, "fin 3 deflection command (yaw pair; to the plant; eqs. 18–22)")?,
+            out(d, "fin_4", "rad", FIN_MAX, "fin 4 deflection command (yaw pair; to the plant; eqs. 18–22)")?,
+        ],
+        rcs: [
+            out(d, "rcs_y", "1", 1.0, "cold-gas thruster command about body y, −1..1 (to the plant; eqs. 23–24)")?,
+            out(d, "rcs_z", "1", 1.0, "cold-gas thruster command about body z, −1..1 (to the plant; eqs. 23–24)")?,
+        ],
+        error: diag(d, "att.error", "rad", "pointing error: angle between the body axis and the reference axis")?,
+        error_yz: [
+            diag(d, "att.error_y", "rad", "pointing error, rotation about body y")?,
+            diag(d, "att.error_z", "rad", "pointing error, rotation about body z")?,
+        ],
+        moment_cmd: [
+            diag(d, "moment.cmd_y", "N.m", "moment commanded about body y")?,
+            diag(d, "moment.cmd_z", "N.m", "moment commanded about body z")?,
+        ],
+        moment_alloc: [
+            diag(d, "moment.alloc_y", "N.m", "moment the actuator commands give about body y (short of the command when saturated)")?,
+            diag(d, "moment.alloc_z", "N.m", "moment the actuator commands give about body z")?,
+        ],
+        sat_tvc: flag(d, "sat.tvc", "a TVC command is at its ±6° limit")?,
+        sat_fins: flag(d, "sat.fins", "a fin command is at its ±20° limit")?,
+        sat_rcs: flag(d, "sat.rcs", "a cold-gas command is at ±1")?,
+        bandwidth: diag(d, "law.bandwidth", "rad/s", "the scheduled closed-loop bandwidth ω")?,
+    })
+}
+
+fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
+    let s = Settings::default();
+    let real = |d: &mut Declarations, n: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| d.real_var(d.parameter(n).start(start).unit(unit).range(lo, hi).describe(what));
+    Ok(Parameters {
+        bandwidth_max: real(d, "ctl.bandwidth_max", s.bandwidth_max, "rad/s", 0.01, 30.0, "largest scheduled bandwidth ω")?,
+        bandwidth_min: real(d, "ctl.bandwidth_min", s.bandwidth_min, "rad/s", 0.01, 30.0, "smallest scheduled bandwidth ω")?,
+        damping: real(d, "ctl.damping", s.damping, "1", 0.1, 3.0, "damping ratio ζ of the closed loop")?,
+        linear_range: real(d, "ctl.linear_range", s.linear_range.to_degrees(), "deg", 0.1, 90.0, "pointing error at which the law asks for the whole authority (ω = √(a_max / e_lin)); the integral acts below it")?,
+        integral_ratio: real(d, "ctl.integral_ratio", s.integral_ratio, "1", 0.0, 1.0, "integral corner ω_i as a fraction of ω (0: PD)")?,
+        rate_max: real(d, "ctl.rate_max", s.rate_max.to_degrees(), "deg/s", 0.1, 180.0, "largest slew rate on top of the reference rate")?,
+        aero_compensation: real(d, "ctl.aero_compensation", s.aero_compensation, "1", 0.0, 2.0, "factor on the compensation of the onboard-modelled aerodynamic moment (0: none)")?,
+        delay_compensation: d.boolean_var(d.real("ctl.delay_compensation", Causality::Parameter, Variability::Fixed).start(s.delay_compensation).describe("act on the error predicted 1.5 communication steps ahead (the master's one-step exchange delay and the hold)"))?,
+    })
+}
+
+/// The RlvControl FMU model.
+pub struct RlvControl {
+    vars: Vars,
+    settings: Settings,
+    controller: Controller,
+    last: Option<law::Output>,
+    configured: bool,
+}
+
+impl RlvControl {
+    fn configure(&mut self, io: &Store) -> Result<(), String> {
+        let p = &self.vars.parameters;
+        let s = Settings {
+            bandwidth_max: io.real(p.bandwidth_max),
+            bandwidth_min: io.real(p.bandwidth_min),
+            damping: io.real(p.damping),
+            linear_range: io.real(p.linear_range).to_radians(),
+            integral_ratio: io.real(p.integral_ratio),
+            rate_max: io.real(p.rate_max).to_radians(),
+            aero_compensation: io.real(p.aero_compensation),
+            delay_compensation: io.boolean(p.delay_compensation),
+        };
+        if s.bandwidth_min > s.bandwidth_max {
+            return Err(format!("ctl.bandwidth_min = {} rad/s must not exceed ctl.bandwidth_max = {} rad/s", s.bandwidth_min, s.bandwidth_max));
+        }
+        self.settings = s;
+        self.configured = true;
+        Ok(())
+    }
+
+    fn reference(&self, io: &Store) -> Reference {
+        let g = &self.vars.guidance;
+        Reference { roll: io.real(g.roll_cmd), pitch: io.real(g.pitch_cmd), yaw: io.real(g.yaw_cmd) }
+    }
+
+    /// The measurements, or the names of the inputs that are not finite or out of their domain.
+    fn measurements(&self, io: &Store) -> Result<Measurements, String> {
+        let p = &self.vars.plant;
+        let named = [
+            ("roll", p.roll), ("pitch", p.pitch), ("yaw", p.yaw), ("p", p.p), ("q", p.q), ("r", p.r), ("dynamic_pressure", p.dynamic_pressure),
+            ("thrust", p.thrust), ("x_cg", p.x_cg), ("x_cp", p.x_cp), ("inertia_lateral", p.inertia_lateral), ("alpha", p.alpha), ("beta", p.beta),
+        ];
+        let bad: Vec<&str> = named.iter().filter(|(_, v)| !io.real(*v).is_finite()).map(|(n, _)| *n).collect();
+        if !bad.is_empty() {
+            return Err(format!("non-finite inputs: {}", bad.join(", ")));
+        }
+        if !(io.real(p.inertia_lateral) > 0.0) {
+            return Err(format!("inertia_lateral = {} kg m² must be positive", io.real(p.inertia_lateral)));
+        }
+        Ok(Measurements {
+            roll: io.real(p.roll),
+            pitch: io.real(p.pitch),
+            yaw: io.real(p.yaw),
+            rates: Vector3::new(io.real(p.p), io.real(p.q), io.real(p.r)),
+            flight: FlightCondition { q: io.real(p.dynamic_pressure), thrust: io.real(p.thrust), x_cg: io.real(p.x_cg), alpha: io.real(p.alpha), beta: io.real(p.beta) },
+            j_lateral: io.real(p.inertia_lateral),
+            x_cp: io.real(p.x_cp),
+        })
+    }
+
+    fn landed(&self, io: &Store) -> bool {
+        io.boolean(self.vars.plant.touchdown) || io.integer(self.vars.guidance.phase) == 7
+    }
+
+    fn write_outputs(&self, io: &mut Store) {
+        let o = &self.vars.outputs;
+        let out = self.last.unwrap_or(law::Output { allocation: Allocation::default(), error: Vector3::zeros(), moment: [0.0; 2], gains: law::Gains { omega: 0.0, a_max: 0.0 } });
+        let c = &out.allocation.commands;
+        for i in 0..2 {
+            io.set_real(o.tvc[i], c.tvc[i]);
+            io.set_real(o.rcs[i], c.rcs[i]);
+            io.set_real(o.moment_cmd[i], out.moment[i]);
+            io.set_real(o.moment_alloc[i], out.allocation.moment[i]);
+        }
+        for i in 0..4 {
+            io.set_real(o.fins[i], c.fins[i]);
+        }
+        io.set_real(o.error, out.error.norm());
+        io.set_real(o.error_yz[0], out.error.y);
+        io.set_real(o.error_yz[1], out.error.z);
+        io.set_boolean(o.sat_tvc, out.allocation.saturated_tvc);
+        io.set_boolean(o.sat_fins, out.allocation.saturated_fins);
+        io.set_boolean(o.sat_rcs, out.allocation.saturated_rcs);
+        io.set_real(o.bandwidth, out.gains.omega);
+    }
+}
+
+impl Model for RlvControl {
+    type Vars = Vars;
+
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_identifier: "RlvControl",
+            model_name: "RlvControl",
+            description: "Attitude control and control allocation (TVC, fins, cold-gas thrusters) of a reusable launcher first stage: flies the RlvPlant's closed-attitude mode on RlvGuidance's attitude references",
+            author: "RLV benchmark team",
+            version: env!("CARGO_PKG_VERSION"),
+            step_size: 0.01,
+            start_time: 0.0,
+            stop_time: 450.0,
+            can_handle_variable_communication_step_size: true,
+            log_categories: &[("logControl", "Saturation onsets and ends, phase changes, bad inputs")],
+            documentation: include_str!("../doc/control.html").into(),
+        }
+    }
+
+    fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
+        Ok(Vars { guidance: declare_guidance(d)?, plant: declare_plant(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)? })
+    }
+
+    fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
+        Ok(RlvControl { vars: vars.clone(), settings: Settings::default(), controller: Controller::default(), last: None, configured: false })
+    }
+
+    fn exit_initialization(&mut self, io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
+        self.configure(io)?;
+        self.controller = Controller::default();
+        self.last = None;
+        let r = self.reference(io);
+        let d = law::pointing::body_axis(r.pitch, r.yaw);
+        self.controller.previous_reference = Some([d.x, d.y, d.z]);
+        self.write_outputs(io);
+        Ok(())
+    }
+
+    fn do_step(&mut self, io: &mut Store, t: f64, h: f64, log: &Logger) -> StepResult {
+        if !self.configured {
+            if let Err(e) = self.configure(io) {
+                return StepResult::Error(format!("restored parameters are inconsistent: {e}"));
+            }
+        }
+        if self.landed(io) {
+            if self.last.is_some() {
+                log.category("logControl", Status::Ok, &format!("t = {t:.2} s: landed, actuators to neutral"));
+            }
+            self.controller = Controller::default();
+            self.last = None;
+            self.write_outputs(io);
+            return StepResult::Ok;
+        }
+        let m = match self.measurements(io) {
+            Ok(m) => m,
+            Err(e) => return StepResult::Discard { message: format!("t = {t}: {e}; commands held"), last_successful_time: t },
+        };
+        let before = self.last.map(|o| (o.allocation.saturated_tvc, o.allocation.saturated_fins, o.allocation.saturated_rcs));
+        let out = self.controller.step(&self.settings, &self.reference(io), &m, h);
+        let now = (out.allocation.saturated_tvc, out.allocation.saturated_fins, out.allocation.saturated_rcs);
+        if before.is_some_and(|b| b != now) {
+            log.category("logControl", Status::Ok, &format!("t = {t:.2} s: saturated TVC {}, fins {}, cold gas {} (error {:.2}°)", now.0, now.1, now.2, out.error.norm().to_degrees()));
+        }
+        if !(out.moment.iter().all(|x| x.is_finite()) && out.allocation.moment.iter().all(|x| x.is_finite())) {
+            return StepResult::Discard { message: format!("t = {t}: the control law produced a non-finite moment"), last_successful_time: t };
+        }
+        self.last = Some(out);
+        self.write_outputs(io);
+        StepResult::Ok
+    }
+
+    fn save_state(&self, w: &mut StateWriter) {
+        w.f64s(&self.controller.integral);
+        w.bool(self.controller.previous_reference.is_some());
+        w.f64s(&self.controller.previous_reference.unwrap_or([0.0; 3]));
+        w.bool(self.last.is_some());
+        if let Some(o) = &self.last {
+            let a = &o.allocation;
+            w.f64s(&[a.commands.tvc[0], a.commands.tvc[1], a.commands.fins[0], a.commands.fins[1], a.commands.fins[2], a.commands.fins[3], a.commands.rcs[0], a.commands.rcs[1]]);
+            w.f64s(&[a.moment[0], a.moment[1], o.error.y, o.error.z, o.moment[0], o.moment[1], o.gains.omega, o.gains.a_max]);
+            w.bool(a.saturated_tvc);
+            w.bool(a.saturated_fins);
+            w.bool(a.saturated_rcs);
+        }
+    }
+
+    fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
+        let integral = r.f64s_exact(2)?;
+        let has_ref = r.bool()?;
+        let reference = r.f64s_exact(3)?;
+        let last = if r.bool()? {
+            let c = r.f64s_exact(8)?;
+            let x = r.f64s_exact(8)?;
+            let (st, sf, sr) = (r.bool()?, r.bool()?, r.bool()?);
+            let within = c[..2].iter().all(|b| b.abs() <= TVC_MAX) && c[2..6].iter().all(|b| b.abs() <= FIN_MAX) && c[6..].iter().all(|b| b.abs() <= 1.0);
+            if !within || !x.iter().all(|v| v.is_finite()) {
+                return Err(StateError("actuator commands in state are out of range or not finite".into()));
+            }
+            let commands = crate::allocation::ActuatorCommands { tvc: [c[0], c[1]], fins: [c[2], c[3], c[4], c[5]], rcs: [c[6], c[7]] };
+            Some(law::Output {
+                allocation: Allocation { commands, moment: [x[0], x[1]], saturated_tvc: st, saturated_fins: sf, saturated_rcs: sr },
+                error: Vector3::new(0.0, x[2], x[3]),
+                moment: [x[4], x[5]],
+                gains: law::Gains { omega: x[6], a_max: x[7] },
+            })
+        } else {
+            None
+        };
+        if !integral.iter().chain(reference.iter()).all(|v| v.is_finite()) {
+            return Err(StateError("non-finite controller state".into()));
+        }
+        if has_ref && (reference.iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs() > 1e-6 {
+            return Err(StateError("the reference axis in state is not a unit vector".into()));
+        }
+        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]) };
+        self.last = last;
+        self.configured = false;
+        Ok(())
+    }
+}
