@@ -109,6 +109,9 @@ pub struct RobustnessParameters {
     pub boostback_closed_loop: BooleanVar,
     /// The plant's specific force in RP axes (`rp.fx`, `rp.fy`, `rp.fz`, crate::drag_estimate).
     pub specific_force: [RealVar; 3],
+    /// The attitude loop's response time and the first flip's direction (issue #13; declared last).
+    pub gui_attitude_tau: RealVar,
+    pub flip1_direction: IntegerVar,
 }
 
 /// A fixed Boolean parameter (a guidance switch).
@@ -126,6 +129,8 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
             d.add_input("rp.fy", 0.0, "m/s2", "specific force along the RP y axis (accelerometer, for the drag estimate)")?,
             d.add_input("rp.fz", 0.0, "m/s2", "specific force along the RP z axis (accelerometer, for the drag estimate)")?,
         ],
+        gui_attitude_tau: d.real_var(d.parameter("gui.attitude_tau").start(sc::GUI_ATTITUDE_TAU_S).unit("s").range(0.0, 10.0).describe("response time of the attitude loop that realises the commands: 0 = perfect attitude (the paper's); > 0 (closed attitude, RlvControl: 0.4 s) slows the terminal descent's horizontal loops by 1 + 3 K_V τ and sizes its thrust on the measured body axis (inputs roll, pitch, yaw)"))?,
+        flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 1.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation)"))?,
     })
 }
 
@@ -284,6 +289,7 @@ impl RlvGuidance {
             boostback_yaw: deg(p.boostback_yaw),
             boostback_closed_loop: io.boolean(self.vars.robustness.boostback_closed_loop),
             h_s: io.real(p.h_s),
+            flip1_with_the_air: io.integer(self.vars.robustness.flip1_direction) == 1,
         };
         let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
         if t_min >= t_max {
@@ -305,6 +311,7 @@ impl RlvGuidance {
             warm_start: io.boolean(p.gui_warm_start),
             adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
             wind: self.wind.wind,
+            attitude_tau: io.real(self.vars.robustness.gui_attitude_tau),
             ..Settings::default()
         };
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
@@ -360,6 +367,12 @@ impl RlvGuidance {
             let model = model_drag(self.settings.pad_alt + nav.r[2].max(0.0), speed, nav.mass);
             self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
             self.settings.drag_scale = self.drag.scale;
+        }
+        if self.settings.attitude_tau > 0.0 {
+            // the measured body axis (eq. 3's i_B in LP), in RP axes
+            let (p, y) = (air.pitch, air.yaw);
+            let b_lp = [p.cos() * y.cos(), p.cos() * y.sin(), p.sin()];
+            self.settings.body_axis = Some(onboard::apply_transposed(&self.c_lr, &b_lp));
         }
         if t >= self.next_solve - 1e-9 {
             let rate = io.real(self.vars.parameters.gui_rate);
@@ -462,7 +475,7 @@ impl Model for RlvGuidance {
         Ok(RlvGuidance {
             vars: vars.clone(),
             settings: Settings::default(),
-            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0 },
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false },
             c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             seq,
             descendo: Descendo::default(),
@@ -536,6 +549,7 @@ impl Model for RlvGuidance {
         w.f64(self.descendo.t_f_shift);
         w.f64(self.drag.scale);
         w.bool(self.drag.initialised);
+        w.f64(self.seq.flip_sign);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -573,6 +587,10 @@ impl Model for RlvGuidance {
         let t_f_shift = r.f64()?;
         let drag_scale = r.f64()?;
         let drag_initialised = r.bool()?;
+        let flip_sign = r.f64()?;
+        if flip_sign != 1.0 && flip_sign != -1.0 {
+            return Err(StateError(format!("flip direction {flip_sign} in state is not ±1")));
+        }
         if !(SCALE_MIN..=SCALE_MAX).contains(&drag_scale) && drag_scale != 1.0 {
             return Err(StateError(format!("drag scale {drag_scale} in state is outside [{SCALE_MIN}, {SCALE_MAX}]")));
         }
@@ -583,7 +601,7 @@ impl Model for RlvGuidance {
             return Err(StateError("non-finite guidance state".into()));
         }
         self.wind = WindEstimate { wind: [wind[0], wind[1], wind[2]], initialised: wind_initialised };
-        self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1] };
+        self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1], flip_sign };
         self.command = Command { thrust: f[2], roll: f[3], pitch: f[4], yaw: f[5], separation };
         self.next_solve = f[6];
         self.h_last = f[7];

@@ -186,3 +186,8 @@ pub fn rotation_between(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
 pub fn apply(c: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
     std::array::from_fn(|i| (0..3).map(|j| c[i][j] * v[j]).sum())
 }
+
+/// Cᵀ v: the inverse of [`apply`] for a rotation C.
+pub fn apply_transposed(c: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| (0..3).map(|j| c[j][i] * v[j]).sum())
+}

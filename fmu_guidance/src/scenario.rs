@@ -44,6 +44,12 @@ pub const GUI_ADAPT_T_F: bool = true;
 /// upright cap of the last half metre cuts, and that landing is at the precision edge whatever
 /// the model. Until that terminal phase is robust the nominal keeps the paper's model.
 pub const GUI_DRAG_ESTIMATION: bool = false;
+/// Response time of the attitude loop the commands go through [s] (`gui.attitude_tau`). 0: perfect
+/// attitude, the paper's assumption and the plant's attitude_mode 0. With the plant's closed
+/// attitude (RlvControl, whose bandwidth is 2–3 rad/s at the landing) the 6-DoF scenarios set
+/// it to 0.4 s: the terminal law's horizontal loops are slowed below the attitude loop's, and its
+/// thrust is sized on the measured body axis (descendo::command, issue #13).
+pub const GUI_ATTITUDE_TAU_S: f64 = 0.0;
 /// Planned thrust bounds [N]. DESIGN.md §6.
 pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;
@@ -67,6 +73,9 @@ pub const BOOSTBACK_CLOSED_LOOP: bool = false;
 /// Flip rates [deg/s]. spec/plant.md §7 ([OWN]: 15 and 2 deg/s).
 pub const FLIP1_RATE_DEG_S: f64 = 15.0;
 pub const FLIP2_RATE_DEG_S: f64 = 2.0;
+/// The flip after separation: 0 nose up (the paper's), 1 the way the air turns the stage
+/// (phases::Profile::flip1_with_the_air; the 6-DoF scenarios' choice, issue #13).
+pub const FLIP1_DIRECTION: i32 = 0;
 /// MECO and separation times [s]. spec/plant.md §8.
 pub const MECO_TIME_S: f64 = 110.0;
 pub const SEPARATION_TIME_S: f64 = 112.0;

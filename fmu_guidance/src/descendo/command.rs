@@ -123,6 +123,33 @@ fn braking_envelope(s: &Settings, nav: &Nav) -> f64 {
     (2.0 * braking_deceleration(s, nav.mass) * nav.r[2].max(0.0)).sqrt()
 }
 
+/// The terminal law's horizontal velocity gain [1/s] and position time constant [s]: K_V and τ_p,
+/// each slowed by the factor 1 + 3 K_V τ_a for an attitude loop of response time τ_a
+/// (`Settings::attitude_tau`), so the velocity loop stays a factor three below the attitude loop
+/// that tilts the thrust for it, and the position loop below the velocity loop (perfect attitude:
+/// unchanged). Seen without: a stage in closed attitude hovering 10 m up with its attitude
+/// swinging ±20° at 0.5 Hz, the commanded tilt reversing every second.
+pub fn terminal_horizontal_gains(s: &Settings) -> (f64, f64) {
+    let slow = 1.0 + 3.0 * TERMINAL_KV * s.attitude_tau.max(0.0);
+    (TERMINAL_KV / slow, TERMINAL_POSITION_TAU_S * slow)
+}
+
+/// The thrust [N] that realises the terminal law's acceleration `a` [m/s², RP frame]: m |a|, or,
+/// where the body axis is measured (closed attitude), the thrust whose vertical part along that
+/// axis is m a_z (the axis lags the command; sized on |a| a tilted stage would sink or climb off
+/// the law's envelope: seen hovering with 20° of tilt error), the axis taken at most 30° from the
+/// vertical for the sizing.
+pub fn terminal_thrust(s: &Settings, nav: &Nav, a: &[f64; 3]) -> f64 {
+    match s.body_axis {
+        Some(b) if s.attitude_tau > 0.0 => nav.mass * a[2] / b[2].max(TERMINAL_SIZING_TILT_MAX.cos()),
+        _ => nav.mass * norm(a),
+    }
+}
+
+/// The largest tilt of the measured axis the terminal thrust is sized on [rad] (assumed: 30°,
+/// beyond which 1/cos grows fast and the stage is tumbling, not tilting).
+pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
+
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
 /// velocity towards −r_h/τ_p capped at TERMINAL_VH_PER_M · h, gravity and the onboard
@@ -142,10 +169,11 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
     let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
     let v_ref_max = TERMINAL_VH_PER_M * h;
-    let v_ref_scale = if r_h / TERMINAL_POSITION_TAU_S > v_ref_max { v_ref_max / (r_h / TERMINAL_POSITION_TAU_S) } else { 1.0 };
-    let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / TERMINAL_POSITION_TAU_S * v_ref_scale);
+    let (kv, position_tau) = terminal_horizontal_gains(s);
+    let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
+    let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
     let d = super::guidance::drag_acceleration(s, &nav.r, &nav.v, nav.mass);
-    let a: [f64; 3] = [TERMINAL_KV * (v_ref[0] - nav.v[0]) - d[0], TERMINAL_KV * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
+    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0], kv * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
     let side = a[0].hypot(a[1]);
     let side_max = a[2] * TERMINAL_TILT_MAX.tan();
     let k = if side > side_max { side_max / side } else { 1.0 };
@@ -186,7 +214,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             if a[2] <= 0.0 && !ignition_logic {
                 return coast_command(s, c_lr, previous, s.thrust_min, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v));
             }
-            let wanted = nav.mass * norm(&a);
+            let wanted = terminal_thrust(s, nav, &a);
             // An engine that cannot throttle below the law's thrust would climb away: it is cut
             // (the plan is exhausted at the pad; seen: a 60 kN stage stopped 4 cm above the pad,
             // at t_f, and climbed back on its minimum thrust).
@@ -253,7 +281,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
         // law, steering towards the pad within its tilt limit (never a crash for want of a plan).
         None if !ignition_logic && must_brake(s, nav) => {
             let a = terminal_acceleration(s, nav);
-            let thrust = (nav.mass * norm(&a)).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
+            let thrust = terminal_thrust(s, nav, &a).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
             burn_command(c_lr, previous, thrust, a, nav.r[2])
         }
         None => Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)) },
@@ -435,5 +463,36 @@ mod tests {
         let (low, high) = (at(20.0, 2.0), at(5.0, 40.0));
         assert!((low[0] + TERMINAL_KV * TERMINAL_VH_PER_M * 2.0).abs() < 1e-9, "{low:?}");
         assert!((high[0] + TERMINAL_KV * 5.0 / TERMINAL_POSITION_TAU_S).abs() < 1e-9, "{high:?}");
+    }
+
+    /// In closed attitude (τ_a = 0.4 s) the horizontal loops are slowed by 1 + 3 K_V τ_a = 3.4:
+    /// 40 m up and 5 m off at rest the law asks for K_V/3.4 · 5 m/(3.4 τ_p); perfect attitude is
+    /// unchanged.
+    #[test]
+    fn an_attitude_lag_slows_the_terminal_horizontal_loops() {
+        let perfect = Settings::default();
+        assert_eq!(terminal_horizontal_gains(&perfect), (TERMINAL_KV, TERMINAL_POSITION_TAU_S));
+        let s = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let slow = 1.0 + 3.0 * TERMINAL_KV * 0.4;
+        let (kv, tau) = terminal_horizontal_gains(&s);
+        assert!((kv - TERMINAL_KV / slow).abs() < 1e-12 && (tau - TERMINAL_POSITION_TAU_S * slow).abs() < 1e-12);
+        let a = terminal_acceleration(&s, &Nav { t: 0.0, r: [5.0, 0.0, 40.0], v: [0.0, 0.0, -40.0 / s.sink_tau], mass: 4600.0 });
+        assert!((a[0] + kv * 5.0 / tau).abs() < 1e-9, "{a:?}");
+    }
+
+    /// The terminal thrust on a measured axis tilted 20° from the vertical: m a_z / cos 20°, so
+    /// the vertical part is the law's; past 30° it is sized at 30°; without an axis m |a|.
+    #[test]
+    fn the_terminal_thrust_is_sized_on_the_measured_axis() {
+        let nav = Nav { t: 0.0, r: [0.0, 0.0, 10.0], v: [0.0; 3], mass: 4600.0 };
+        let a = [1.0, 0.0, 9.0];
+        let t = 20f64.to_radians();
+        let s = Settings { attitude_tau: 0.4, body_axis: Some([t.sin(), 0.0, t.cos()]), ..Settings::default() };
+        assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / t.cos()).abs() < 1e-6);
+        let t = 50f64.to_radians();
+        let s = Settings { body_axis: Some([t.sin(), 0.0, t.cos()]), ..s };
+        assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / TERMINAL_SIZING_TILT_MAX.cos()).abs() < 1e-6);
+        let perfect = Settings { attitude_tau: 0.0, ..s };
+        assert!((terminal_thrust(&perfect, &nav, &a) - 4600.0 * norm(&a)).abs() < 1e-9);
     }
 }

@@ -85,6 +85,12 @@ pub struct Settings {
     /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
     /// (`command::terminal_acceleration`).
     pub sink_tau: f64,
+    /// Response time of the attitude loop that realises the commands [s] (`gui.attitude_tau`):
+    /// 0 for perfect attitude (the paper's), the closed-attitude controller's ≈ 1/ω otherwise.
+    pub attitude_tau: f64,
+    /// The body axis as measured (RP frame, unit), where the attitude is not perfect
+    /// (attitude_tau > 0): the direction the thrust actually has.
+    pub body_axis: Option<[f64; 3]>,
 }
 
 impl Default for Settings {
@@ -122,6 +128,8 @@ impl Default for Settings {
             drag_scale: 1.0,
             adapt_t_f: sc::GUI_ADAPT_T_F,
             sink_tau: super::command::SINK_TAU_S,
+            attitude_tau: sc::GUI_ATTITUDE_TAU_S,
+            body_axis: None,
         }
     }
 }

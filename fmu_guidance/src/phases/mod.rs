@@ -64,6 +64,13 @@ pub struct Profile {
     /// ends at the latest after BOOSTBACK_MAX_DURATION_FACTOR × boostback_duration.
     pub boostback_closed_loop: bool,
     pub h_s: f64,
+    /// Flip after separation the way the air turns the stage (`flip1.direction` = 1): nose
+    /// down when the body axis is below the flight path at separation, up otherwise. Nose first
+    /// the separated stage is statically unstable (CP 10 m above the base, CG at 4.5 m) and at
+    /// the separation's 1.5 kPa its fins cannot hold it beyond ≈ 10° of incidence, so in closed
+    /// attitude it turns that way whatever is commanded (seen: a nose-up flip commanded, the
+    /// stage tumbling nose down at 100°/s). false: always nose up (the paper's, perfect attitude).
+    pub flip1_with_the_air: bool,
 }
 
 impl Profile {
@@ -91,6 +98,8 @@ pub struct Sequencer {
     pub phase_start: f64,
     /// Pitch at the start of the current flip [rad].
     pub flip_from: f64,
+    /// Direction of the flip after separation: +1 nose up (pitch rising), −1 nose down.
+    pub flip_sign: f64,
 }
 
 /// The retrograde pitch θ_retro = atan2(−v_z, −v_x) of the LP-frame velocity (α_eff = 180°),
@@ -108,13 +117,23 @@ pub fn retrograde_pitch(v_lp: [f64; 3], near: f64) -> f64 {
 
 impl Sequencer {
     pub fn new(phase: Phase, t: f64) -> Sequencer {
-        Sequencer { phase, phase_start: t, flip_from: ascent::pitch(t.min(110.0)) }
+        Sequencer { phase, phase_start: t, flip_from: ascent::pitch(t.min(110.0)), flip_sign: 1.0 }
     }
 
     fn enter(&mut self, phase: Phase, t: f64, log: &mut Vec<String>, why: String) {
         log.push(format!("phase {} → {} at t = {t:.3} s: {why}", self.phase as i32, phase as i32));
         self.phase = phase;
         self.phase_start = t;
+    }
+
+    /// The pitch the flip after separation ends at, on its side of the circle: the boostback
+    /// attitude (RTLS) or retrograde (DRL), half a turn from the start in the flip's direction.
+    fn flip_target(&self, p: &Profile, v_lp: [f64; 3]) -> f64 {
+        match p.mission {
+            Mission::Rtls if self.flip_sign > 0.0 => p.boostback_pitch,
+            Mission::Rtls => p.boostback_pitch - 2.0 * PI,
+            Mission::Drl => retrograde_pitch(v_lp, self.flip_from + self.flip_sign * PI),
+        }
     }
 
     /// End the boostback at `t` (the closed-loop cut-off, or the burn's duration): the second
@@ -139,16 +158,16 @@ impl Sequencer {
                 Phase::Ascent if t_cmd >= p.meco => self.enter(Phase::CoastToSeparation, p.meco, log, "MECO".into()),
                 Phase::CoastToSeparation if t_cmd >= p.separation => {
                     self.flip_from = ascent::pitch(p.meco);
-                    self.enter(Phase::Flip, p.separation, log, "separation: upper stages released".into());
+                    let flight_path = v_lp[2].atan2(v_lp[0].hypot(v_lp[1]));
+                    self.flip_sign = if p.flip1_with_the_air && self.flip_from < flight_path { -1.0 } else { 1.0 };
+                    let how = if self.flip_sign < 0.0 { format!(", flip nose down (θ {:.1}° below the flight path's {:.1}°)", self.flip_from.to_degrees(), flight_path.to_degrees()) } else { String::new() };
+                    self.enter(Phase::Flip, p.separation, log, format!("separation: upper stages released{how}"));
                 }
                 Phase::Flip => {
-                    let target = match p.mission {
-                        Mission::Rtls => p.boostback_pitch,
-                        Mission::Drl => retrograde_pitch(v_lp, self.flip_from + PI),
-                    };
-                    let theta = self.flip_from + p.flip1_rate * (t_cmd - self.phase_start);
-                    if theta >= target {
-                        let t_end = self.phase_start + (target - self.flip_from) / p.flip1_rate;
+                    let target = self.flip_target(p, v_lp);
+                    let theta = self.flip_from + self.flip_sign * p.flip1_rate * (t_cmd - self.phase_start);
+                    if self.flip_sign * (theta - target) >= 0.0 {
+                        let t_end = self.phase_start + (target - self.flip_from) / (self.flip_sign * p.flip1_rate);
                         match p.mission {
                             Mission::Rtls => self.enter(Phase::Boostback, t_end, log, format!("flip complete (θ = {:.1}°), boostback ignition", target.to_degrees())),
                             Mission::Drl => self.enter(Phase::BallisticCoast, t_end, log, "flip to retrograde complete".into()),
@@ -178,11 +197,9 @@ impl Sequencer {
             Phase::Ascent => Some(Command { thrust: ascent::thrust(t_cmd), roll: PI, pitch: ascent::pitch(t_cmd), yaw: 0.0, separation: false }),
             Phase::CoastToSeparation => Some(Command { pitch: ascent::pitch(p.meco), separation: false, ..hold }),
             Phase::Flip => {
-                let target = match p.mission {
-                    Mission::Rtls => p.boostback_pitch,
-                    Mission::Drl => retrograde_pitch(v_lp, self.flip_from + PI),
-                };
-                Some(Command { pitch: (self.flip_from + p.flip1_rate * (t_cmd - self.phase_start)).min(target), ..hold })
+                let target = self.flip_target(p, v_lp);
+                let theta = self.flip_from + self.flip_sign * p.flip1_rate * (t_cmd - self.phase_start);
+                Some(Command { pitch: if self.flip_sign > 0.0 { theta.min(target) } else { theta.max(target) }, ..hold })
             }
             Phase::Boostback => Some(Command { thrust: p.boostback_thrust, pitch: p.boostback_pitch, yaw: p.boostback_yaw, ..hold }),
             Phase::SecondFlip => {
@@ -193,5 +210,63 @@ impl Sequencer {
             Phase::RecoveryBurn => None,
             Phase::Landed => Some(Command { thrust: 0.0, ..hold }),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn profile(mission: Mission, with_the_air: bool) -> Profile {
+        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air }
+    }
+
+    /// Fly the sequencer from MECO to the end of the first flip at 0.01 s with a fixed LP velocity;
+    /// (the pitch commands, the phase after the flip).
+    fn flip(p: &Profile, v_lp: [f64; 3]) -> (Vec<f64>, Phase) {
+        let mut s = Sequencer::new(Phase::CoastToSeparation, 110.0);
+        let mut pitch = Vec::new();
+        let mut last = ascent::pitch(110.0);
+        for k in 0..2500 {
+            let t = 110.0 + 0.01 * k as f64;
+            let c = s.update(p, t, t + 0.005, v_lp, 50e3, false, last, &mut Vec::new()).unwrap();
+            last = c.pitch;
+            if s.phase == Phase::Flip {
+                pitch.push(c.pitch);
+            } else if !pitch.is_empty() {
+                return (pitch, s.phase);
+            }
+        }
+        panic!("the flip did not end");
+    }
+
+    #[test]
+    fn the_flip_turns_the_way_of_the_air_when_asked() {
+        let theta = ascent::pitch(110.0);
+        // the flight path 5° above the axis: with the air the nose goes down, to −180° ≡ 180°
+        let gamma = theta + 5f64.to_radians();
+        let v = [1600.0 * gamma.cos(), 0.0, 1600.0 * gamma.sin()];
+        let (down, next) = flip(&profile(Mission::Rtls, true), v);
+        assert_eq!(next, Phase::Boostback);
+        assert!(down.windows(2).all(|w| w[1] <= w[0]));
+        // the last command before the boostback is within one step's 0.15° of the target
+        assert!((down.last().unwrap() + PI).abs() < 3e-3, "{}", down.last().unwrap());
+        // (θ + 180°) / 15°/s of nose-down flip against (180° − θ) / 15°/s up
+        let (up, _) = flip(&profile(Mission::Rtls, false), v);
+        assert!(up.windows(2).all(|w| w[1] >= w[0]) && (up.last().unwrap() - PI).abs() < 3e-3);
+        let want = (PI + theta) / (PI - theta);
+        assert!(((down.len() as f64 / up.len() as f64) - want).abs() < 0.02, "{} vs {want}", down.len() as f64 / up.len() as f64);
+        // the axis above the flight path: nose up either way
+        let gamma = theta - 5f64.to_radians();
+        let v = [1600.0 * gamma.cos(), 0.0, 1600.0 * gamma.sin()];
+        let (up2, _) = flip(&profile(Mission::Rtls, true), v);
+        assert_eq!(up2, up);
+        // DRL: retrograde on the nose-down side, one turn below the nose-up one
+        let gamma = theta + 5f64.to_radians();
+        let v = [1600.0 * gamma.cos(), 0.0, 1600.0 * gamma.sin()];
+        let (down, next) = flip(&profile(Mission::Drl, true), v);
+        let (up, _) = flip(&profile(Mission::Drl, false), v);
+        assert_eq!(next, Phase::BallisticCoast);
+        assert!((up.last().unwrap() - down.last().unwrap() - 2.0 * PI).abs() < 6e-3);
     }
 }
