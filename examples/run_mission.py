@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
-"""Fly a recovery mission closed-loop: RlvPlant + RlvGuidance through fmpy.
+"""Fly a recovery mission closed-loop: RlvPlant + RlvGuidance (+ RlvControl) through fmpy.
 
     python examples/run_mission.py examples/scenarios/rtls.json [--out out/rtls] [--step 0.01]
 
-Writes <out>/history.csv (every plant and guidance output at every communication point),
-<out>/report.json, <out>/trajectory.png and <out>/fmu.log (both FMUs' log: phase changes, every
-guidance solve, each rejected plan and why), and prints the mission report. Exit status: 0 landed
+The scenario's "fmus" lists the FMUs (default plant and guidance; "control" adds RlvControl for
+the plant's closed-attitude mode). Writes <out>/history.csv (every output of every FMU at every
+communication point), <out>/report.json, <out>/trajectory.png (and <out>/actuators.png in closed
+attitude) and <out>/fmu.log (the FMUs' log: phase changes, every guidance solve, each rejected
+plan and why), and prints the mission report. Exit status: 0 landed
 within the DESIGN.md §8 criteria, 2 bad scenario or missing FMU, 3 an FMU call failed, 4 not landed
 within the criteria.
 """
@@ -170,7 +172,31 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
     }
     r["criteria_failures"] = touchdown_failures(r["touchdown"])
     r["success_failures"] = criteria_failures(r["touchdown"], SUCCESS)
+    if "control.att.error" in rows[0]:
+        r["attitude_control"] = attitude_report(rows, touchdown)
     return r
+
+
+RCS_THRUST_N = 400.0  # cold-gas thruster force T̄_thr (the paper's §2.5, spec/plant.md §4)
+ACTUATORS = {"tvc": "control.sat.tvc", "fins": "control.sat.fins", "cold gas": "control.sat.rcs"}
+
+
+def attitude_report(rows: list[dict], touchdown: dict | None) -> dict:
+    """Closed attitude (RlvControl in the loop): the pointing error per phase (max and RMS, from
+    the controller's att.error output, up to touchdown), the time each actuator spent at a
+    position limit, and the cold-gas use (impulse ∫ T̄ (|β_y| + |β_z|) dt, spec/plant.md §4's
+    400 N per axis)."""
+    end = rows.index(touchdown) if touchdown else len(rows) - 1
+    flown = rows[1:end + 1]
+    per_phase = {}
+    for ph, name in enumerate(PHASES):
+        errs = [math.degrees(x["control.att.error"]) for x in flown if int(x["guidance.phase"]) == ph]
+        if errs:
+            per_phase[name] = {"max_deg": max(errs), "rms_deg": math.sqrt(sum(e * e for e in errs) / len(errs)), "duration_s": len(errs) * (rows[1]["time"] - rows[0]["time"])}
+    dt = [b["time"] - a["time"] for a, b in zip(rows[:end], rows[1:end + 1])]
+    saturated = {k: sum(d for d, x in zip(dt, flown) if x[v]) for k, v in ACTUATORS.items()}
+    impulse = sum(d * RCS_THRUST_N * (abs(x["control.rcs_y"]) + abs(x["control.rcs_z"])) for d, x in zip(dt, flown))
+    return {"error_by_phase": per_phase, "saturated_s": saturated, "cold_gas_impulse_N_s": impulse}
 
 
 def print_report(r: dict):
@@ -200,6 +226,11 @@ def print_report(r: dict):
     if g["median_step_solve_time_s"] is not None:
         print(f"guidance: {g['steps']} steps, {g['solves']} SOCPs, {g['failed_or_rejected_steps']} steps failed or rejected, "
               f"step solve time median {g['median_step_solve_time_s'] * 1e3:.1f} ms, max {g['max_step_solve_time_s'] * 1e3:.1f} ms")
+    ac = r.get("attitude_control")
+    if ac:
+        print("attitude tracking (pointing error, max / RMS): " + ", ".join(f"{k} {v['max_deg']:.2f}° / {v['rms_deg']:.2f}°" for k, v in ac["error_by_phase"].items()))
+        print("actuators at a limit: " + ", ".join(f"{k} {v:.1f} s" for k, v in ac["saturated_s"].items())
+              + f"; cold-gas impulse {ac['cold_gas_impulse_N_s'] / 1e3:.1f} kN s")
     if r["criteria_failures"]:
         print("NOT within the DESIGN.md §8 touchdown criteria: " + "; ".join(r["criteria_failures"]))
     else:
@@ -263,6 +294,44 @@ def plot(rows: list[dict], path: Path):
         a.grid(True)
     fig.tight_layout()
     fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return True
+
+
+def plot_actuators(rows: list[dict], path: Path) -> bool:
+    """Closed attitude: the actuator commands, the pointing error and the commanded moments."""
+    if "control.tvc_y" not in rows[0]:
+        return False
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    t = [r["time"] for r in rows]
+    deg = lambda k: [math.degrees(r[k]) for r in rows]  # noqa: E731
+    fig, ax = plt.subplots(5, 1, figsize=(13, 15), sharex=True)
+    ax[0].plot(t, deg("control.att.error"), label="pointing error")
+    ax[0].set_ylabel("[deg]"); ax[0].set_yscale("symlog", linthresh=0.5); ax[0].set_title("attitude tracking")
+    for k in ("tvc_y", "tvc_z"):
+        ax[1].plot(t, deg(f"control.{k}"), label=k)
+    ax[1].set_ylabel("[deg]"); ax[1].set_title("TVC (limit ±6°)")
+    for k in ("fin_1", "fin_3"):
+        ax[2].plot(t, deg(f"control.{k}"), label=f"{k} ({'pitch' if k == 'fin_1' else 'yaw'} pair)")
+    ax[2].set_ylabel("[deg]"); ax[2].set_title("fins (limit ±20°)")
+    for k in ("rcs_y", "rcs_z"):
+        ax[3].plot(t, [r[f"control.{k}"] for r in rows], label=k)
+    ax[3].set_title("cold-gas thrusters (−1..1)")
+    for k in ("cmd_y", "cmd_z"):
+        ax[4].plot(t, [r[f"control.moment.{k}"] / 1e3 for r in rows], label=f"commanded {k[-1]}")
+        ax[4].plot(t, [r[f"control.moment.alloc_{k[-1]}"] / 1e3 for r in rows], "--", label=f"allocated {k[-1]}")
+    ax[4].set_ylabel("[kN m]"); ax[4].set_yscale("symlog", linthresh=1.0); ax[4].set_title("moments")
+    ax[4].set_xlabel("time [s]")
+    for a in ax:
+        a.grid(True)
+        a.legend(loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
     plt.close(fig)
     return True
 
@@ -363,6 +432,8 @@ def fly_and_write(scenario: dict, out: Path, fmu_dir: Path = FMU_DIR, quiet: boo
     written = [out / "history.csv", out / "report.json", out / "fmu.log"]
     if plot(f.rows, out / "trajectory.png"):
         written.append(out / "trajectory.png")
+    if plot_actuators(f.rows, out / "actuators.png"):
+        written.append(out / "actuators.png")
     if not quiet:
         print_report(r)
         print("\nwrote " + ", ".join(str(p) for p in written))

@@ -56,14 +56,17 @@ fn run() -> Result<(), String> {
     Ok(())
 }
 
-/// The RTLS and DRL systems (DESIGN.md §3): both FMUs, their connections and the values of
-/// examples/scenarios/{rtls,drl}.json.
+/// The systems of DESIGN.md §3: RTLS and DRL with plant and guidance, and in closed attitude
+/// with RlvControl too; the values of examples/scenarios/<file>.json.
 fn write_systems(out: &std::path::Path) -> Result<(), String> {
     let plant = description_of::<fmu_plant::RlvPlant>()?;
     let guidance = description_of::<fmu_guidance::RlvGuidance>()?;
-    for file in ["rtls", "drl"] {
+    let control = description_of::<fmu_control::RlvControl>()?;
+    let two = [("plant", &plant), ("guidance", &guidance)];
+    let three = [("plant", &plant), ("guidance", &guidance), ("control", &control)];
+    for (file, components) in [("rtls", &two[..]), ("drl", &two[..]), ("rtls_6dof", &three[..]), ("drl_6dof", &three[..])] {
         let sc = ssp::Scenario::read(&workspace_root().join("examples/scenarios").join(format!("{file}.json")))?;
-        let p = ssp::write_ssp(out, file, &plant, &guidance, &sc, out)?;
+        let p = ssp::write_ssp(out, file, components, &sc, out)?;
         println!("wrote {}", p.display());
     }
     Ok(())

@@ -1,7 +1,7 @@
-//! SSP 1.0 system files (DESIGN.md §3): `rtls.ssp` and `drl.ssp`, each a ZIP with
-//! SystemStructure.ssd at the root and both FMUs (and, where the scenario sets parameters, an
-//! .ssv parameter set) under resources/. The connections are name to name: every guidance output
-//! that is a plant input, and every plant output that is a guidance input.
+//! SSP 1.0 system files (DESIGN.md §3): `rtls.ssp` and `drl.ssp` (plant and guidance),
+//! `rtls_6dof.ssp` and `drl_6dof.ssp` (plus RlvControl), each a ZIP with SystemStructure.ssd at the
+//! root and the FMUs (and each component's .ssv parameter set) under resources/. The connections
+//! are name to name: every output of one component that is an input of the same name of another.
 
 use model_description::{BaseType, Causality, Description, docs::escape};
 use std::io::Write;
@@ -62,14 +62,19 @@ fn ssc_type(t: BaseType) -> &'static str {
     }
 }
 
+/// A component of a system: its instance name and its FMU's description.
+pub type Component<'a> = (&'static str, &'a Description);
+
 /// (from component, to component, variable, type) for every name-to-name connection.
-pub fn connections<'a>(plant: &'a Description, guidance: &'a Description) -> Vec<(&'static str, &'static str, &'a str, BaseType)> {
+pub fn connections<'a>(components: &[Component<'a>]) -> Vec<(&'static str, &'static str, &'a str, BaseType)> {
     let mut out = Vec::new();
-    for (src, dst, a, b) in [("guidance", "plant", guidance, plant), ("plant", "guidance", plant, guidance)] {
-        for v in a.variables.iter().filter(|v| v.causality == Causality::Output) {
-            if let Some(w) = b.by_name(&v.name) {
-                if w.causality == Causality::Input && w.base_type == v.base_type {
-                    out.push((src, dst, v.name.as_str(), v.base_type));
+    for &(src, a) in components {
+        for &(dst, b) in components.iter().filter(|(n, _)| *n != src) {
+            for v in a.variables.iter().filter(|v| v.causality == Causality::Output) {
+                if let Some(w) = b.by_name(&v.name) {
+                    if w.causality == Causality::Input && w.base_type == v.base_type {
+                        out.push((src, dst, v.name.as_str(), v.base_type));
+                    }
                 }
             }
         }
@@ -78,8 +83,8 @@ pub fn connections<'a>(plant: &'a Description, guidance: &'a Description) -> Vec
 }
 
 /// The SystemStructure.ssd text; `ssv` names each component's parameter file.
-pub fn ssd(plant: &Description, guidance: &Description, sc: &Scenario, ssv: &dyn Fn(&str) -> String) -> String {
-    let cons = connections(plant, guidance);
+pub fn ssd(components: &[Component], sc: &Scenario, ssv: &dyn Fn(&str) -> String) -> String {
+    let cons = connections(components);
     let mut x = String::new();
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     x.push_str(&format!(
@@ -87,14 +92,18 @@ pub fn ssd(plant: &Description, guidance: &Description, sc: &Scenario, ssv: &dyn
         escape(&sc.name)
     ));
     x.push_str("  <ssd:System name=\"root\">\n    <ssd:Elements>\n");
-    for (comp, d) in [("plant", plant), ("guidance", guidance)] {
+    for &(comp, d) in components {
         x.push_str(&format!(
             "      <ssd:Component name=\"{comp}\" source=\"resources/{}.fmu\" type=\"application/x-fmu-sharedlibrary\">\n        <ssd:Connectors>\n",
             d.info.model_identifier
         ));
+        // each connector once, although an output may feed several components
+        let mut seen = std::collections::BTreeSet::new();
         for (src, dst, name, t) in &cons {
             let kind = if *src == comp { "output" } else if *dst == comp { "input" } else { continue };
-            x.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/></ssd:Connector>\n", escape(name), ssc_type(*t)));
+            if seen.insert(*name) {
+                x.push_str(&format!("          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{}/></ssd:Connector>\n", escape(name), ssc_type(*t)));
+            }
         }
         x.push_str("        </ssd:Connectors>\n");
         x.push_str(&format!(
@@ -131,8 +140,8 @@ pub fn ssv(sc: &Scenario, params: &[(String, String, BaseType)]) -> String {
     x
 }
 
-/// Write `<out>/<file>.ssp` with both FMUs taken from `fmu_dir`.
-pub fn write_ssp(out: &Path, file: &str, plant: &Description, guidance: &Description, sc: &Scenario, fmu_dir: &Path) -> Result<PathBuf, String> {
+/// Write `<out>/<file>.ssp` with the components' FMUs taken from `fmu_dir`.
+pub fn write_ssp(out: &Path, file: &str, components: &[Component], sc: &Scenario, fmu_dir: &Path) -> Result<PathBuf, String> {
     let path = out.join(format!("{file}.ssp"));
     let f = std::fs::File::create(&path).map_err(|e| format!("creating {}: {e}", path.display()))?;
     let mut z = zip::ZipWriter::new(f);
@@ -145,12 +154,13 @@ pub fn write_ssp(out: &Path, file: &str, plant: &Description, guidance: &Descrip
         z.start_file(name, opts).map_err(|e| format!("{name}: {e}"))?;
         z.write_all(bytes).map_err(|e| format!("{name}: {e}"))
     };
-    add("SystemStructure.ssd", ssd(plant, guidance, sc, &ssv_name).as_bytes())?;
-    for (comp, d, other) in [("plant", plant, guidance), ("guidance", guidance, plant)] {
-        let params = sc.for_component(d, &[other])?;
+    add("SystemStructure.ssd", ssd(components, sc, &ssv_name).as_bytes())?;
+    for &(comp, d) in components {
+        let others: Vec<&Description> = components.iter().filter(|(n, _)| *n != comp).map(|(_, o)| *o).collect();
+        let params = sc.for_component(d, &others)?;
         add(&format!("resources/{}", ssv_name(comp)), ssv(sc, &params).as_bytes())?;
     }
-    for d in [plant, guidance] {
+    for &(_, d) in components {
         let fmu = fmu_dir.join(format!("{}.fmu", d.info.model_identifier));
         let bytes = std::fs::read(&fmu).map_err(|e| format!("reading {}: {e}", fmu.display()))?;
         add(&format!("resources/{}.fmu", d.info.model_identifier), &bytes)?;

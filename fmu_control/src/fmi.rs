@@ -186,6 +186,11 @@ pub struct RlvControl {
 }
 
 impl RlvControl {
+    /// The default communication step [s] (the design table is computed for it).
+    fn info_step() -> f64 {
+        0.01
+    }
+
     fn configure(&mut self, io: &Store) -> Result<(), String> {
         let p = &self.vars.parameters;
         let s = Settings {
@@ -273,12 +278,15 @@ impl Model for RlvControl {
             description: "Attitude control and control allocation (TVC, fins, cold-gas thrusters) of a reusable launcher first stage: flies the RlvPlant's closed-attitude mode on RlvGuidance's attitude references",
             author: "RLV benchmark team",
             version: env!("CARGO_PKG_VERSION"),
-            step_size: 0.01,
+            step_size: Self::info_step(),
             start_time: 0.0,
             stop_time: 450.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[("logControl", "Saturation onsets and ends, phase changes, bad inputs")],
-            documentation: include_str!("../doc/control.html").into(),
+            documentation: include_str!("../doc/control.html").replace(
+                "<!-- design table: written by fmu_control::attitude_control::design::design_table_html -->",
+                &law::design::design_table_html(&Settings::default(), Self::info_step()),
+            ),
         }
     }
 
@@ -381,5 +389,108 @@ impl Model for RlvControl {
         self.last = last;
         self.configured = false;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::adapter::{describe, start_store};
+
+    fn instance() -> (RlvControl, Store, Logger) {
+        let d = describe::<RlvControl>().unwrap();
+        let io = start_store(&d);
+        let log = Logger::silent(&[]);
+        let ctx = InstanceContext { instance_name: "c".into(), resource_dir: None, visible: false };
+        let mut m = RlvControl::instantiate(&ctx, &d.vars, &log).unwrap();
+        let mut io = io;
+        m.exit_initialization(&mut io, 0.0, &log).unwrap();
+        (m, io, log)
+    }
+
+    /// At the start values (the vehicle on the pad, the reference its attitude) nothing moves.
+    #[test]
+    fn start_values_command_nothing() {
+        let (mut m, mut io, log) = instance();
+        assert_eq!(m.do_step(&mut io, 0.0, 0.01, &log), StepResult::Ok);
+        let o = &m.vars.outputs;
+        for v in o.tvc.iter().chain(o.fins.iter()).chain(o.rcs.iter()) {
+            assert!(io.real(*v).abs() < 1e-9);
+        }
+    }
+
+    /// A boostback-like condition, the reference 2° above the body in pitch (roll π): the nozzle
+    /// deflects to give the moment about the body y axis that turns the axis towards it.
+    #[test]
+    fn a_pitch_error_deflects_the_nozzle_towards_the_reference() {
+        let (mut m, mut io, log) = instance();
+        let (p, g) = (m.vars.plant.clone(), m.vars.guidance.clone());
+        for (v, x) in [(p.thrust, 600e3), (p.x_cg, 4.49), (p.inertia_lateral, 7.6e4), (p.pitch, 1.2), (p.dynamic_pressure, 0.0), (g.pitch_cmd, 1.2 + 2f64.to_radians())] {
+            io.set_real(v, x);
+        }
+        assert_eq!(m.do_step(&mut io, 0.0, 0.01, &log), StepResult::Ok);
+        let e = io.real(m.vars.outputs.error_yz[0]);
+        let my = io.real(m.vars.outputs.moment_cmd[0]);
+        // the moment about y has the sign of the error about y (the rotation that closes it)
+        assert!(e.abs() > 1.9f64.to_radians() && my * e > 0.0, "error {e}, moment {my}");
+        let beta = io.real(m.vars.outputs.tvc[0]);
+        let got = crate::allocation::actuators::tvc_moment(600e3, 4.49, [beta, 0.0])[0];
+        assert!((got - io.real(m.vars.outputs.moment_alloc[0])).abs() < 1e-6 * got.abs().max(1.0) && got * my > 0.0);
+    }
+
+    #[test]
+    fn landed_sets_every_actuator_neutral() {
+        let (mut m, mut io, log) = instance();
+        let (p, g) = (m.vars.plant.clone(), m.vars.guidance.clone());
+        io.set_real(p.thrust, 600e3);
+        io.set_real(g.pitch_cmd, 1.0);
+        assert_eq!(m.do_step(&mut io, 0.0, 0.01, &log), StepResult::Ok);
+        assert!(io.real(m.vars.outputs.tvc[0]).abs() > 0.0);
+        io.set_integer(g.phase, 7);
+        assert_eq!(m.do_step(&mut io, 0.01, 0.01, &log), StepResult::Ok);
+        assert_eq!(io.real(m.vars.outputs.tvc[0]), 0.0);
+        assert_eq!(m.controller, Controller::default());
+    }
+
+    #[test]
+    fn an_impossible_inertia_discards_the_step_and_says_why() {
+        let (mut m, mut io, log) = instance();
+        io.set_real(m.vars.plant.inertia_lateral, -1.0);
+        match m.do_step(&mut io, 0.0, 0.01, &log) {
+            StepResult::Discard { message, .. } => assert!(message.contains("inertia_lateral"), "{message}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    fn saved(m: &RlvControl) -> Vec<u8> {
+        let mut w = StateWriter::new();
+        m.save_state(&mut w);
+        w.into_payload()
+    }
+
+    #[test]
+    fn state_round_trips_and_bad_states_are_refused() {
+        let (mut m, mut io, log) = instance();
+        io.set_real(m.vars.plant.thrust, 600e3);
+        io.set_real(m.vars.guidance.pitch_cmd, 1.0);
+        for k in 0..50 {
+            assert_eq!(m.do_step(&mut io, k as f64 * 0.01, 0.01, &log), StepResult::Ok);
+        }
+        let blob = saved(&m);
+        let (mut other, _, _) = instance();
+        other.load_state(&mut StateReader::new(&blob)).unwrap();
+        assert_eq!(other.controller, m.controller);
+        assert_eq!(saved(&other), blob);
+        // a reference axis that is not a unit vector, an integral that is not finite
+        let mut bad = RlvControl { controller: Controller { previous_reference: Some([2.0, 0.0, 0.0]), ..m.controller }, last: m.last, ..instance().0 };
+        assert!(other.load_state(&mut StateReader::new(&saved(&bad))).is_err());
+        bad.controller = Controller { integral: [f64::NAN, 0.0], ..m.controller };
+        assert!(other.load_state(&mut StateReader::new(&saved(&bad))).is_err());
+        // an actuator command beyond its limit
+        let mut out = m.last.unwrap();
+        out.allocation.commands.tvc[0] = 0.2;
+        bad = RlvControl { controller: m.controller, last: Some(out), ..instance().0 };
+        assert!(other.load_state(&mut StateReader::new(&saved(&bad))).is_err());
+        assert!(other.load_state(&mut StateReader::new(&blob[..blob.len() - 3])).is_err());
     }
 }

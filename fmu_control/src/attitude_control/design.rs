@@ -136,6 +136,21 @@ pub fn design_table(s: &Settings, h: f64) -> String {
     out
 }
 
+/// The design table as HTML, for the FMU's documentation page.
+pub fn design_table_html(s: &Settings, h: f64) -> String {
+    let mut out = String::from("<table border=\"1\" cellpadding=\"3\">\n<tr><th>point</th><th>a_max [rad/s²]</th><th>stiffness a [1/s²]</th><th>ω [rad/s]</th><th>loop</th><th>crossover [rad/s]</th><th>PM [°]</th><th>GM [dB]</th></tr>\n");
+    for p in scheduling_points() {
+        let m = margins(&p, s, h, p.aero_stiffness());
+        let g = schedule(s, &p.measurements());
+        out.push_str(&format!(
+            "<tr><td>{}</td><td>{:.3}</td><td>{:+.2}</td><td>{:.2}</td><td>{}</td><td>{:.2}</td><td>{:.1}</td><td>{:.1}</td></tr>\n",
+            p.name, g.a_max, p.aero_stiffness(), m.omega, if m.tvc_loop { "TVC" } else { "fins/cold gas" }, m.crossover, m.phase_margin_deg, m.gain_margin_db
+        ));
+    }
+    out.push_str("</table>");
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
