@@ -58,10 +58,18 @@ def errors_in(rows: list, phase: int) -> list[float]:
 @pytest.mark.parametrize("mission", ["rtls", "drl"])
 def test_closed_attitude_missions_land_within_the_criteria(mission, request):
     """spec/plant.md §11's success criteria, and DESIGN.md §8's precision, which both reach
-    (measured: RTLS 0.03 m, −0.49 m/s, 0.05 m/s, 0.2°; DRL 0.10 m, −0.49 m/s, 0.03 m/s, 0.13°)."""
+    (measured: RTLS 0.05 m, −0.49 m/s, 0.04 m/s, 0.13°; DRL 0.04 m, −0.49 m/s, 0.04 m/s, 0.18°)."""
     _, r = request.getfixturevalue(mission)
     assert r["success_failures"] == [], r["success_failures"]
     assert r["criteria_failures"] == [], r["criteria_failures"]
+
+
+@pytest.mark.parametrize("mission", ["rtls_6dof", "drl_6dof"])
+def test_closed_attitude_missions_land_in_the_kourou_wind(fmu_dir, mission):
+    """The Kourou design wind (spec/plant.md §6c) from lift-off: spec/plant.md §11's success
+    criteria (measured: RTLS 2.61 m, −0.49 m/s, 0.21 m/s, 0.73°; DRL 0.85 m, 0.09 m/s, 0.25°)."""
+    _, r = flown(scenario(mission, **{"wind.model": 2}), fmu_dir)
+    assert r["success_failures"] == [], r["success_failures"]
 
 
 @pytest.mark.parametrize("mission", ["rtls", "drl"])

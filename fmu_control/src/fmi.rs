@@ -93,7 +93,7 @@ fn declare_guidance(d: &mut Declarations) -> Result<GuidanceInputs, DeclError> {
         pitch_cmd: i("pitch_cmd", PI / 2.0, "rad", "pitch reference θ relative to LP (eq. 3)")?,
         yaw_cmd: i("yaw_cmd", 0.0, "rad", "yaw reference ψ relative to LP (eq. 3)")?,
         thrust_cmd: i("thrust_cmd", 0.0, "N", "commanded thrust (read for the log; the allocation uses the delivered thrust)")?,
-        phase: d.integer_var(d.real("phase", Causality::Input, Variability::Discrete).start(0).describe("mission phase (from the guidance): 7 = landed sets every actuator to neutral"))?,
+        phase: d.integer_var(d.real("phase", Causality::Input, Variability::Discrete).start(0).describe("mission phase (from the guidance): 2 and 4 (the flips) are tracked without the reference model, 7 = landed sets every actuator to neutral"))?,
     })
 }
 
@@ -213,7 +213,8 @@ impl RlvControl {
 
     fn reference(&self, io: &Store) -> Reference {
         let g = &self.vars.guidance;
-        Reference { roll: io.real(g.roll_cmd), pitch: io.real(g.pitch_cmd), yaw: io.real(g.yaw_cmd) }
+        let phase = io.integer(g.phase);
+        Reference { roll: io.real(g.roll_cmd), pitch: io.real(g.pitch_cmd), yaw: io.real(g.yaw_cmd), slew: phase == 2 || phase == 4 }
     }
 
     /// The measurements, or the names of the inputs that are not finite or out of their domain.
@@ -302,9 +303,9 @@ impl Model for RlvControl {
         self.configure(io)?;
         self.controller = Controller::default();
         self.last = None;
-        let r = self.reference(io);
-        let d = law::pointing::body_axis(r.pitch, r.yaw);
-        self.controller.previous_reference = Some([d.x, d.y, d.z]);
+        // The reference model starts on the reference the first step sees: an importer may set
+        // the inputs from the other FMUs' outputs during initialization, before those are
+        // computed (libcosim did: a zero pitch reference at exit, the model starting horizontal).
         self.write_outputs(io);
         Ok(())
     }
@@ -346,6 +347,10 @@ impl Model for RlvControl {
         w.f64s(&self.controller.integral);
         w.bool(self.controller.previous_reference.is_some());
         w.f64s(&self.controller.previous_reference.unwrap_or([0.0; 3]));
+        w.bool(self.controller.model.is_some());
+        let model = self.controller.model.unwrap_or(law::reference_model::ReferenceModel { axis: [1.0, 0.0, 0.0], rate: [0.0; 3] });
+        w.f64s(&model.axis);
+        w.f64s(&model.rate);
         w.bool(self.last.is_some());
         if let Some(o) = &self.last {
             let a = &o.allocation;
@@ -361,6 +366,11 @@ impl Model for RlvControl {
         let integral = r.f64s_exact(2)?;
         let has_ref = r.bool()?;
         let reference = r.f64s_exact(3)?;
+        let has_model = r.bool()?;
+        let (model_axis, model_rate) = (r.f64s_exact(3)?, r.f64s_exact(3)?);
+        if !model_axis.iter().chain(model_rate.iter()).all(|v| v.is_finite()) || (model_axis.iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs() > 1e-6 {
+            return Err(StateError("the reference model in state is not finite or its axis not a unit vector".into()));
+        }
         let last = if r.bool()? {
             let c = r.f64s_exact(8)?;
             let x = r.f64s_exact(8)?;
@@ -385,7 +395,8 @@ impl Model for RlvControl {
         if has_ref && (reference.iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs() > 1e-6 {
             return Err(StateError("the reference axis in state is not a unit vector".into()));
         }
-        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]) };
+        let model = has_model.then(|| law::reference_model::ReferenceModel { axis: [model_axis[0], model_axis[1], model_axis[2]], rate: [model_rate[0], model_rate[1], model_rate[2]] });
+        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model };
         self.last = last;
         self.configured = false;
         Ok(())

@@ -20,6 +20,10 @@
 //!   this flight condition ([`crate::allocation::authority`]: thrust, dynamic pressure, x_CG,
 //!   J_N) and e_lin the error at which the law reaches it: the loop stays linear up to e_lin and
 //!   is as fast as the actuators allow;
+//! - **a reference model** ([`reference_model`]) between the guidance's reference and the law: a
+//!   second-order filter at half the bandwidth, its acceleration within half the authority and
+//!   its rate within `rate_max`, the reference's own rate fed in (no lag on a smooth programme);
+//!   the law tracks it with its rate and acceleration fed forward;
 //! - **rate-limited slews**: the rate asked on top of the reference rate is at most
 //!   √(a_max |e|) (a braking curve at half the authority) and `rate_max`, so a large error (the
 //!   flips) is closed at a rate the actuators can stop;
@@ -33,12 +37,14 @@
 
 pub mod design;
 pub mod pointing;
+pub mod reference_model;
 
 use crate::allocation::actuators::fins_moment;
 use crate::allocation::{Allocation, FlightCondition, allocate, authority};
 use crate::onboard::{S_REF, normal_force_coefficient};
 use nalgebra::Vector3;
 use pointing::{body_axis, c_bl, pointing_error, turn_rate};
+use reference_model::{ModelLimits, ReferenceModel};
 
 /// Largest closed-loop bandwidth ω_max [rad/s] (assumed: a decade below the TVC actuator's
 /// 30 rad/s and a factor 20 below the 100 Hz control rate, so the delay costs ≈ 15° of phase).
@@ -60,6 +66,17 @@ pub const LINEAR_RANGE: f64 = 5.0 * std::f64::consts::PI / 180.0;
 /// Integral corner as a fraction of the bandwidth, ω_i = 0.2 ω [-] (assumed: the PID's zero a
 /// factor five below the crossover costs ≈ 10° of phase margin).
 pub const INTEGRAL_RATIO: f64 = 0.2;
+/// The reference model's bandwidth as a fraction of the loop's, ω_m = 0.5 ω [-] (assumed: a
+/// prefilter an octave below the loop it feeds).
+pub const MODEL_BANDWIDTH_RATIO: f64 = 0.5;
+/// The reference model's angular acceleration at most this fraction of what the actuators can
+/// give, 0.5 [-] (assumed: the other half for the disturbances, the aerodynamic stiffness, and
+/// the fins' and the nozzle's travel at their rate limits).
+pub const MODEL_ACCELERATION_FRACTION: f64 = 0.5;
+/// Beyond this pointing error from the guidance's reference the law tracks the reference
+/// itself, not the model, 30° [rad] (assumed: above the 10–20° steps of DESCENDO's plans and the
+/// terminal descent's tilt reversals, which the model smooths; below the flips' errors).
+pub const MODEL_BYPASS_ERROR: f64 = 30.0 * std::f64::consts::PI / 180.0;
 /// The integral acts while the error is within this fraction of the linear range, 0.2 (1°)
 /// [-] (assumed: it is there for the steady moments, a TVC misalignment, the aerodynamic model's
 /// error, not for the transients of a new reference, where it would wind up and overshoot).
@@ -104,6 +121,9 @@ pub struct Reference {
     pub roll: f64,
     pub pitch: f64,
     pub yaw: f64,
+    /// A slew the guidance commands as such (its flips, `phase` 2 and 4): tracked directly, not
+    /// through the reference model.
+    pub slew: bool,
 }
 
 /// What the controller measures (plant outputs of the same names).
@@ -204,7 +224,8 @@ pub fn schedule(s: &Settings, m: &Measurements) -> Gains {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Output {
     pub allocation: Allocation,
-    /// Pointing error (0, e_y, e_z) in body axes [rad] (not predicted).
+    /// Pointing error (0, e_y, e_z) from the body to the guidance's reference axis, body axes
+    /// [rad] (the law tracks the reference model; this is what the guidance sees).
     pub error: Vector3<f64>,
     /// Commanded moment (M_y, M_z) [N m].
     pub moment: [f64; 2],
@@ -218,6 +239,8 @@ pub struct Controller {
     pub integral: [f64; 2],
     /// The reference body axis (LP) of the previous step, for the reference rate.
     pub previous_reference: Option<[f64; 3]>,
+    /// The reference model the law tracks ([`reference_model`]); None until the first step.
+    pub model: Option<ReferenceModel>,
 }
 
 impl Controller {
@@ -235,9 +258,24 @@ impl Controller {
         };
         let w_ref_l = if w_ref_l.norm() > s.rate_max { Vector3::zeros() } else { w_ref_l };
         self.previous_reference = Some([d_l.x, d_l.y, d_l.z]);
-        let w_ref = c * w_ref_l;
         let g = schedule(s, m);
         let (w, zeta) = (g.omega, s.damping);
+        // the reference model: the axis the law tracks, its rate and acceleration fed forward
+        let mut model = self.model.unwrap_or_else(|| ReferenceModel::at(&d_l));
+        // In the flips, and wherever the body is far from the guidance's reference (the tumble
+        // after separation, the boostback's ignition), the law tracks the reference itself: the
+        // model is for the steps and reversals of a reference the body is following, and a model
+        // that waited for a tumbling body would let it tumble (seen: 114° off into the boostback).
+        if r.slew || e.norm() > MODEL_BYPASS_ERROR {
+            model = ReferenceModel { axis: [d_l.x, d_l.y, d_l.z], rate: [w_ref_l.x, w_ref_l.y, w_ref_l.z] };
+        }
+        let limits = ModelLimits { omega: MODEL_BANDWIDTH_RATIO * w, zeta, acceleration: MODEL_ACCELERATION_FRACTION * g.a_max, rate: s.rate_max };
+        let acc_l = model.step(&d_l, &w_ref_l, &limits, h);
+        self.model = Some(model);
+        let guidance_error = e;
+        let e = pointing_error(&(c * model.axis()));
+        let w_ref = c * model.rate();
+        let acc_ref = c * acc_l;
         let rate_err = Vector3::new(0.0, w_ref.y - m.rates.y, w_ref.z - m.rates.z);
         let e_pred = if s.delay_compensation { e + rate_err * (1.5 * h) } else { e };
         // outer loop: the rate to close the error, bounded by the braking curve and rate_max
@@ -255,8 +293,8 @@ impl Controller {
         let at_ref = Measurements { flight: FlightCondition { alpha: alpha_ref, beta: beta_ref, ..m.flight }, ..*m };
         let aero = aero_moment(&at_ref).map(|x| x * fade);
         let moment = [
-            j * 2.0 * zeta * w * (rate_err.y + v.y) + k_i * self.integral[0] - s.aero_compensation * aero[0],
-            j * 2.0 * zeta * w * (rate_err.z + v.z) + k_i * self.integral[1] - s.aero_compensation * aero[1],
+            j * (2.0 * zeta * w * (rate_err.y + v.y) + acc_ref.y) + k_i * self.integral[0] - s.aero_compensation * aero[0],
+            j * (2.0 * zeta * w * (rate_err.z + v.z) + acc_ref.z) + k_i * self.integral[1] - s.aero_compensation * aero[1],
         ];
         let allocation = allocate(moment, &m.flight);
         // conditional integration (anti-windup), the integral term within half the linear range
@@ -266,7 +304,7 @@ impl Controller {
                 self.integral[i] = (self.integral[i] + ei * h).clamp(-bound, bound);
             }
         }
-        Output { allocation, error: e, moment, gains: g }
+        Output { allocation, error: guidance_error, moment, gains: g }
     }
 }
 
@@ -341,7 +379,7 @@ mod tests {
     fn closes_a_step_and_rejects_a_constant_disturbance() {
         let s = Settings::default();
         let mut ctl = Controller::default();
-        let r = Reference { roll: PI, pitch: 80f64.to_radians(), yaw: 0.0 };
+        let r = Reference { roll: PI, pitch: 80f64.to_radians(), yaw: 0.0, slew: false };
         let (j, h) = (5e4, 0.01);
         let mut m = meas(83f64.to_radians(), 0.0, 300e3);
         let mut theta_rate = 0.0;
