@@ -36,7 +36,8 @@ from campaign_spec import SpecError, check_offsets, load_spec, nominal_start_sce
 from fmi_master import MasterError  # noqa: E402
 from run_mission import FMU_DIR, REPORT_COLUMNS, ROOT, fly, fly_and_write  # noqa: E402
 
-FMUS = ("RlvPlant.fmu", "RlvGuidance.fmu")
+# every FMU a scenario may list (examples/run_mission.py FMU_FILES); the 6-DoF scenarios fly RlvControl too
+FMUS = ("RlvPlant.fmu", "RlvGuidance.fmu", "RlvControl.fmu")
 # the modules a worker imports to fly a run (sent to a remote cluster's workers)
 MODULES = ("fmi_master.py", "run_mission.py", "campaign_spec.py", "campaign_run.py")
 RESOLVED = "campaign.json"
