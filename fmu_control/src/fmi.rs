@@ -92,7 +92,7 @@ fn declare_guidance(d: &mut Declarations) -> Result<GuidanceInputs, DeclError> {
         roll_cmd: i("roll_cmd", PI, "rad", "roll reference φ relative to LP (eq. 3; the stage has no roll actuator, so it is not tracked)")?,
         pitch_cmd: i("pitch_cmd", PI / 2.0, "rad", "pitch reference θ relative to LP (eq. 3)")?,
         yaw_cmd: i("yaw_cmd", 0.0, "rad", "yaw reference ψ relative to LP (eq. 3)")?,
-        thrust_cmd: i("thrust_cmd", 0.0, "N", "commanded thrust (read for the log; the allocation uses the delivered thrust)")?,
+        thrust_cmd: i("thrust_cmd", 0.0, "N", "commanded thrust (not used by the law: the allocation works with the delivered thrust, input thrust)")?,
         phase: d.integer_var(d.real("phase", Causality::Input, Variability::Discrete).start(0).describe("mission phase (from the guidance): 2 and 4 (the flips) are tracked without the reference model, 7 = landed sets every actuator to neutral"))?,
     })
 }
