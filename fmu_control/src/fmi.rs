@@ -86,8 +86,13 @@ const PAD_X_CP_M: f64 = 20.3;
 const PAD_J_AXIAL: f64 = 1.0e5;
 const PAD_J_LATERAL: f64 = 5.01e6;
 
+/// A Real input another FMU's output of the same name feeds.
+fn input_from(d: &mut Declarations, source: &str, name: &str, start: f64, unit: &str, what: &str) -> Result<RealVar, DeclError> {
+    d.add_input(name, start, unit, &format!("{what} (from the {source})"))
+}
+
 fn declare_guidance(d: &mut Declarations) -> Result<GuidanceInputs, DeclError> {
-    let mut i = |n: &str, start: f64, unit: &str, what: &str| d.add_input(n, start, unit, &format!("{what} (from the guidance)"));
+    let mut i = |n: &str, start: f64, unit: &str, what: &str| input_from(d, "guidance", n, start, unit, what);
     Ok(GuidanceInputs {
         roll_cmd: i("roll_cmd", PI, "rad", "roll reference φ relative to LP (eq. 3; the stage has no roll actuator, so it is not tracked)")?,
         pitch_cmd: i("pitch_cmd", PI / 2.0, "rad", "pitch reference θ relative to LP (eq. 3)")?,
@@ -98,7 +103,7 @@ fn declare_guidance(d: &mut Declarations) -> Result<GuidanceInputs, DeclError> {
 }
 
 fn declare_plant(d: &mut Declarations) -> Result<PlantInputs, DeclError> {
-    let mut i = |n: &str, start: f64, unit: &str, what: &str| d.add_input(n, start, unit, &format!("{what} (from the plant)"));
+    let mut i = |n: &str, start: f64, unit: &str, what: &str| input_from(d, "plant", n, start, unit, what);
     Ok(PlantInputs {
         roll: i("roll", PI, "rad", "roll φ relative to LP (eq. 3)")?,
         pitch: i("pitch", PI / 2.0, "rad", "pitch θ relative to LP (eq. 3)")?,

@@ -43,7 +43,7 @@ use crate::allocation::actuators::fins_moment;
 use crate::allocation::{Allocation, FlightCondition, allocate, authority};
 use crate::onboard::{S_REF, normal_force_coefficient};
 use nalgebra::Vector3;
-use pointing::{body_axis, c_bl, pointing_error, turn_rate};
+use pointing::{body_axis, c_bl, pointing_error, rotate, turn_rate};
 use reference_model::{ModelLimits, ReferenceModel};
 
 /// Largest closed-loop bandwidth ω_max [rad/s] (assumed: a decade below the TVC actuator's
@@ -146,14 +146,8 @@ pub struct Measurements {
 /// error rotation `e` (the minimal rotation from the body to the reference axis; the roll is kept).
 pub fn air_angles_at(alpha: f64, beta: f64, e: &Vector3<f64>) -> (f64, f64) {
     let v = Vector3::new(beta.cos() * alpha.cos(), beta.sin(), beta.cos() * alpha.sin());
-    let angle = e.norm();
-    let v = if angle > 0.0 {
-        // passive: the vector's components in the frame turned by e (Rodrigues with −e)
-        let k = -e / angle;
-        v * angle.cos() + k.cross(&v) * angle.sin() + k * k.dot(&v) * (1.0 - angle.cos())
-    } else {
-        v
-    };
+    // passive: the vector's components in the frame turned by e
+    let v = rotate(&v, &(-e));
     (v.z.atan2(v.x), v.y.clamp(-1.0, 1.0).asin())
 }
 

@@ -38,24 +38,46 @@ pub fn body_axis(pitch: f64, yaw: f64) -> Vector3<f64> {
 /// ∠(i_B, d) that turns i_B onto the unit direction `d_b` (given in body axes). i_B × d = (0, −d_z,
 /// d_y): a reference above the axis (d_z > 0) asks for a negative rotation about y.
 pub fn pointing_error(d_b: &Vector3<f64>) -> Vector3<f64> {
-    let lateral = (d_b.y * d_b.y + d_b.z * d_b.z).sqrt();
-    let angle = lateral.atan2(d_b.x);
-    if lateral < 1e-12 {
-        // on the axis, or exactly opposite it (any normal axis will do: pitch)
-        return if d_b.x > 0.0 { Vector3::zeros() } else { Vector3::new(0.0, angle, 0.0) };
-    }
-    Vector3::new(0.0, -d_b.z, d_b.y) * (angle / lateral)
+    rotation_between(&Vector3::x(), d_b)
 }
 
-/// The angular velocity [rad/s] (LP axes) that turns the direction `d0` into `d1` in `h` seconds
-/// along the great circle: (d0 × d1) ∠(d0, d1) / (|d0 × d1| h).
+/// The angular velocity [rad/s] that turns the direction `d0` into `d1` in `h` seconds along the
+/// great circle: [`rotation_between`] over `h`.
 pub fn turn_rate(d0: &Vector3<f64>, d1: &Vector3<f64>, h: f64) -> Vector3<f64> {
-    let c = d0.cross(d1);
-    let s = c.norm();
-    if s < 1e-15 || !(h > 0.0) {
+    if !(h > 0.0) {
         return Vector3::zeros();
     }
-    c * (s.atan2(d0.dot(d1)) / (s * h))
+    turned_in(d0, d1, h)
+}
+
+/// The rotation vector (normal to both) that turns the unit vector `a` onto `b`.
+pub fn rotation_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+    turned_in(a, b, 1.0)
+}
+
+/// (a × b) ∠(a, b) / (|a × b| h); for opposite vectors a half turn about a normal of `a`.
+fn turned_in(a: &Vector3<f64>, b: &Vector3<f64>, h: f64) -> Vector3<f64> {
+    let c = a.cross(b);
+    let s = c.norm();
+    let angle = s.atan2(a.dot(b));
+    if s < 1e-12 {
+        if a.dot(b) > 0.0 {
+            return Vector3::zeros();
+        }
+        let n = if a.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+        return a.cross(&n).normalize() * (angle / h);
+    }
+    c * (angle / (s * h))
+}
+
+/// Rodrigues: the vector `v` turned by the rotation vector `w`.
+pub fn rotate(v: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
+    let angle = w.norm();
+    if angle < 1e-15 {
+        return *v;
+    }
+    let k = w / angle;
+    v * angle.cos() + k.cross(v) * angle.sin() + k * k.dot(v) * (1.0 - angle.cos())
 }
 
 #[cfg(test)]
@@ -101,5 +123,15 @@ mod tests {
         let w = turn_rate(&d0, &d1, 0.01);
         // θ rising turns i_B,L about −j_L (i_L × k_L = −j_L) at θ̇
         assert!((w - Vector3::new(0.0, -0.15, 0.0)).norm() < 1e-9, "{w}");
+    }
+
+    #[test]
+    fn rotation_helpers() {
+        let a = Vector3::new(1.0, 0.0, 0.0);
+        let b = Vector3::new(0.0, 1.0, 0.0);
+        let r = rotation_between(&a, &b);
+        assert!((rotate(&a, &r) - b).norm() < 1e-12);
+        let opposite = rotation_between(&a, &(-a));
+        assert!((opposite.norm() - std::f64::consts::PI).abs() < 1e-12 && (rotate(&a, &opposite) + a).norm() < 1e-9);
     }
 }

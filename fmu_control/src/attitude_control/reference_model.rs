@@ -13,6 +13,7 @@
 //! with e_m the rotation from the model axis d_m to the reference axis and w_ref the reference's
 //! own turn rate (zero where it jumps); all in LP axes, normal to the axis (the roll is free).
 
+use super::pointing::{rotate, rotation_between};
 use nalgebra::Vector3;
 
 /// The model's state: its axis (unit, LP) and angular velocity (LP, normal to the axis) [rad/s].
@@ -20,33 +21,6 @@ use nalgebra::Vector3;
 pub struct ReferenceModel {
     pub axis: [f64; 3],
     pub rate: [f64; 3],
-}
-
-/// The rotation vector (normal to both) that turns the unit vector `a` onto `b`.
-pub fn rotation_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
-    let c = a.cross(b);
-    let s = c.norm();
-    let angle = s.atan2(a.dot(b));
-    if s < 1e-12 {
-        if a.dot(b) > 0.0 {
-            return Vector3::zeros();
-        }
-        // opposite: any normal axis will do
-        let n = if a.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
-        let k = a.cross(&n).normalize();
-        return k * angle;
-    }
-    c * (angle / s)
-}
-
-/// Rodrigues: the vector `v` turned by the rotation vector `w`.
-pub fn rotate(v: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
-    let angle = w.norm();
-    if angle < 1e-15 {
-        return *v;
-    }
-    let k = w / angle;
-    v * angle.cos() + k.cross(v) * angle.sin() + k * k.dot(v) * (1.0 - angle.cos())
 }
 
 /// The limits and tuning of one step.
@@ -140,15 +114,5 @@ mod tests {
         // the model one step behind the sample it was given: 0.01°
         let lag = rotation_between(&m.axis(), &axis_at(20.0)).norm();
         assert!(lag < 0.011f64.to_radians(), "lag {}°", lag.to_degrees());
-    }
-
-    #[test]
-    fn rotation_helpers() {
-        let a = Vector3::new(1.0, 0.0, 0.0);
-        let b = Vector3::new(0.0, 1.0, 0.0);
-        let r = rotation_between(&a, &b);
-        assert!((rotate(&a, &r) - b).norm() < 1e-12);
-        let opposite = rotation_between(&a, &(-a));
-        assert!((opposite.norm() - std::f64::consts::PI).abs() < 1e-12 && (rotate(&a, &opposite) + a).norm() < 1e-9);
     }
 }
