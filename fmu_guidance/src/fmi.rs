@@ -1,7 +1,7 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
-use crate::air_data::{AirData, WindEstimate, wind_sample};
+use crate::air_data::{self, AirData, WindEstimate, wind_sample};
 use crate::descendo::command::recovery_command;
 use crate::descendo::guidance::{Descendo, Nav, Report, Settings, air_relative};
 use crate::descendo::socp::norm;
@@ -369,9 +369,8 @@ impl RlvGuidance {
             self.settings.drag_scale = self.drag.scale;
         }
         if self.settings.attitude_tau > 0.0 {
-            // the measured body axis (eq. 3's i_B in LP), in RP axes
-            let (p, y) = (air.pitch, air.yaw);
-            let b_lp = [p.cos() * y.cos(), p.cos() * y.sin(), p.sin()];
+            // the measured body axis (eq. 3's i_B in LP, C_BL's first row), in RP axes
+            let b_lp = air_data::c_bl(air.roll, air.pitch, air.yaw)[0];
             self.settings.body_axis = Some(onboard::apply_transposed(&self.c_lr, &b_lp));
         }
         if t >= self.next_solve - 1e-9 {
