@@ -78,3 +78,31 @@ def test_an_unreachable_pad_ends_in_a_soft_upright_touchdown_away_from_it(tmp_pa
     # the report's own criteria lists (run_mission: spec/plant.md §11 success, DESIGN.md §8)
     for failures in (rep["success_failures"], rep["criteria_failures"]):
         assert len(failures) == 1 and failures[0].startswith("miss_m"), failures
+
+
+DRL = json.loads((ROOT / "examples" / "scenarios" / "drl.json").read_text())
+
+
+@pytest.mark.parametrize("thrust, direction", [(1.01, "back (θ = 180°)"), (0.99, "forward (θ = 0°)")])
+def test_drl_correction_burn_puts_a_dispersed_ascent_back_on_the_pad(tmp_path, thrust, direction):
+    """A 1 % thrust error in the open-loop ascent moves the DRL's drag-only impact point 10–20 km
+    along the track (the paper's DRL, no burn before h_s, then lands kilometres off: drl_full's
+    failures before drl.correction_burn). With the correction burn (phases::boostback) the stage
+    flips to the burn's side (back when the impact is beyond the pad, forward when short), cuts
+    off on the pad within the 0.1 m/s threshold times the fall, turns to retrograde, and lands
+    within DESIGN.md §8. Measured: +1 %: planned 21.8 km beyond, cut-off (14, 19) m, 402 kg,
+    touchdown 0.01 m; −1 %: 11.1 km short, cut-off (−22, 0) m, 321 kg, touchdown 0.02 m."""
+    sc = copy.deepcopy(DRL)
+    sc["parameters"].update({"drl.correction_burn": True, "disp.thrust": thrust})
+    rep, log = flown(sc, tmp_path)
+    planned = re.search(r"correction burn planned: drag-only impact point \((-?\d+), (-?\d+)\) m from the pad, [\d.]+ s of fall; the burn (.+)$", log, re.M)
+    assert planned, "no correction burn planned"
+    assert abs(float(planned.group(1))) > 5000.0, planned.group(0)
+    assert planned.group(3) == direction, planned.group(0)
+    cut = re.search(r"correction burn cut-off: drag-only impact point \((-?\d+), (-?\d+)\) m from the pad, ([\d.]+) s of fall", log)
+    assert cut, "no correction-burn cut-off logged"
+    x, y, fall = float(cut.group(1)), float(cut.group(2)), float(cut.group(3))
+    assert (x * x + y * y) ** 0.5 <= 0.1 * fall + 5.0, cut.group(0)
+    phases = [e["phase"] for e in rep["events"]]
+    assert phases[:6] == ["ascent", "coast to separation", "flip", "boostback", "second flip", "ballistic coast"], phases
+    assert_within_the_touchdown_criteria(rep["touchdown"])

@@ -270,6 +270,15 @@ mod tests {
         }
     }
 
+    /// The guidance's onboard vehicle data (its own knowledge, the FMU crates may not depend on
+    /// each other) are the plant's nominal ones.
+    #[test]
+    fn guidance_onboard_data_are_the_plants_nominal_data() {
+        use fmu_guidance::scenario as g;
+        use fmu_plant::vehicle as p;
+        assert_eq!(g::UPPER_STAGES_MASS_KG, p::PAYLOAD.mass);
+    }
+
     #[test]
     fn extra_binary_spec() {
         let x = ExtraBinary::parse("RlvPlant=win64:out/RlvPlant.dll").unwrap();

@@ -9,7 +9,7 @@ use crate::drag_estimate::{DragScale, SCALE_MAX, SCALE_MIN, drag_scale_sample, m
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
-use crate::phases::boostback::{boostback_thrust, earth_rate_in, predict_impact, yaw_at_pitch_180};
+use crate::phases::boostback::{Impact, boostback_thrust, earth_rate_in, predict_impact, yaw_along};
 use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
 use model_description::adapter::ffi::Status;
@@ -112,6 +112,10 @@ pub struct RobustnessParameters {
     /// The attitude loop's response time and the first flip's direction (issue #13; declared last).
     pub gui_attitude_tau: RealVar,
     pub flip1_direction: IntegerVar,
+    /// The DRL's closed-loop correction burn (issue #12; declared last).
+    pub drl_correction_burn: BooleanVar,
+    /// The drag factor the closed-loop burns aim with (issue #12; declared last).
+    pub boostback_aim_drag_scale: RealVar,
 }
 
 /// A fixed Boolean parameter (a guidance switch).
@@ -131,6 +135,8 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         ],
         gui_attitude_tau: d.real_var(d.parameter("gui.attitude_tau").start(sc::GUI_ATTITUDE_TAU_S).unit("s").range(0.0, 10.0).describe("response time of the attitude loop that realises the commands: 0 = perfect attitude (the paper's); > 0 (closed attitude, RlvControl: 0.4 s) slows the terminal descent's horizontal loops by 1 + 3 K_V τ and sizes its thrust on the measured body axis (inputs roll, pitch, yaw)"))?,
         flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 1.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation)"))?,
+        drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; false: the paper's DRL, no burn before h_s")?,
+        boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
     })
 }
 
@@ -179,7 +185,7 @@ fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
         pitch_cmd: d.real_var(discrete(d, "pitch_cmd").unit("rad").describe("pitch reference θ relative to LP (eq. 3)"))?,
         yaw_cmd: d.real_var(discrete(d, "yaw_cmd").unit("rad").describe("yaw reference ψ relative to LP (eq. 3)"))?,
         separation_cmd: d.boolean_var(discrete(d, "separation_cmd").describe("release the upper stages"))?,
-        phase: d.integer_var(discrete(d, "phase").describe("0 ascent, 1 coast to separation, 2 flip, 3 boostback, 4 second flip, 5 ballistic coast, 6 recovery burn, 7 landed"))?,
+        phase: d.integer_var(discrete(d, "phase").describe("0 ascent, 1 coast to separation, 2 flip, 3 boostback (DRL: the correction burn, drl.correction_burn), 4 second flip, 5 ballistic coast, 6 recovery burn, 7 landed"))?,
         socp_status: d.integer_var(discrete(d, "socp.status").describe("status of the last guidance step: 0 solved, 1 almost solved, 2 infeasible, 3 iteration limit, 4 numerical trouble, 5 solved but rejected by the acceptance tests (previous plan kept), 6 problem or first solve failed, 7 plan frozen near touchdown"))?,
         socp_iterations: d.integer_var(discrete(d, "socp.iterations").describe("interior-point iterations of the last guidance step, all SOCPs"))?,
         socp_solve_time: d.real_var(discrete(d, "socp.solve_time").unit("s").describe("solve time of the last guidance step, all SOCPs"))?,
@@ -290,6 +296,8 @@ impl RlvGuidance {
             boostback_closed_loop: io.boolean(self.vars.robustness.boostback_closed_loop),
             h_s: io.real(p.h_s),
             flip1_with_the_air: io.integer(self.vars.robustness.flip1_direction) == 1,
+            drl_correction: io.boolean(self.vars.robustness.drl_correction_burn),
+            aim_drag_scale: io.real(self.vars.robustness.boostback_aim_drag_scale),
         };
         let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
         if t_min >= t_max {
@@ -331,10 +339,11 @@ impl RlvGuidance {
 
     /// Decide the command for the interval that follows the communication point `t`.
     fn decide(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) {
+        let mut events = Vec::new();
+        self.plan_correction_burn(io, t, t_cmd, &mut events);
         let i = &self.vars.inputs;
         let v_lp = Self::vec3(io, &i.lp, 3);
         let altitude = io.real(i.altitude);
-        let mut events = Vec::new();
         let open_loop = self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, io.boolean(i.touchdown), self.command.pitch, &mut events);
         for e in &events {
             log.category("logGuidance", Status::Ok, e);
@@ -393,26 +402,65 @@ impl RlvGuidance {
         self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
-    /// In the boostback with `boostback.closed_loop`: the steered command, or the cut-off (logged).
-    fn closed_loop_boostback(&mut self, io: &Store, t: f64, log: &Logger) -> Boostback {
-        if self.seq.phase != Phase::Boostback || !self.profile.boostback_closed_loop {
-            return Boostback::NotSteered;
-        }
+    /// The drag-only impact point of the navigated state (RP frame).
+    fn predicted_impact(&self, io: &Store) -> (Option<Impact>, f64) {
         let i = &self.vars.inputs;
         let (r, v, mass) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3), io.real(i.mass));
-        let impact = predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt);
+        (predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt, self.profile.aim_drag_scale), mass)
+    }
+
+    /// DRL with `drl.correction_burn`, at separation: decide the correction burn's pitch from the
+    /// predicted impact (0: forward, the impact falls short of the pad; π: back), or none when
+    /// there is no velocity to gain (logged).
+    fn plan_correction_burn(&mut self, io: &Store, t: f64, t_cmd: f64, log: &mut Vec<String>) {
+        let p = &self.profile;
+        if p.mission != Mission::Drl || !p.drl_correction || self.seq.phase != Phase::CoastToSeparation || t_cmd < p.separation {
+            return;
+        }
+        let i = &self.vars.inputs;
+        let (r, v) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3));
+        // the navigation reports the stack's mass until the plant has released the upper stages
+        let released = if t < p.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 };
+        let mass = (io.real(i.mass) - released).max(sc::DRY_MASS_KG);
+        let impact = predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt, p.aim_drag_scale);
+        self.seq.correction = impact.and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
+            let d_lp = onboard::apply(&self.c_lr, &dir_rp);
+            let v_lp = Self::vec3(io, &self.vars.inputs.lp, 3);
+            let forward = d_lp[0] * v_lp[0] + d_lp[1] * v_lp[1] > 0.0;
+            log.push(format!(
+                "correction burn planned: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall; the burn {}",
+                imp.point[0],
+                imp.point[1],
+                imp.fall_time,
+                if forward { "forward (θ = 0°)" } else { "back (θ = 180°)" }
+            ));
+            if forward { 0.0 } else { PI }
+        });
+    }
+
+    /// In the boostback with `boostback.closed_loop`, or the DRL's correction burn: the steered
+    /// command, or the cut-off (logged).
+    fn closed_loop_boostback(&mut self, io: &Store, t: f64, log: &Logger) -> Boostback {
+        let steered = self.profile.boostback_closed_loop || (self.profile.mission == Mission::Drl && self.seq.correction.is_some());
+        if self.seq.phase != Phase::Boostback || !steered {
+            return Boostback::NotSteered;
+        }
+        let (impact, mass) = self.predicted_impact(io);
+        let pitch = self.seq.burn_pitch(&self.profile);
+        let burn = if self.profile.mission == Mission::Drl { "correction burn" } else { "boostback" };
         match impact.and_then(|imp| boostback_thrust(&imp, self.profile.boostback_thrust, mass).map(|c| (imp, c))) {
             Some((_, (thrust, dir_rp))) => {
                 let d_lp = onboard::apply(&self.c_lr, &dir_rp);
-                Boostback::Steered(Command { thrust, roll: PI, pitch: self.profile.boostback_pitch, yaw: yaw_at_pitch_180(&d_lp), separation: true })
+                Boostback::Steered(Command { thrust, roll: PI, pitch, yaw: yaw_along(&d_lp, pitch), separation: true })
             }
             None => {
                 let why = match impact {
-                    Some(imp) => format!("boostback cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
-                    None => "boostback cut-off: no impact predicted".to_string(),
+                    Some(imp) => format!("{burn} cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
+                    None => format!("{burn} cut-off: no impact predicted"),
                 };
                 let mut events = Vec::new();
-                self.seq.cut_boostback(&self.profile, t, &mut events, why);
+                let v_lp = Self::vec3(io, &self.vars.inputs.lp, 3);
+                self.seq.cut_boostback(&self.profile, t, v_lp, &mut events, why);
                 for e in &events {
                     log.category("logGuidance", Status::Ok, e);
                 }
@@ -474,7 +522,7 @@ impl Model for RlvGuidance {
         Ok(RlvGuidance {
             vars: vars.clone(),
             settings: Settings::default(),
-            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false },
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, aim_drag_scale: 1.0 },
             c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             seq,
             descendo: Descendo::default(),
@@ -549,6 +597,8 @@ impl Model for RlvGuidance {
         w.f64(self.drag.scale);
         w.bool(self.drag.initialised);
         w.f64(self.seq.flip_sign);
+        w.bool(self.seq.correction.is_some());
+        w.f64(self.seq.correction.unwrap_or(0.0));
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -590,6 +640,10 @@ impl Model for RlvGuidance {
         if flip_sign != 1.0 && flip_sign != -1.0 {
             return Err(StateError(format!("flip direction {flip_sign} in state is not ±1")));
         }
+        let (has_correction, correction_pitch) = (r.bool()?, r.f64()?);
+        if correction_pitch != 0.0 && correction_pitch != PI {
+            return Err(StateError(format!("correction-burn pitch {correction_pitch} rad in state is neither 0 nor π")));
+        }
         if !(SCALE_MIN..=SCALE_MAX).contains(&drag_scale) && drag_scale != 1.0 {
             return Err(StateError(format!("drag scale {drag_scale} in state is outside [{SCALE_MIN}, {SCALE_MAX}]")));
         }
@@ -600,7 +654,7 @@ impl Model for RlvGuidance {
             return Err(StateError("non-finite guidance state".into()));
         }
         self.wind = WindEstimate { wind: [wind[0], wind[1], wind[2]], initialised: wind_initialised };
-        self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1], flip_sign };
+        self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1], flip_sign, correction: has_correction.then_some(correction_pitch) };
         self.command = Command { thrust: f[2], roll: f[3], pitch: f[4], yaw: f[5], separation };
         self.next_solve = f[6];
         self.h_last = f[7];

@@ -60,6 +60,11 @@ pub const GUI_THRUST_RATE_MAX_N_S: f64 = 1.5e5;
 /// Dry mass of the recovered stage as the plan knows it [kg]: the dry stage of paper Tab. 1b
 /// (spec/plant.md §2, 2 750 kg), the propellant floor of SOCP 1/2 (z ≥ ln(m_dry/m)).
 pub const DRY_MASS_KG: f64 = 2_750.0;
+/// Mass released at separation as the guidance knows it [kg]: the upper stages and payload of
+/// paper Tab. 1 (DESIGN.md §5, 43 t; the plant's vehicle::PAYLOAD). The DRL correction burn
+/// predicts the impact point at separation with the stage's mass (measured mass less this) while
+/// the navigation still reports the stack's.
+pub const UPPER_STAGES_MASS_KG: f64 = 43_000.0;
 /// Specific impulse as the plan knows it [s]. DESIGN.md §6 (282 s at every altitude).
 pub const ISP_S: f64 = 282.0;
 /// Boostback burn: 600 kN for 30 s at θ = 180°, ψ = 0. Paper §2 / spec/plant.md §8.
@@ -76,6 +81,12 @@ pub const FLIP2_RATE_DEG_S: f64 = 2.0;
 /// The flip after separation: 0 nose up (the paper's), 1 the way the air turns the stage
 /// (phases::Profile::flip1_with_the_air; the 6-DoF scenarios' choice, issue #13).
 pub const FLIP1_DIRECTION: i32 = 0;
+/// The DRL's closed-loop correction burn after separation (phases::boostback). Default off: the
+/// paper's DRL has no burn before h_s; the DRL campaign from lift-off switches it on (issue #12).
+pub const DRL_CORRECTION_BURN: bool = false;
+/// The drag factor the closed-loop boostback and correction burn aim with
+/// (phases::Profile::aim_drag_scale). Default 1: aim with the nominal model.
+pub const BOOSTBACK_AIM_DRAG_SCALE: f64 = 1.0;
 /// MECO and separation times [s]. spec/plant.md §8.
 pub const MECO_TIME_S: f64 = 110.0;
 pub const SEPARATION_TIME_S: f64 = 112.0;

@@ -54,9 +54,10 @@ pub fn earth_rate_in(axes: &[[f64; 3]; 3]) -> [f64; 3] {
 }
 
 /// The drag-only impact point from (r, v) in the RP frame (`omega`: the Earth's rate in RP axes,
-/// `pad_alt`: the pad's altitude); None if the flight does not come down within
-/// PREDICTION_MAX_S or the state is not finite.
-pub fn predict_impact(r: [f64; 3], v: [f64; 3], mass: f64, omega: [f64; 3], pad_alt: f64) -> Option<Impact> {
+/// `pad_alt`: the pad's altitude, `drag_scale`: the factor on the onboard drag the prediction
+/// assumes); None if the flight does not come down within PREDICTION_MAX_S or the state is not
+/// finite.
+pub fn predict_impact(r: [f64; 3], v: [f64; 3], mass: f64, omega: [f64; 3], pad_alt: f64, drag_scale: f64) -> Option<Impact> {
     if !r.iter().chain(&v).all(|x| x.is_finite()) || !(mass > 0.0) {
         return None;
     }
@@ -66,7 +67,7 @@ pub fn predict_impact(r: [f64; 3], v: [f64; 3], mass: f64, omega: [f64; 3], pad_
     let acc = |r: &[f64; 3], v: &[f64; 3]| -> [f64; 3] {
         let d = from_centre(r);
         let (dist, speed) = (norm(&d), norm(v));
-        let c = onboard::drag_constant(pad_alt + (dist - EARTH_RADIUS_M - pad_alt).max(0.0), speed, mass);
+        let c = drag_scale * onboard::drag_constant(pad_alt + (dist - EARTH_RADIUS_M - pad_alt).max(0.0), speed, mass);
         let cor = cross(&omega, v);
         let cen = cross(&omega, &cross(&omega, &d));
         std::array::from_fn(|i| -EARTH_MU * d[i] / (dist * dist * dist) - c * speed * v[i] - 2.0 * cor[i] - cen[i])
@@ -114,10 +115,11 @@ pub fn boostback_thrust(impact: &Impact, thrust_max: f64, mass: f64) -> Option<(
     Some((thrust_max * (n / (a * BOOSTBACK_THROTTLE_TAU_S)).min(1.0), [dv[0] / n, dv[1] / n, 0.0]))
 }
 
-/// The yaw ψ that puts the body axis of a stage at θ = 180° (horizontal, pointing back) along a
-/// horizontal LP-frame direction d: the body axis is (−cos ψ, −sin ψ, 0) (eq. 3).
-pub fn yaw_at_pitch_180(d_lp: &[f64; 3]) -> f64 {
-    (-d_lp[1]).atan2(-d_lp[0])
+/// The yaw ψ that puts the body axis of a stage at θ = 0 or 180° (horizontal) along a horizontal
+/// LP-frame direction d: the body axis is (cos θ cos ψ, cos θ sin ψ, sin θ) (eq. 3), so
+/// (cos ψ, sin ψ, 0) at θ = 0 and (−cos ψ, −sin ψ, 0) at θ = 180°.
+pub fn yaw_along(d_lp: &[f64; 3], pitch: f64) -> f64 {
+    if pitch.cos() < 0.0 { (-d_lp[1]).atan2(-d_lp[0]) } else { d_lp[1].atan2(d_lp[0]) }
 }
 
 fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
@@ -136,19 +138,19 @@ mod tests {
     fn impact_prediction_against_a_drag_free_fall() {
         let heavy = 1e12;
         let h0 = 50_000.0;
-        let drop = predict_impact([0.0, 0.0, h0], [0.0; 3], heavy, [0.0; 3], 0.0).unwrap();
+        let drop = predict_impact([0.0, 0.0, h0], [0.0; 3], heavy, [0.0; 3], 0.0, 1.0).unwrap();
         // constant-gravity estimate with the mean of g over the drop, g(r) = μ/r²
         let g = |h: f64| EARTH_MU / (EARTH_RADIUS_M + h).powi(2);
         let g_mean = 0.5 * (g(0.0) + g(h0));
         let t_ref = (2.0 * h0 / g_mean).sqrt();
         assert!((drop.fall_time / t_ref - 1.0).abs() < 5e-3, "{} s against {t_ref} s", drop.fall_time);
         assert!(drop.point[0].abs() < 1e-6 && drop.point[1].abs() < 1e-6);
-        let moving = predict_impact([0.0, 0.0, h0], [100.0, 0.0, 0.0], heavy, [0.0; 3], 0.0).unwrap();
+        let moving = predict_impact([0.0, 0.0, h0], [100.0, 0.0, 0.0], heavy, [0.0; 3], 0.0, 1.0).unwrap();
         assert!((moving.point[0] / (100.0 * moving.fall_time) - 1.0).abs() < 0.01, "{:?}", moving);
         // at the equator with x pointing north the Earth's rate is along +x, and y = z × x
         // points west: the eastward deflection is −y
         let omega = [EARTH_RATE, 0.0, 0.0];
-        let spun = predict_impact([0.0, 0.0, h0], [0.0; 3], heavy, omega, 0.0).unwrap();
+        let spun = predict_impact([0.0, 0.0, h0], [0.0; 3], heavy, omega, 0.0, 1.0).unwrap();
         let east = EARTH_RATE * g_mean * spun.fall_time.powi(3) / 3.0;
         assert!((-spun.point[1] / east - 1.0).abs() < 0.05, "{:?} against {east} m east", spun.point);
     }
@@ -165,8 +167,11 @@ mod tests {
         let (t, _) = boostback_thrust(&Impact { point: [200.0, 0.0], fall_time: 200.0 }, 600e3, 12e3).unwrap();
         assert!((t - 600e3 * 1.0 / (50.0 * BOOSTBACK_THROTTLE_TAU_S)).abs() < 1e-6, "{t}");
         assert_eq!(boostback_thrust(&Impact { point: [10.0, 0.0], fall_time: 200.0 }, 600e3, 12e3), None);
-        // the yaw of θ = 180° along LP −x is 0, along −y a quarter turn
-        assert!(yaw_at_pitch_180(&[-1.0, 0.0, 0.0]).abs() < 1e-12);
-        assert!((yaw_at_pitch_180(&[0.0, -1.0, 0.0]) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // the yaw of θ = 180° along LP −x is 0, along −y a quarter turn; of θ = 0 along +y too
+        use std::f64::consts::{FRAC_PI_2, PI};
+        assert!(yaw_along(&[-1.0, 0.0, 0.0], PI).abs() < 1e-12);
+        assert!((yaw_along(&[0.0, -1.0, 0.0], PI) - FRAC_PI_2).abs() < 1e-12);
+        assert!(yaw_along(&[1.0, 0.0, 0.0], 0.0).abs() < 1e-12);
+        assert!((yaw_along(&[0.0, 1.0, 0.0], 0.0) - FRAC_PI_2).abs() < 1e-12);
     }
 }

@@ -71,12 +71,21 @@ pub struct Profile {
     /// attitude it turns that way whatever is commanded (seen: a nose-up flip commanded, the
     /// stage tumbling nose down at 100°/s). false: always nose up (the paper's, perfect attitude).
     pub flip1_with_the_air: bool,
+    /// DRL: a closed-loop correction burn after separation (`drl.correction_burn`,
+    /// phases::boostback): the flip ends along the velocity still to be gained, the burn is
+    /// steered and cut as the RTLS closed-loop boostback, and a second flip turns the stage to
+    /// retrograde. false: the paper's DRL (no burn before h_s).
+    pub drl_correction: bool,
+    /// The drag factor the closed-loop burns aim with (`boostback.aim_drag_scale`): the impact
+    /// point is predicted with the onboard drag times this.
+    pub aim_drag_scale: f64,
 }
 
 impl Profile {
-    /// The longest the boostback may burn [s].
+    /// The longest the boostback (or the DRL correction burn) may burn [s].
     pub fn boostback_max_duration(&self) -> f64 {
-        if self.boostback_closed_loop { boostback::BOOSTBACK_MAX_DURATION_FACTOR * self.boostback_duration } else { self.boostback_duration }
+        let closed_loop = self.boostback_closed_loop || (self.mission == Mission::Drl && self.drl_correction);
+        if closed_loop { boostback::BOOSTBACK_MAX_DURATION_FACTOR * self.boostback_duration } else { self.boostback_duration }
     }
 }
 
@@ -98,8 +107,13 @@ pub struct Sequencer {
     pub phase_start: f64,
     /// Pitch at the start of the current flip [rad].
     pub flip_from: f64,
-    /// Direction of the flip after separation: +1 nose up (pitch rising), −1 nose down.
+    /// Direction of the flip after separation: +1 nose up (pitch rising), −1 nose down (and of
+    /// the DRL's second flip, after a correction burn).
     pub flip_sign: f64,
+    /// The pitch of the DRL correction burn, 0 (thrust forward: the drag-only impact falls short
+    /// of the pad) or π (back: beyond it), decided at separation from the predicted impact; None:
+    /// no correction burn.
+    pub correction: Option<f64>,
 }
 
 /// The retrograde pitch θ_retro = atan2(−v_z, −v_x) of the LP-frame velocity (α_eff = 180°),
@@ -117,7 +131,7 @@ pub fn retrograde_pitch(v_lp: [f64; 3], near: f64) -> f64 {
 
 impl Sequencer {
     pub fn new(phase: Phase, t: f64) -> Sequencer {
-        Sequencer { phase, phase_start: t, flip_from: ascent::pitch(t.min(110.0)), flip_sign: 1.0 }
+        Sequencer { phase, phase_start: t, flip_from: ascent::pitch(t.min(110.0)), flip_sign: 1.0, correction: None }
     }
 
     fn enter(&mut self, phase: Phase, t: f64, log: &mut Vec<String>, why: String) {
@@ -127,20 +141,54 @@ impl Sequencer {
     }
 
     /// The pitch the flip after separation ends at, on its side of the circle: the boostback
-    /// attitude (RTLS) or retrograde (DRL), half a turn from the start in the flip's direction.
+    /// attitude (RTLS), the correction burn's (DRL with one) or retrograde (DRL), half a turn
+    /// from the start in the flip's direction (within a turn for the correction burn's).
     fn flip_target(&self, p: &Profile, v_lp: [f64; 3]) -> f64 {
-        match p.mission {
-            Mission::Rtls if self.flip_sign > 0.0 => p.boostback_pitch,
-            Mission::Rtls => p.boostback_pitch - 2.0 * PI,
-            Mission::Drl => retrograde_pitch(v_lp, self.flip_from + self.flip_sign * PI),
+        match (p.mission, self.correction) {
+            (Mission::Rtls, _) if self.flip_sign > 0.0 => p.boostback_pitch,
+            (Mission::Rtls, _) => p.boostback_pitch - 2.0 * PI,
+            (Mission::Drl, Some(burn)) => {
+                let mut target = burn;
+                while self.flip_sign * (target - self.flip_from) <= 0.0 {
+                    target += self.flip_sign * 2.0 * PI;
+                }
+                while self.flip_sign * (target - self.flip_from) > 2.0 * PI {
+                    target -= self.flip_sign * 2.0 * PI;
+                }
+                target
+            }
+            (Mission::Drl, None) => retrograde_pitch(v_lp, self.flip_from + self.flip_sign * PI),
         }
     }
 
+    /// The pitch the boostback (or the DRL correction burn) is flown at.
+    pub fn burn_pitch(&self, p: &Profile) -> f64 {
+        self.correction.unwrap_or(p.boostback_pitch)
+    }
+
     /// End the boostback at `t` (the closed-loop cut-off, or the burn's duration): the second
-    /// flip starts from the boostback pitch.
-    pub fn cut_boostback(&mut self, p: &Profile, t: f64, log: &mut Vec<String>, why: String) {
-        self.flip_from = p.boostback_pitch;
+    /// flip starts from the burn's pitch. After a DRL correction burn it turns, at flip2.rate,
+    /// the shorter way to retrograde (`v_lp`, the LP velocity now); the RTLS one pitches down.
+    pub fn cut_boostback(&mut self, p: &Profile, t: f64, v_lp: [f64; 3], log: &mut Vec<String>, why: String) {
+        self.flip_from = self.burn_pitch(p);
+        if p.mission == Mission::Drl {
+            self.flip_sign = if retrograde_pitch(v_lp, self.flip_from) >= self.flip_from { 1.0 } else { -1.0 };
+        }
         self.enter(Phase::SecondFlip, t, log, why);
+    }
+
+    /// The second flip's pitch at `t_cmd` and whether it has reached retrograde.
+    fn second_flip(&self, p: &Profile, t_cmd: f64, v_lp: [f64; 3]) -> (f64, bool) {
+        let theta = if p.mission == Mission::Drl {
+            self.flip_from + self.flip_sign * p.flip2_rate * (t_cmd - self.phase_start)
+        } else {
+            self.flip_from - p.flip2_rate * (t_cmd - self.phase_start)
+        };
+        let sign = if p.mission == Mission::Drl { self.flip_sign } else { -1.0 };
+        // the RTLS second flip ends in the first half turn (its retrograde lies below 180°)
+        let retro = retrograde_pitch(v_lp, if p.mission == Mission::Drl { theta } else { 0.0 });
+        let done = sign * (theta - retro) >= 0.0;
+        (if done { retro } else { theta }, done)
     }
 
     /// Advance the phase logic at communication point `t` with the navigated LP velocity,
@@ -159,7 +207,10 @@ impl Sequencer {
                 Phase::CoastToSeparation if t_cmd >= p.separation => {
                     self.flip_from = ascent::pitch(p.meco);
                     let flight_path = v_lp[2].atan2(v_lp[0].hypot(v_lp[1]));
-                    self.flip_sign = if p.flip1_with_the_air && self.flip_from < flight_path { -1.0 } else { 1.0 };
+                    // a forward correction burn (θ = 0) is a short turn nose down from the ascent's
+                    // pitch; otherwise nose up, or the way of the air
+                    let forward_burn = matches!(self.correction, Some(b) if b.cos() > 0.0);
+                    self.flip_sign = if forward_burn || (p.flip1_with_the_air && self.flip_from < flight_path) { -1.0 } else { 1.0 };
                     let how = if self.flip_sign < 0.0 { format!(", flip nose down (θ {:.1}° below the flight path's {:.1}°)", self.flip_from.to_degrees(), flight_path.to_degrees()) } else { String::new() };
                     self.enter(Phase::Flip, p.separation, log, format!("separation: upper stages released{how}"));
                 }
@@ -168,19 +219,19 @@ impl Sequencer {
                     let theta = self.flip_from + self.flip_sign * p.flip1_rate * (t_cmd - self.phase_start);
                     if self.flip_sign * (theta - target) >= 0.0 {
                         let t_end = self.phase_start + (target - self.flip_from) / (self.flip_sign * p.flip1_rate);
-                        match p.mission {
-                            Mission::Rtls => self.enter(Phase::Boostback, t_end, log, format!("flip complete (θ = {:.1}°), boostback ignition", target.to_degrees())),
-                            Mission::Drl => self.enter(Phase::BallisticCoast, t_end, log, "flip to retrograde complete".into()),
+                        match (p.mission, self.correction) {
+                            (Mission::Rtls, _) => self.enter(Phase::Boostback, t_end, log, format!("flip complete (θ = {:.1}°), boostback ignition", target.to_degrees())),
+                            (Mission::Drl, Some(_)) => self.enter(Phase::Boostback, t_end, log, format!("flip complete (θ = {:.1}°), correction burn ignition", target.to_degrees())),
+                            (Mission::Drl, None) => self.enter(Phase::BallisticCoast, t_end, log, "flip to retrograde complete".into()),
                         }
                     }
                 }
                 Phase::Boostback if t_cmd >= self.phase_start + p.boostback_max_duration() => {
                     let t_end = self.phase_start + p.boostback_max_duration();
-                    self.cut_boostback(p, t_end, log, "boostback cut-off".into());
+                    self.cut_boostback(p, t_end, v_lp, log, "boostback cut-off".into());
                 }
                 Phase::SecondFlip => {
-                    let theta = self.flip_from - p.flip2_rate * (t_cmd - self.phase_start);
-                    if theta <= retrograde_pitch(v_lp, 0.0) {
+                    if self.second_flip(p, t_cmd, v_lp).1 {
                         self.enter(Phase::BallisticCoast, t, log, "second flip reached retrograde".into());
                     }
                 }
@@ -201,11 +252,8 @@ impl Sequencer {
                 let theta = self.flip_from + self.flip_sign * p.flip1_rate * (t_cmd - self.phase_start);
                 Some(Command { pitch: if self.flip_sign > 0.0 { theta.min(target) } else { theta.max(target) }, ..hold })
             }
-            Phase::Boostback => Some(Command { thrust: p.boostback_thrust, pitch: p.boostback_pitch, yaw: p.boostback_yaw, ..hold }),
-            Phase::SecondFlip => {
-                let theta = self.flip_from - p.flip2_rate * (t_cmd - self.phase_start);
-                Some(Command { pitch: theta.max(retrograde_pitch(v_lp, 0.0)), ..hold })
-            }
+            Phase::Boostback => Some(Command { thrust: p.boostback_thrust, pitch: self.burn_pitch(p), yaw: p.boostback_yaw, ..hold }),
+            Phase::SecondFlip => Some(Command { pitch: self.second_flip(p, t_cmd, v_lp).0, ..hold }),
             Phase::BallisticCoast => Some(Command { pitch: retrograde_pitch(v_lp, last_pitch), ..hold }),
             Phase::RecoveryBurn => None,
             Phase::Landed => Some(Command { thrust: 0.0, ..hold }),
@@ -218,7 +266,7 @@ mod tests {
     use super::*;
 
     fn profile(mission: Mission, with_the_air: bool) -> Profile {
-        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air }
+        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, aim_drag_scale: 1.0 }
     }
 
     /// Fly the sequencer from MECO to the end of the first flip at 0.01 s with a fixed LP velocity;
@@ -268,5 +316,60 @@ mod tests {
         let (up, _) = flip(&profile(Mission::Drl, false), v);
         assert_eq!(next, Phase::BallisticCoast);
         assert!((up.last().unwrap() - down.last().unwrap() - 2.0 * PI).abs() < 6e-3);
+    }
+
+    /// The DRL with a correction burn: the flip ends at the burn's pitch (a short nose-down turn
+    /// to θ = 0 for a forward burn, nose up to 180° for a backward one), the burn is phase 3,
+    /// and after the cut-off the second flip turns the shorter way to retrograde at flip2.rate
+    /// and ends there, whether the stage still climbs or already falls.
+    #[test]
+    fn drl_correction_burn_flips_to_the_burn_and_then_to_retrograde() {
+        let p = Profile { drl_correction: true, ..profile(Mission::Drl, false) };
+        let theta0 = ascent::pitch(110.0);
+        for (burn, sign) in [(0.0, -1.0), (PI, 1.0)] {
+            let mut s = Sequencer::new(Phase::CoastToSeparation, 110.0);
+            s.correction = Some(burn);
+            let v = [1600.0 * 0.4f64.cos(), 0.0, 1600.0 * 0.4f64.sin()];
+            let mut last = theta0;
+            let mut t = 110.0;
+            let mut pitch = Vec::new();
+            while s.phase != Phase::Boostback {
+                let c = s.update(&p, t, t + 0.005, v, 50e3, false, last, &mut Vec::new()).unwrap();
+                if s.phase == Phase::Flip {
+                    pitch.push(c.pitch);
+                }
+                last = c.pitch;
+                t += 0.01;
+                assert!(t < 140.0, "no burn");
+            }
+            assert_eq!(s.flip_sign, sign);
+            assert!(pitch.windows(2).all(|w| sign * (w[1] - w[0]) >= 0.0));
+            // the flip lasts |burn − θ0| / 15°/s
+            let want = (burn - theta0).abs() / p.flip1_rate;
+            assert!((s.phase_start - 112.0 - want).abs() < 0.02, "{} against {want}", s.phase_start - 112.0);
+            let c = s.update(&p, t, t + 0.005, v, 50e3, false, last, &mut Vec::new()).unwrap();
+            assert_eq!((c.pitch, c.thrust), (burn, p.boostback_thrust));
+            // cut off climbing (flight path +10°) and falling (−10°)
+            for gamma in [10f64.to_radians(), -10f64.to_radians()] {
+                let mut f = s;
+                let v = [1200.0 * gamma.cos(), 0.0, 1200.0 * gamma.sin()];
+                f.cut_boostback(&p, t, v, &mut Vec::new(), "test".into());
+                let retro = retrograde_pitch(v, burn);
+                let turn = (retro - burn).abs();
+                assert!(turn <= PI, "the shorter way: {turn}");
+                let mut tt = t;
+                let mut last = burn;
+                while f.phase == Phase::SecondFlip {
+                    tt += 0.01;
+                    let c = f.update(&p, tt, tt + 0.005, v, 50e3, false, last, &mut Vec::new()).unwrap();
+                    assert!((c.pitch - last).abs() <= p.flip2_rate * 0.015 + 1e-9 || f.phase == Phase::BallisticCoast);
+                    last = c.pitch;
+                    assert!(tt < t + 200.0);
+                }
+                assert_eq!(f.phase, Phase::BallisticCoast);
+                assert!(((tt - t) - turn / p.flip2_rate).abs() < 0.03, "{} s against {} s", tt - t, turn / p.flip2_rate);
+                assert!((last - retrograde_pitch(v, last)).abs() < 1e-9);
+            }
+        }
     }
 }
