@@ -106,3 +106,15 @@ def test_drl_correction_burn_puts_a_dispersed_ascent_back_on_the_pad(tmp_path, t
     phases = [e["phase"] for e in rep["events"]]
     assert phases[:6] == ["ascent", "coast to separation", "flip", "boostback", "second flip", "ballistic coast"], phases
     assert_within_the_touchdown_criteria(rep["touchdown"])
+
+
+def test_kourou_wind_drl_from_lift_off_lands_with_the_correction_burn(tmp_path):
+    """In the full Kourou mean wind the paper's DRL (no burn before h_s) lands softly 2.2 km off:
+    the ascent's wind drift is beyond DESCENDO's divert from h_s. With the correction burn the
+    impact point is back on the pad before the coast and the recovery lands within DESIGN.md §8.
+    Measured: 0.04 m, −0.49 m/s, 0.02 m/s, 0.12°, 387.46 s, 6575 kg left."""
+    sc = copy.deepcopy(DRL)
+    sc["parameters"].update({"wind.model": 2, "drl.correction_burn": True})
+    rep, log = flown(sc, tmp_path)
+    assert "correction burn cut-off" in log
+    assert_within_the_touchdown_criteria(rep["touchdown"])

@@ -116,6 +116,8 @@ pub struct RobustnessParameters {
     pub drl_correction_burn: BooleanVar,
     /// The drag factor the closed-loop burns aim with (issue #12; declared last).
     pub boostback_aim_drag_scale: RealVar,
+    /// The recovery burn's steering tilt limit (issue #12; declared last).
+    pub gui_steering_tilt_max: RealVar,
 }
 
 /// A fixed Boolean parameter (a guidance switch).
@@ -137,6 +139,7 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 1.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation)"))?,
         drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; false: the paper's DRL, no burn before h_s")?,
         boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
+        gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
     })
 }
 
@@ -320,6 +323,7 @@ impl RlvGuidance {
             adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
             wind: self.wind.wind,
             attitude_tau: io.real(self.vars.robustness.gui_attitude_tau),
+            steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
             ..Settings::default()
         };
         self.wind_estimation = io.boolean(p.gui_wind_estimation);

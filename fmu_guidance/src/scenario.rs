@@ -55,6 +55,12 @@ pub const GUI_THRUST_MIN_N: f64 = 3.0e3;
 pub const GUI_THRUST_MAX_N: f64 = 3.0e5;
 /// Thrust tilt from vertical [deg]. DESIGN.md §6.
 pub const GUI_TILT_MAX_DEG: f64 = 45.0;
+/// Largest body tilt from retrograde the recovery burn steers with where the dynamic pressure
+/// exceeds 1 kPa [deg] (descendo::guidance::Settings::steering_tilt_max). Assumed: 10°, the value
+/// the nominal missions were tuned with; the stage's aerodynamic model covers 0–180° and its
+/// lateral force rises steeply with the tilt (1.7× from 10° to 15°, the cross-flow), so this is a
+/// design choice, not a validity limit. The perfect-attitude campaigns steer with 15°.
+pub const GUI_STEERING_TILT_MAX_DEG: f64 = 10.0;
 /// Thrust-rate limit [N/s]: assumed 0.5 T_max,plan per second (spec/descendo.md §10, Ṫ_max ≈ 0.5 T_max/s).
 pub const GUI_THRUST_RATE_MAX_N_S: f64 = 1.5e5;
 /// Dry mass of the recovered stage as the plan knows it [kg]: the dry stage of paper Tab. 1b

@@ -121,7 +121,7 @@ impl Default for Settings {
             replay_velocity_tol: 1.0,
             incidence_max: 2f64.to_radians(),
             incidence_min_q: 1e3,
-            steering_tilt_max: 10f64.to_radians(),
+            steering_tilt_max: sc::GUI_STEERING_TILT_MAX_DEG.to_radians(),
             guidance_period: 1.0 / sc::GUI_RATE_HZ,
             warm_start: sc::GUI_WARM_START,
             wind: [0.0; 3],
