@@ -112,11 +112,10 @@ pub struct RobustnessParameters {
     /// The attitude loop's response time and the first flip's direction (issue #13; declared last).
     pub gui_attitude_tau: RealVar,
     pub flip1_direction: IntegerVar,
-    /// The DRL's closed-loop correction burn (issue #12; declared last).
+    /// The DRL's closed-loop correction burn, the drag factor the closed-loop burns aim with and
+    /// the recovery burn's steering tilt limit (issue #12; declared last).
     pub drl_correction_burn: BooleanVar,
-    /// The drag factor the closed-loop burns aim with (issue #12; declared last).
     pub boostback_aim_drag_scale: RealVar,
-    /// The recovery burn's steering tilt limit (issue #12; declared last).
     pub gui_steering_tilt_max: RealVar,
 }
 
@@ -440,6 +439,13 @@ impl RlvGuidance {
             ));
             if forward { 0.0 } else { PI }
         });
+        if self.seq.correction.is_none() {
+            let why = match impact {
+                Some(imp) => format!("the drag-only impact point is ({:.0}, {:.0}) m from the pad already", imp.point[0], imp.point[1]),
+                None => "no impact predicted".to_string(),
+            };
+            log.push(format!("no correction burn: {why}"));
+        }
     }
 
     /// In the boostback with `boostback.closed_loop`, or the DRL's correction burn: the steered
