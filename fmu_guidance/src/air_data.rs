@@ -49,9 +49,8 @@ pub fn c_bl(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
 pub fn flow_direction_rp(a: &AirData, c_lr: &[[f64; 3]; 3]) -> [f64; 3] {
     // eq. (8) inverted: v̂_b = (cos α cos β, sin β, sin α cos β)
     let vb = [a.alpha.cos() * a.beta.cos(), a.beta.sin(), a.alpha.sin() * a.beta.cos()];
-    let c = c_bl(a.roll, a.pitch, a.yaw);
-    let v_lp: [f64; 3] = std::array::from_fn(|j| (0..3).map(|i| c[i][j] * vb[i]).sum());
-    std::array::from_fn(|j| (0..3).map(|i| c_lr[i][j] * v_lp[i]).sum())
+    let v_lp = onboard::apply_transposed(&c_bl(a.roll, a.pitch, a.yaw), &vb);
+    onboard::apply_transposed(c_lr, &v_lp)
 }
 
 /// One wind sample [m/s, RP frame, horizontal] from the navigated velocity `v_rp`, air data, the

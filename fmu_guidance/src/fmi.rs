@@ -405,10 +405,13 @@ impl RlvGuidance {
         self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
-    /// The drag-only impact point of the navigated state (RP frame).
-    fn predicted_impact(&self, io: &Store) -> (Option<Impact>, f64) {
+    /// The drag-only impact point of the navigated state (RP frame), aimed with
+    /// `boostback.aim_drag_scale`, for the measured mass less `released` [kg] (the upper stages
+    /// the navigation still counts); and that mass.
+    fn predicted_impact(&self, io: &Store, released: f64) -> (Option<Impact>, f64) {
         let i = &self.vars.inputs;
-        let (r, v, mass) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3), io.real(i.mass));
+        let (r, v) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3));
+        let mass = (io.real(i.mass) - released).max(sc::DRY_MASS_KG);
         (predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt, self.profile.aim_drag_scale), mass)
     }
 
@@ -420,12 +423,9 @@ impl RlvGuidance {
         if p.mission != Mission::Drl || !p.drl_correction || self.seq.phase != Phase::CoastToSeparation || t_cmd < p.separation {
             return;
         }
-        let i = &self.vars.inputs;
-        let (r, v) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3));
         // the navigation reports the stack's mass until the plant has released the upper stages
-        let released = if t < p.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 };
-        let mass = (io.real(i.mass) - released).max(sc::DRY_MASS_KG);
-        let impact = predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt, p.aim_drag_scale);
+        let (impact, mass) = self.predicted_impact(io, if t < p.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 });
+        let p = &self.profile;
         self.seq.correction = impact.and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
             let d_lp = onboard::apply(&self.c_lr, &dir_rp);
             let v_lp = Self::vec3(io, &self.vars.inputs.lp, 3);
@@ -455,7 +455,7 @@ impl RlvGuidance {
         if self.seq.phase != Phase::Boostback || !steered {
             return Boostback::NotSteered;
         }
-        let (impact, mass) = self.predicted_impact(io);
+        let (impact, mass) = self.predicted_impact(io, 0.0);
         let pitch = self.seq.burn_pitch(&self.profile);
         let burn = if self.profile.mission == Mission::Drl { "correction burn" } else { "boostback" };
         match impact.and_then(|imp| boostback_thrust(&imp, self.profile.boostback_thrust, mass).map(|c| (imp, c))) {

@@ -124,28 +124,45 @@ pub fn margins(p: &DesignPoint, s: &Settings, h: f64, a_res: f64) -> Margins {
     Margins { omega: g.omega, crossover, phase_margin_deg: pm, gain_margin_db: gm, tvc_loop: tvc }
 }
 
+/// The design table's column headings.
+const DESIGN_COLUMNS: [&str; 8] = ["point", "a_max [rad/s²]", "aero stiffness a [1/s²]", "ω [rad/s]", "loop", "crossover [rad/s]", "PM [°]", "GM [dB]"];
+
+/// The design table's rows, one per scheduling point, formatted (the text and HTML tables).
+fn design_rows(s: &Settings, h: f64) -> Vec<[String; 8]> {
+    scheduling_points()
+        .iter()
+        .map(|p| {
+            let m = margins(p, s, h, p.aero_stiffness());
+            let g = schedule(s, &p.measurements());
+            [
+                p.name.to_string(),
+                format!("{:.3}", g.a_max),
+                format!("{:+.2}", p.aero_stiffness()),
+                format!("{:.2}", m.omega),
+                (if m.tvc_loop { "TVC" } else { "fins/cold gas" }).to_string(),
+                format!("{:.2}", m.crossover),
+                format!("{:.1}", m.phase_margin_deg),
+                format!("{:.1}", m.gain_margin_db),
+            ]
+        })
+        .collect()
+}
+
 /// The design table as text (`cargo run -p fmu_control --example control_design`).
 pub fn design_table(s: &Settings, h: f64) -> String {
     let mut out = format!("communication step h = {h} s, delay 1.5 h; ζ = {}, ω_i = {} ω, e_lin = {:.1}°\n", s.damping, s.integral_ratio, s.linear_range.to_degrees());
-    out.push_str("| point | a_max [rad/s²] | aero stiffness [1/s²] | ω [rad/s] | loop | crossover [rad/s] | PM [deg] | GM [dB] |\n|---|---|---|---|---|---|---|---|\n");
-    for p in scheduling_points() {
-        let m = margins(&p, s, h, p.aero_stiffness());
-        let g = schedule(s, &p.measurements());
-        out.push_str(&format!("| {} | {:.3} | {:+.2} | {:.2} | {} | {:.2} | {:.1} | {:.1} |\n", p.name, g.a_max, p.aero_stiffness(), m.omega, if m.tvc_loop { "TVC" } else { "fins/cold gas" }, m.crossover, m.phase_margin_deg, m.gain_margin_db));
+    out.push_str(&format!("| {} |\n|{}\n", DESIGN_COLUMNS.join(" | "), "---|".repeat(DESIGN_COLUMNS.len())));
+    for row in design_rows(s, h) {
+        out.push_str(&format!("| {} |\n", row.join(" | ")));
     }
     out
 }
 
 /// The design table as HTML, for the FMU's documentation page.
 pub fn design_table_html(s: &Settings, h: f64) -> String {
-    let mut out = String::from("<table border=\"1\" cellpadding=\"3\">\n<tr><th>point</th><th>a_max [rad/s²]</th><th>stiffness a [1/s²]</th><th>ω [rad/s]</th><th>loop</th><th>crossover [rad/s]</th><th>PM [°]</th><th>GM [dB]</th></tr>\n");
-    for p in scheduling_points() {
-        let m = margins(&p, s, h, p.aero_stiffness());
-        let g = schedule(s, &p.measurements());
-        out.push_str(&format!(
-            "<tr><td>{}</td><td>{:.3}</td><td>{:+.2}</td><td>{:.2}</td><td>{}</td><td>{:.2}</td><td>{:.1}</td><td>{:.1}</td></tr>\n",
-            p.name, g.a_max, p.aero_stiffness(), m.omega, if m.tvc_loop { "TVC" } else { "fins/cold gas" }, m.crossover, m.phase_margin_deg, m.gain_margin_db
-        ));
+    let mut out = format!("<table border=\"1\" cellpadding=\"3\">\n<tr><th>{}</th></tr>\n", DESIGN_COLUMNS.join("</th><th>"));
+    for row in design_rows(s, h) {
+        out.push_str(&format!("<tr><td>{}</td></tr>\n", row.join("</td><td>")));
     }
     out.push_str("</table>");
     out

@@ -107,8 +107,7 @@ pub struct Sequencer {
     pub phase_start: f64,
     /// Pitch at the start of the current flip [rad].
     pub flip_from: f64,
-    /// Direction of the flip after separation: +1 nose up (pitch rising), −1 nose down (and of
-    /// the DRL's second flip, after a correction burn).
+    /// Direction of the current flip: +1 nose up (pitch rising), −1 nose down.
     pub flip_sign: f64,
     /// The pitch of the DRL correction burn, 0 (thrust forward: the drag-only impact falls short
     /// of the pad) or π (back: beyond it), decided at separation from the predicted impact; None:
@@ -167,27 +166,25 @@ impl Sequencer {
     }
 
     /// End the boostback at `t` (the closed-loop cut-off, or the burn's duration): the second
-    /// flip starts from the burn's pitch. After a DRL correction burn it turns, at flip2.rate,
-    /// the shorter way to retrograde (`v_lp`, the LP velocity now); the RTLS one pitches down.
+    /// flip starts from the burn's pitch at flip2.rate. The RTLS one pitches down; after a DRL
+    /// correction burn it turns the shorter way to retrograde (`v_lp`, the LP velocity now).
     pub fn cut_boostback(&mut self, p: &Profile, t: f64, v_lp: [f64; 3], log: &mut Vec<String>, why: String) {
         self.flip_from = self.burn_pitch(p);
-        if p.mission == Mission::Drl {
-            self.flip_sign = if retrograde_pitch(v_lp, self.flip_from) >= self.flip_from { 1.0 } else { -1.0 };
-        }
+        self.flip_sign = match p.mission {
+            Mission::Rtls => -1.0,
+            Mission::Drl if retrograde_pitch(v_lp, self.flip_from) >= self.flip_from => 1.0,
+            Mission::Drl => -1.0,
+        };
         self.enter(Phase::SecondFlip, t, log, why);
     }
 
     /// The second flip's pitch at `t_cmd` and whether it has reached retrograde.
     fn second_flip(&self, p: &Profile, t_cmd: f64, v_lp: [f64; 3]) -> (f64, bool) {
-        let theta = if p.mission == Mission::Drl {
-            self.flip_from + self.flip_sign * p.flip2_rate * (t_cmd - self.phase_start)
-        } else {
-            self.flip_from - p.flip2_rate * (t_cmd - self.phase_start)
-        };
-        let sign = if p.mission == Mission::Drl { self.flip_sign } else { -1.0 };
-        // the RTLS second flip ends in the first half turn (its retrograde lies below 180°)
+        let theta = self.flip_from + self.flip_sign * p.flip2_rate * (t_cmd - self.phase_start);
+        // retrograde on the flip's side of the circle: the RTLS one ends in the first half turn
+        // (its retrograde lies below 180°), the DRL one wherever it turns to
         let retro = retrograde_pitch(v_lp, if p.mission == Mission::Drl { theta } else { 0.0 });
-        let done = sign * (theta - retro) >= 0.0;
+        let done = self.flip_sign * (theta - retro) >= 0.0;
         (if done { retro } else { theta }, done)
     }
 
