@@ -61,6 +61,9 @@ pub const GUI_TILT_MAX_DEG: f64 = 45.0;
 /// lateral force rises steeply with the tilt (1.7× from 10° to 15°, the cross-flow), so this is a
 /// design choice, not a validity limit. The perfect-attitude campaigns steer with 15°.
 pub const GUI_STEERING_TILT_MAX_DEG: f64 = 10.0;
+/// Correct the SOCP 2 passes' discretisation with the nonlinear dynamics' defects along the
+/// iterate (`gui.defect_correction`, descendo::guidance::discretisation_defects).
+pub const GUI_DEFECT_CORRECTION: bool = true;
 /// Thrust-rate limit [N/s]: assumed 0.5 T_max,plan per second (spec/descendo.md §10, Ṫ_max ≈ 0.5 T_max/s).
 pub const GUI_THRUST_RATE_MAX_N_S: f64 = 1.5e5;
 /// Dry mass of the recovered stage as the plan knows it [kg]: the dry stage of paper Tab. 1b

@@ -243,7 +243,8 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             }
             // Realise the planned force with thrust plus the aerodynamic force of the tilted
             // stage (the plan models drag only).
-            let k = super::guidance::lift_force_slope(s, s.pad_alt + nav.r[2].max(0.0), norm(&v_air));
+            let (h, air_speed) = (s.pad_alt + nav.r[2].max(0.0), norm(&v_air));
+            let lateral = |phi: f64| super::guidance::lateral_force(h, air_speed, phi);
             // The body stays within steering_tilt_max of retrograde only where the dynamic
             // pressure makes that an aerodynamic-load limit (above incidence_min_q, as the plans'
             // steering bounds): a slow stage whose air-relative velocity a gust tilts must not be
@@ -272,7 +273,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
                 track = [track[0] * side_max / side, track[1] * side_max / side, track[2]];
             }
             let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
-            let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, k, tilt_limit);
+            let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, lateral, tilt_limit);
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
             burn_command(c_lr, previous, thrust, dir_rp, nav.r[2])
         }

@@ -3,8 +3,8 @@
 //! and the look-up table that the commands are interpolated from.
 
 use super::ignition::{Burns, IGNITION_LOGIC_THRUST_MIN, burn_schedule, with_landing_burn_from};
-use super::lut::Plan;
-use super::socp::{AffineDrag, BurnSchedule, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm};
+use super::lut::{Plan, lerp3};
+use super::socp::{AffineDrag, BurnSchedule, Defect, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm};
 use crate::onboard::{self, G0};
 use crate::scenario as sc;
 use clarabel::solver::SolverStatus;
@@ -91,6 +91,9 @@ pub struct Settings {
     /// The body axis as measured (RP frame, unit), where the attitude is not perfect
     /// (attitude_tau > 0): the direction the thrust actually has.
     pub body_axis: Option<[f64; 3]>,
+    /// Correct the SOCP 2 passes' discretisation by the defects of the nonlinear dynamics along
+    /// the iterate (`discretisation_defects`); false: the paper's trapezoidal rule alone.
+    pub defect_correction: bool,
 }
 
 impl Default for Settings {
@@ -130,6 +133,7 @@ impl Default for Settings {
             sink_tau: super::command::SINK_TAU_S,
             attitude_tau: sc::GUI_ATTITUDE_TAU_S,
             body_axis: None,
+            defect_correction: sc::GUI_DEFECT_CORRECTION,
         }
     }
 }
@@ -181,8 +185,16 @@ pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
 /// (`onboard::lift_slope`, against the tilt), at the height `h` [m] for the air-relative speed
 /// [m/s].
 pub fn lift_force_slope(s: &Settings, h: f64, air_speed: f64) -> f64 {
+    let tilt = s.steering_tilt_max.clamp(1e-3, std::f64::consts::FRAC_PI_2);
+    lateral_force(h, air_speed, tilt) / tilt.sin()
+}
+
+/// The onboard aerodynamic force across the flow of the base-first stage tilted by `phi` [rad]
+/// from retrograde, against the tilt [N] (Q S `onboard::lateral_force_coefficient`), at the
+/// height `h` [m] for the air-relative speed [m/s].
+pub fn lateral_force(h: f64, air_speed: f64, phi: f64) -> f64 {
     let q = 0.5 * onboard::density(h) * air_speed * air_speed;
-    q * onboard::S_REF * onboard::lift_slope(air_speed / onboard::speed_of_sound(h), s.steering_tilt_max)
+    q * onboard::S_REF * onboard::lateral_force_coefficient(phi, air_speed / onboard::speed_of_sound(h))
 }
 
 /// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
@@ -426,6 +438,8 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
         burns: BurnSchedule::always(s.nodes),
         stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
         landing_error_weight: None,
+        defects: Vec::new(),
+        lift_linearisation: Vec::new(),
     }
 }
 
@@ -440,9 +454,66 @@ pub fn socp2_about(s: &Settings, nav: &Nav, p: &Problem, best: &Trajectory) -> P
     v_now[0] = nav.v;
     q.incidence = Some((retrograde(s, &best.r, &v_now), s.incidence_max.cos()));
     q.lift = Some(steering_bounds(s, best, &v_now));
+    q.lift_linearisation = lift_linearisation(s, best, &v_now);
+    q.defects = if s.defect_correction { discretisation_defects(s, best) } else { Vec::new() };
     let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2].max(1.0)).atan().max(s.gamma_min);
     q.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), l_ref: best.lift.clone(), cone_tan: gamma.tan() };
     q
+}
+
+/// The first-order form of the steering's orthogonality to the flow about an iterate
+/// (`socp::Problem::lift_linearisation`): per node, (ℓ*/|v_a*|, v*), with v_a* = v* − w the
+/// air-relative velocity (floored at 5 m/s, below which `steering_bounds` gives no steering).
+pub fn lift_linearisation(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec<([f64; 3], [f64; 3])> {
+    (0..tr.t.len())
+        .map(|k| {
+            let speed = norm(&air_relative(s, &v_ref[k])).max(5.0);
+            (tr.lift[k].map(|x| x / speed), v_ref[k])
+        })
+        .collect()
+}
+
+/// RK4 substeps per interval of `discretisation_defects` (as `replay`'s).
+const DEFECT_SUBSTEPS: usize = 8;
+
+/// The discretisation defects of a trajectory's intervals (`socp::Defect`): from each node's state,
+/// RK4 of the nonlinear onboard point mass (`drag_acceleration` at the interpolated planned mass,
+/// constant gravity) under the interval's linearly interpolated w and ℓ, as the acceptance replay
+/// flies them, less the SOCP's rules with the exact accelerations at the two nodes — velocity
+/// v[k+1] = v[k] + Δt/2 (a[k] + a[k+1]), position r[k+1] = r[k] + Δt/2 (v[k] + v[k+1])
+/// − Δt²/12 (a[k+1] − a[k]). The rules are exact for an acceleration linear in time; the drag is
+/// not (seen: on 2.3 s intervals at 15 kPa, converged plans with no virtual control whose replay
+/// missed the pad by 100–400 m).
+pub fn discretisation_defects(s: &Settings, tr: &Trajectory) -> Vec<Defect> {
+    (0..tr.t.len().saturating_sub(1))
+        .map(|k| {
+            let dt = tr.t[k + 1] - tr.t[k];
+            let accel = |f: f64, r: &[f64; 3], v: &[f64; 3]| {
+                let (w, l) = (lerp3(&tr.w[k], &tr.w[k + 1], f), lerp3(&tr.lift[k], &tr.lift[k + 1], f));
+                let d = drag_acceleration(s, r, v, tr.mass[k] + f * (tr.mass[k + 1] - tr.mass[k]));
+                [w[0] + l[0] + d[0], w[1] + l[1] + d[1], w[2] + l[2] + d[2] - G0]
+            };
+            let (mut r, mut v) = (tr.r[k], tr.v[k]);
+            let h = dt / DEFECT_SUBSTEPS as f64;
+            for j in 0..DEFECT_SUBSTEPS {
+                let f = |x: f64| (j as f64 + x) / DEFECT_SUBSTEPS as f64;
+                let a1 = accel(f(0.0), &r, &v);
+                let (r2, v2) = (add(&r, &v, 0.5 * h), add(&v, &a1, 0.5 * h));
+                let a2 = accel(f(0.5), &r2, &v2);
+                let (r3, v3) = (add(&r, &v2, 0.5 * h), add(&v, &a2, 0.5 * h));
+                let a3 = accel(f(0.5), &r3, &v3);
+                let (r4, v4) = (add(&r, &v3, h), add(&v, &a3, h));
+                let a4 = accel(f(1.0), &r4, &v4);
+                r = std::array::from_fn(|i| r[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]));
+                v = std::array::from_fn(|i| v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]));
+            }
+            let (a0, a1) = (accel(0.0, &tr.r[k], &tr.v[k]), accel(1.0, &tr.r[k + 1], &tr.v[k + 1]));
+            Defect {
+                r: std::array::from_fn(|i| r[i] - (tr.r[k][i] + 0.5 * dt * (tr.v[k][i] + tr.v[k + 1][i]) - dt * dt / 12.0 * (a1[i] - a0[i]))),
+                v: std::array::from_fn(|i| v[i] - (tr.v[k][i] + 0.5 * dt * (a0[i] + a1[i]))),
+            }
+        })
+        .collect()
 }
 
 /// What a guidance step's successive convexification starts from.
@@ -508,10 +579,14 @@ impl Descendo {
         // later touchdown may be what the flight needs (a stage that meets more drag than the
         // model, or starts slower, cannot be brought down sooner: the thrust points up). Up to two
         // later t_f are tried (bounded SOCPs per step); the first that succeeds stays.
-        // Only failures that a later t_f can mend: no solution (infeasible or numerical trouble)
-        // or one needing virtual control (a replay miss without it is a model error, not time).
-        let time_short = matches!(rep.status, 2..=4) || (rep.status == 5 && rep.virtual_control > s.nu_tol);
-        if outcome.is_err() && time_short && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S {
+        // Every failure is retried: no solution (infeasible or numerical trouble), or one rejected
+        // (virtual control, or a replay that misses). A rejection without virtual control was once
+        // left alone as a model error, not time; but with the steering flown across the real flow
+        // in the replay (`across_flow`), what misses there is a plan that reached the pad on time
+        // only by a push along its flight path no aerodynamic force gives (seen: a stage with 20 %
+        // more drag than modelled, its plans to t_f weaving sideways, 200–400 m off in replay; at
+        // t_f + 5 s, 20 m).
+        if outcome.is_err() && matches!(rep.status, 2..=5) && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S {
             for later in T_F_RETRY_S.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
                 let s_later = Settings { t_f: s.t_f + later, ..s.clone() };
                 let mut rep_later = rep.clone();
@@ -694,6 +769,8 @@ impl Descendo {
             burns,
             stage: Stage::Socp1 { v_relax: s.v_relax, w_vz: s.w_vz },
             landing_error_weight: None,
+            defects: Vec::new(),
+                lift_linearisation: Vec::new(),
         }
     }
 
@@ -876,6 +953,18 @@ pub fn replay_plan(s: &Settings, nav: &Nav, plan: &Plan) -> (f64, f64) {
     replay(s, nav, &tr)
 }
 
+/// The part of a planned steering acceleration `l` across the air-relative flow of the velocity
+/// `v`: what an aerodynamic force, normal to the flow, can give of it.
+pub fn across_flow(s: &Settings, l: &[f64; 3], v: &[f64; 3]) -> [f64; 3] {
+    let va = air_relative(s, v);
+    let speed = norm(&va);
+    if speed < 1e-6 {
+        return *l;
+    }
+    let along = (l[0] * va[0] + l[1] * va[1] + l[2] * va[2]) / (speed * speed);
+    [l[0] - along * va[0], l[1] - along * va[1], l[2] - along * va[2]]
+}
+
 /// Open-loop replay (spec/descendo.md §14.4): RK4 of the nonlinear onboard point mass under the
 /// planned thrust T(t) = m_plan(t) w_plan(t); returns (|r(t_f)|, |v(t_f) − (0, 0, −v_td)|).
 pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
@@ -885,6 +974,7 @@ pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
     let f = |t: f64, r: &[f64; 3], v: &[f64; 3], m: f64| {
         let w = plan.w_at(t);
         let l = plan.lift_at(t);
+        let l = across_flow(s, &l, v);
         let thrust = plan.state_at(t).2 * norm(&w);
         let d = drag_acceleration(s, r, v, m);
         let tm = plan.state_at(t).2 / m;
@@ -917,6 +1007,71 @@ mod tests {
 
     pub fn rtls_at_h_s() -> Nav {
         RTLS_AT_H_S
+    }
+
+    /// A trajectory integrated finely under w and ℓ linear in time, from the terminal-coast state
+    /// of a recovery (7 km, 150 m/s, drag ≈ g).
+    fn integrated(s: &Settings, dt: f64, nodes: usize) -> Trajectory {
+        let mut tr = Trajectory { t: vec![], r: vec![], v: vec![], mass: vec![], w: vec![], sigma: vec![], lift: vec![], virtual_control: 0.0 };
+        let (mut r, mut v) = ([1000.0, 300.0, 7000.0], [-28.0, 30.0, -152.0]);
+        let ctl = |t: f64| ([0.08 + 0.01 * t, 0.13, 0.43 + 0.02 * t], [-2.6, 5.7 - 0.1 * t, -1.4]);
+        for k in 0..nodes {
+            let t = k as f64 * dt;
+            let (w, l) = ctl(t);
+            tr.t.push(t);
+            tr.r.push(r);
+            tr.v.push(v);
+            tr.mass.push(5000.0);
+            tr.w.push(w);
+            tr.sigma.push(norm(&w));
+            tr.lift.push(l);
+            let sub = 4000;
+            for j in 0..sub {
+                let h = dt / sub as f64;
+                let (w, l) = ctl(t + (j as f64 + 0.5) * h);
+                let d = drag_acceleration(s, &r, &v, 5000.0);
+                let a: [f64; 3] = std::array::from_fn(|i| w[i] + l[i] + d[i] - if i == 2 { G0 } else { 0.0 });
+                for i in 0..3 {
+                    r[i] += h * v[i] + 0.5 * h * h * a[i];
+                    v[i] += h * a[i];
+                }
+            }
+        }
+        tr
+    }
+
+    /// The defects measure the SOCP rules' error against the nonlinear dynamics: none for an
+    /// acceleration linear in time (no drag), small for a finely integrated trajectory with drag
+    /// (the rules' own error on 2.25 s intervals), and the position rule's velocity term is there.
+    #[test]
+    fn discretisation_defects_are_the_rules_error_against_the_nonlinear_dynamics() {
+        let no_drag = Settings { drag_scale: 0.0, ..Settings::default() };
+        let tr = integrated(&no_drag, 2.25, 12);
+        let max = |d: &[Defect]| d.iter().map(|d| norm(&d.v).max(norm(&d.r))).fold(0.0, f64::max);
+        assert!(max(&discretisation_defects(&no_drag, &tr)) < 1e-6, "{:?}", discretisation_defects(&no_drag, &tr));
+        let s = Settings::default();
+        let mut tr = integrated(&s, 2.25, 12);
+        let d = discretisation_defects(&s, &tr);
+        assert!(max(&d) < 0.05, "{d:?}");
+        // the position rule's velocity term: 1 m/s more at node 6 is Δt/2 more position by the rule
+        tr.v[6][1] += 1.0;
+        let moved = discretisation_defects(&s, &tr);
+        // (less Δt²/12 of the drag the faster node adds: ≈ 0.04 m)
+        assert!((moved[5].r[1] - d[5].r[1] + 1.125).abs() < 0.06, "{:?} against {:?}", moved[5], d[5]);
+    }
+
+    /// What an aerodynamic force can give of a planned steering: its part across the air-relative
+    /// flow (here with a 10 m/s wind along x).
+    #[test]
+    fn across_flow_keeps_only_the_steering_normal_to_the_air_relative_velocity() {
+        let s = Settings { wind: [10.0, 0.0, 0.0], ..Settings::default() };
+        let v = [10.0, 0.0, -100.0]; // air-relative: straight down
+        let l = across_flow(&s, &[3.0, -2.0, 1.5], &v);
+        assert!((l[0] - 3.0).abs() < 1e-12 && (l[1] + 2.0).abs() < 1e-12 && l[2].abs() < 1e-12, "{l:?}");
+        let v = [-60.0, 0.0, -80.0];
+        let va = air_relative(&s, &v);
+        let l = across_flow(&s, &[1.0, 2.0, 3.0], &v);
+        assert!((l[0] * va[0] + l[1] * va[1] + l[2] * va[2]).abs() < 1e-9 && (l[1] - 2.0).abs() < 1e-12, "{l:?}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ pub struct Plan {
     pub lift: Vec<[f64; 3]>,
 }
 
-fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
+pub(crate) fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
     [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])]
 }
 
@@ -72,20 +72,21 @@ impl Plan {
     }
 }
 
-/// Body attitude and thrust that realise a planned thrust acceleration on a stage flying nearly
-/// base first (the plan models drag, not the normal force of a tilted body). With u = −v̂ the
+/// Body attitude and thrust that realise a planned force on a stage flying nearly base first
+/// (the plan models drag, not the force across the flow of a tilted body). With u = −v̂ the
 /// retrograde direction, a body tilted by φ towards e ⊥ u with thrust T produces
-/// T cos φ u + (T − K) sin φ e, where K = Q S (CN_α − CA) is the aerodynamic force across the
-/// flow per radian of tilt (the normal force against the tilt less the tilted axial force,
-/// `descendo::guidance::lift_force_slope`). Solving for the planned force F = m w gives
-/// T cos φ = F·u and (T − K) sin φ = |F⊥|: at high dynamic pressure (K > T) the body tilts away
-/// from the wanted side and the air does the steering. The tilt is limited to `tilt_limit`.
+/// T cos φ u + (T sin φ − L(φ)) e, where `lateral(φ)` = L(φ) ≥ 0 [N] is the aerodynamic force
+/// across the flow, against the tilt (the normal force less the tilted axial force,
+/// `onboard::lateral_force_coefficient` times Q S). Solving for the planned force F gives
+/// T cos φ = F·u and g(φ) = (F·u) tan φ − L(φ) = ±|F⊥|: the smallest tilt with |g| = |F⊥|, towards
+/// e where g > 0 (the thrust steers) and away from it where g < 0 (at high dynamic pressure the
+/// air steers). Within `tilt_limit`; a force beyond reach gets the tilt of the largest |g|.
 /// Returns (thrust [N], unit body/thrust direction).
-pub fn allocate_thrust_and_attitude(force: [f64; 3], v: [f64; 3], q_s_cn_alpha: f64, tilt_limit: f64) -> (f64, [f64; 3]) {
+pub fn allocate_thrust_and_attitude(force: [f64; 3], v: [f64; 3], lateral: impl Fn(f64) -> f64, tilt_limit: f64) -> (f64, [f64; 3]) {
     let f_norm = norm(&force);
     let speed = norm(&v);
     let straight = |f: [f64; 3]| if f_norm > 0.0 { (f_norm, [f[0] / f_norm, f[1] / f_norm, f[2] / f_norm]) } else { (0.0, [0.0, 0.0, 1.0]) };
-    if speed < 5.0 || q_s_cn_alpha <= 0.0 {
+    if speed < 5.0 {
         return straight(force);
     }
     let u = [-v[0] / speed, -v[1] / speed, -v[2] / speed];
@@ -99,20 +100,41 @@ pub fn allocate_thrust_and_attitude(force: [f64; 3], v: [f64; 3], q_s_cn_alpha: 
         return (a_par, u);
     }
     let e = [perp[0] / a_perp, perp[1] / a_perp, perp[2] / a_perp];
-    let (mut phi, mut side) = (0.0f64, 1.0f64);
-    for _ in 0..8 {
-        let t = a_par / phi.cos();
-        let denom = t - q_s_cn_alpha;
-        if denom.abs() < 1e-9 * t {
+    let g = |phi: f64| a_par * phi.tan() - lateral(phi);
+    // scan for the first tilt that reaches |F⊥| (g(0) = 0), then bisect within the bracket
+    let limit = tilt_limit.clamp(0.0, 1.5);
+    let steps = ((limit / ALLOCATION_SCAN_STEP).ceil() as usize).max(1);
+    let (mut lo, mut best) = (0.0f64, (0.0f64, 0.0f64));
+    let mut hi = None;
+    for i in 1..=steps {
+        let phi = limit * i as f64 / steps as f64;
+        let gi = g(phi);
+        if gi.abs() > best.1.abs() {
+            best = (phi, gi);
+        }
+        if gi.abs() >= a_perp {
+            hi = Some(phi);
             break;
         }
-        side = denom.signum();
-        phi = (a_perp / denom.abs()).min(tilt_limit.sin()).asin();
+        lo = phi;
     }
+    let (phi, side) = match hi {
+        Some(mut hi) => {
+            for _ in 0..30 {
+                let mid = 0.5 * (lo + hi);
+                if g(mid).abs() >= a_perp { hi = mid } else { lo = mid }
+            }
+            (hi, g(hi).signum())
+        }
+        None => (best.0, if best.1 == 0.0 { 1.0 } else { best.1.signum() }),
+    };
     let (sp, cp) = phi.sin_cos();
     let b = [cp * u[0] + side * sp * e[0], cp * u[1] + side * sp * e[1], cp * u[2] + side * sp * e[2]];
     (a_par / cp, b)
 }
+
+/// Tilt step of the scan in `allocate_thrust_and_attitude` [rad] (0.5°; bisection refines it).
+const ALLOCATION_SCAN_STEP: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 #[cfg(test)]
 mod tests {
@@ -120,7 +142,7 @@ mod tests {
 
     #[test]
     fn without_air_the_body_points_along_the_force() {
-        let (t, b) = allocate_thrust_and_attitude([3.0, 0.0, 4.0], [0.0, 0.0, -100.0], 0.0, 0.5);
+        let (t, b) = allocate_thrust_and_attitude([3.0, 0.0, 4.0], [0.0, 0.0, -1.0], |_| 0.0, 0.5);
         assert!((t - 5.0).abs() < 1e-12 && (b[0] - 0.6).abs() < 1e-12 && (b[2] - 0.8).abs() < 1e-12);
     }
 
@@ -129,7 +151,7 @@ mod tests {
         let v = [-300.0, 0.0, -400.0];
         let force = [60e3, 8e3, 90e3];
         for k in [0.0, 50e3, 200e3, 400e3] {
-            let (t, b) = allocate_thrust_and_attitude(force, v, k, 0.5);
+            let (t, b) = allocate_thrust_and_attitude(force, v, |phi: f64| k * phi.sin(), 0.5);
             let s = norm(&v);
             let u = [-v[0] / s, -v[1] / s, -v[2] / s];
             let d = b[0] * u[0] + b[1] * u[1] + b[2] * u[2];
@@ -137,6 +159,35 @@ mod tests {
             let got: Vec<f64> = (0..3).map(|i| t * b[i] - k * (b[i] - d * u[i])).collect();
             let err = ((got[0] - force[0]).powi(2) + (got[1] - force[1]).powi(2) + (got[2] - force[2]).powi(2)).sqrt();
             assert!(err < 1e-3 * norm(&force) + 0.05 * norm(&force) * (1.0 - d.acos().cos()), "K = {k}: {got:?}");
+        }
+    }
+
+    #[test]
+    fn a_nonlinear_lateral_force_is_met_at_the_tilt_that_gives_the_planned_force() {
+        // the stage's own lateral force law (onboard::lateral_force_coefficient, Mach 0.4) at
+        // 6 kPa, so the air steers (K sin φ > T sin φ) and the cross-flow makes it nonlinear
+        let qs = 6e3 * crate::onboard::S_REF;
+        let lateral = |phi: f64| qs * crate::onboard::lateral_force_coefficient(phi, 0.4);
+        let v = [-20.0, 0.0, -150.0];
+        let s = norm(&v);
+        let u = [-v[0] / s, -v[1] / s, -v[2] / s];
+        for side in [8e3, 20e3, 30e3] {
+            let force = [u[0] * 5e3 + side * u[2], 0.0, u[2] * 5e3 - side * u[0]];
+            let (t, b) = allocate_thrust_and_attitude(force, v, lateral, 20f64.to_radians());
+            let d = b[0] * u[0] + b[1] * u[1] + b[2] * u[2];
+            let phi = d.clamp(-1.0, 1.0).acos();
+            let tilt = [b[0] - d * u[0], b[1] - d * u[1], b[2] - d * u[2]];
+            let tn = norm(&tilt);
+            let got: Vec<f64> = (0..3).map(|i| t * b[i] - lateral(phi) * tilt[i] / tn).collect();
+            let err = ((got[0] - force[0]).powi(2) + (got[1] - force[1]).powi(2) + (got[2] - force[2]).powi(2)).sqrt();
+            if side < 25e3 {
+                assert!(err < 1e-6 * norm(&force), "{side} N: {got:?} against {force:?}");
+            } else {
+                // beyond the 29 kN the 20° limit gives: the limit, the most it can
+                assert!((phi.to_degrees() - 20.0).abs() < 1e-9 && norm(&tilt) > 0.0, "{side} N: tilt {}°", phi.to_degrees());
+            }
+            // the air steers: the body tilts away from the wanted side
+            assert!(tilt[0] * force[0] < 0.0 || force[0].abs() < 1.0, "{tilt:?}");
         }
     }
 }

@@ -55,6 +55,18 @@ impl AffineDrag {
     }
 }
 
+/// The discretisation defect of one interval [t_k, t_k+1] (SI): what the exact integration of the
+/// nonlinear onboard dynamics from node k, under the interval's first-order-hold controls, gives
+/// at t_k+1 less what the SOCP's trapezoidal (velocity) and Hermite (position) rules give with the
+/// same accelerations at the two nodes. Added to the dynamics rows as a constant, so a converged
+/// successive convexification satisfies the exact dynamics instead of the rule's (a multiple
+/// shooting defect; `descendo::guidance::discretisation_defects`).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Defect {
+    pub r: [f64; 3],
+    pub v: [f64; 3],
+}
+
 /// SOCP 1 or SOCP 2 specifics.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Stage {
@@ -94,6 +106,14 @@ pub struct Problem {
     /// acceleration R[k] [m/s²] that tilting the base-first stage can produce (its normal force
     /// net of the tilted thrust). Adds ℓ[k] ⊥ u[k], ‖ℓ[k]‖ ≤ R[k], to the acceleration.
     pub lift: Option<Vec<([f64; 3], f64)>>,
+    /// The steering's orthogonality to the flow linearised in the velocity (empty: ℓ ⊥ u[k] as
+    /// given): per node (c[k], v*[k]) with c = ℓ*/|v_a*| from the iterate the bounds were built
+    /// about, so the row is ℓ·u − c·(v − v*) = 0, the first-order form of ℓ·(v − w) = 0 about
+    /// (ℓ*, v*). Without it a plan can fly a velocity far from v* and keep a steering ⊥ v* that
+    /// has a large component along its own velocity: a push along the flight path that no
+    /// aerodynamic force gives (seen: plans weaving ±40 m/s sideways to be pushed down to a
+    /// fixed t_f, alternating sides pass by pass, their replays 200–400 m off).
+    pub lift_linearisation: Vec<([f64; 3], [f64; 3])>,
     /// The nodes the engine burns at (spec/descendo.md §7): off (w = σ = 0) outside the burn
     /// windows, within the full lossless bounds inside them.
     pub burns: BurnSchedule,
@@ -103,6 +123,9 @@ pub struct Problem {
     /// and w·‖r_h[N]‖ [per km, in units of the objective's −z[N]] added to the objective, with w
     /// large enough that the landing error comes first and the propellant second.
     pub landing_error_weight: Option<f64>,
+    /// Per interval, the discretisation defect added to its dynamics rows (empty: none, the
+    /// paper's rule as it is).
+    pub defects: Vec<Defect>,
 }
 
 /// (P, q, A, b, cones) in Clarabel's form, plus the layout to read a solution back.
@@ -291,6 +314,10 @@ impl Problem {
         if self.drag.c0.len() != nn || self.z_expansion.len() != nn {
             return Err("drag model or mass expansion does not match the node count".into());
         }
+        if !self.defects.is_empty() && self.defects.len() != nn - 1 {
+            return Err("discretisation defects do not match the interval count".into());
+        }
+        let defect = |k: usize| self.defects.get(k).copied().unwrap_or_default();
         let lay = self.layout();
         let veh = self.vehicle;
         let dt = self.dt();
@@ -329,7 +356,7 @@ impl Problem {
                     c.push((lay.lift(k, i), -h));
                     c.push((lay.lift(k1, i), -h));
                 }
-                zero.row(&merge(c), h * (2.0 * g[i] + c0(k, i) + c0(k1, i)));
+                zero.row(&merge(c), h * (2.0 * g[i] + c0(k, i) + c0(k1, i)) + defect(k).v[i] / V);
                 // position: r[k+1] − r[k] − Δt/2 (v[k] + v[k+1]) + Δt²/12 (a[k+1] − a[k]) = 0
                 let q = dts * dts / 12.0;
                 let mut c: Vec<(usize, f64)> = vec![(lay.r(k1, i), 1.0), (lay.r(k, i), -1.0), (lay.v(k, i), -h), (lay.v(k1, i), -h), (lay.w(k1, i), q), (lay.w(k, i), -q)];
@@ -342,7 +369,7 @@ impl Problem {
                     c.push((lay.lift(k1, i), q));
                     c.push((lay.lift(k, i), -q));
                 }
-                zero.row(&merge(c), -q * (c0(k1, i) - c0(k, i)));
+                zero.row(&merge(c), -q * (c0(k1, i) - c0(k, i)) + defect(k).r[i] / L);
             }
             // mass: z[k+1] − z[k] + α Δt/2 (σ[k] + σ[k+1]) = 0
             zero.row(&[(lay.z(k1), 1.0), (lay.z(k), -1.0), (lay.sigma(k), 0.5 * alpha_s * dts), (lay.sigma(k1), 0.5 * alpha_s * dts)], 0.0);
@@ -478,8 +505,15 @@ impl Problem {
             }
             for (k, (u, radius)) in lift.iter().enumerate() {
                 if *radius > 0.0 {
-                    // ℓ ⊥ u and ‖ℓ‖ ≤ R
-                    zero.row(&[(lay.lift(k, 0), u[0]), (lay.lift(k, 1), u[1]), (lay.lift(k, 2), u[2])], 0.0);
+                    // ℓ ⊥ u (linearised in v: ℓ·u − c·(v − v*) = 0) and ‖ℓ‖ ≤ R
+                    match self.lift_linearisation.get(k) {
+                        Some((c, v_ref)) => {
+                            let mut row: Vec<(usize, f64)> = (0..3).map(|i| (lay.lift(k, i), u[i])).collect();
+                            row.extend((0..3).map(|i| (lay.v(k, i), -TS * c[i])));
+                            zero.row(&row, -(c[0] * v_ref[0] + c[1] * v_ref[1] + c[2] * v_ref[2]) / A);
+                        }
+                        None => zero.row(&[(lay.lift(k, 0), u[0]), (lay.lift(k, 1), u[1]), (lay.lift(k, 2), u[2])], 0.0),
+                    }
                     let mut c = Block::default();
                     c.row(&[], radius / A);
                     for i in 0..3 {
@@ -788,6 +822,8 @@ mod tests {
             burns: BurnSchedule::always(nodes),
             stage,
             landing_error_weight: None,
+            defects: Vec::new(),
+            lift_linearisation: Vec::new(),
         }
     }
 
@@ -811,6 +847,45 @@ mod tests {
         let p = drag_free(veh, [0.0, 0.0, 3000.0], [0.0, 0.0, -250.0], tf, nodes, Stage::Socp1 { v_relax: 0.0, w_vz: 0.0 });
         let (s, tr) = p.solve_trajectory(100).ok()?;
         matches!(s.status, SolverStatus::Solved | SolverStatus::AlmostSolved).then_some(tr)
+    }
+
+    /// The defect and steering-linearisation rows in their scaled units: a solution satisfies
+    /// v[k+1] − v[k] − Δt/2 (a[k] + a[k+1]) = δv, the Hermite position rule + δr, and
+    /// ℓ·u − c·(v − v*) = 0, in SI.
+    #[test]
+    fn defects_and_the_linearised_steering_enter_the_rows_in_si() {
+        let (_, base) = vertical_landing();
+        let base = Problem { vehicle: Vehicle { thrust_min: 0.0, ..base.vehicle }, ..base };
+        let n = base.nodes;
+        let (dv, dr) = ([0.05, -0.02, 0.02], [0.01, 0.03, -0.02]);
+        let u = [0.0, 0.0, 1.0];
+        let c = [0.004, -0.002, 0.0];
+        let v_ref = [[3.0, -1.0, -90.0]; 50];
+        let p = Problem {
+            defects: vec![Defect { r: dr, v: dv }; n - 1],
+            lift: Some(vec![(u, 2.0); n]),
+            lift_linearisation: (0..n).map(|k| (c, v_ref[k])).collect(),
+            ..base
+        };
+        let (status, tr) = solved(&p);
+        assert_eq!(status, SolverStatus::Solved);
+        let dt = p.dt();
+        let g = [0.0, 0.0, -crate::onboard::G0];
+        for k in 0..n - 1 {
+            let a = |j: usize| -> [f64; 3] { std::array::from_fn(|i| tr.w[j][i] + tr.lift[j][i] + g[i]) };
+            let (a0, a1) = (a(k), a(k + 1));
+            for i in 0..3 {
+                let v_rule = tr.v[k][i] + 0.5 * dt * (a0[i] + a1[i]);
+                let r_rule = tr.r[k][i] + 0.5 * dt * (tr.v[k][i] + tr.v[k + 1][i]) - dt * dt / 12.0 * (a1[i] - a0[i]);
+                assert!((tr.v[k + 1][i] - v_rule - dv[i]).abs() < 1e-6, "node {k} axis {i}: v defect {}", tr.v[k + 1][i] - v_rule);
+                assert!((tr.r[k + 1][i] - r_rule - dr[i]).abs() < 1e-6, "node {k} axis {i}: r defect {}", tr.r[k + 1][i] - r_rule);
+            }
+        }
+        for k in 0..n {
+            let l = &tr.lift[k];
+            let row = l[0] * u[0] + l[1] * u[1] + l[2] * u[2] - (0..3).map(|i| c[i] * (tr.v[k][i] - v_ref[k][i])).sum::<f64>();
+            assert!(row.abs() < 1e-6, "node {k}: ℓ·u − c·(v − v*) = {row}");
+        }
     }
 
     /// The two-problem approach's first problem: 5 km off with 25 s to go the pad is out of the
