@@ -46,26 +46,69 @@ pub fn drag_scale_sample(f_rp: &[f64; 3], thrust_cmd: f64, mass: f64, air: &AirD
     Some((drag / model_drag).clamp(SCALE_MIN, SCALE_MAX))
 }
 
+/// Least modelled lateral (across-flow) acceleration a lateral-scale sample needs [m/s²].
+/// Assumed: 1 m/s², a 5° tilt at 6 kPa, where the thrust's 0.1° misalignment (0.1 m/s² at full
+/// thrust) stays a tenth of the signal.
+pub const MIN_LATERAL_M_S2: f64 = 1.0;
+/// Least tilt of the body from retrograde for a lateral sample [rad] (1°): below it the tilt's
+/// direction is the air data's noise.
+pub const MIN_TILT: f64 = 1.0 * std::f64::consts::PI / 180.0;
+/// Bounds of the lateral-force scale [-]. Assumed: 0.3–2, beyond the campaign's normal-force
+/// dispersion (CN 15 % 1σ) and the mismatch case (CN 0.5).
+pub const LATERAL_SCALE_MIN: f64 = 0.3;
+pub const LATERAL_SCALE_MAX: f64 = 2.0;
+
+/// One lateral-force-scale sample: the sensed specific force `f_rp` less the commanded thrust
+/// acceleration along the body axis (as `drag_scale_sample`), its part across the air-relative
+/// flow and against the body's tilt from retrograde, over the modelled lateral acceleration
+/// `model_lateral(φ)` [m/s²] at the measured tilt φ (the body axis from the attitude in `air`
+/// against −v̂_air). None where the body is hardly tilted, the model gives too little lateral
+/// force, or the thrust's own lateral part exceeds it.
+pub fn lateral_scale_sample(f_rp: &[f64; 3], thrust_cmd: f64, mass: f64, air: &AirData, c_lr: &[[f64; 3]; 3], v_air: &[f64; 3], model_lateral: impl Fn(f64) -> f64) -> Option<f64> {
+    let speed = norm(v_air);
+    if !(speed > 1.0) || !(mass > 0.0) || !f_rp.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let thrust_acc = thrust_cmd / mass;
+    let axis = flow_direction_rp(&AirData { alpha: 0.0, beta: 0.0, ..*air }, c_lr);
+    let u = [-v_air[0] / speed, -v_air[1] / speed, -v_air[2] / speed];
+    let d = axis[0] * u[0] + axis[1] * u[1] + axis[2] * u[2];
+    let tilt = [axis[0] - d * u[0], axis[1] - d * u[1], axis[2] - d * u[2]];
+    let tn = norm(&tilt);
+    let phi = d.clamp(-1.0, 1.0).acos();
+    if !(tn >= MIN_TILT.sin()) || !(d > 0.0) {
+        return None;
+    }
+    let model = model_lateral(phi);
+    if !(model >= MIN_LATERAL_M_S2) || !(thrust_acc * tn <= model) {
+        return None;
+    }
+    let aero: [f64; 3] = std::array::from_fn(|i| f_rp[i] - thrust_acc * axis[i]);
+    let against_tilt = -(0..3).map(|i| aero[i] * tilt[i]).sum::<f64>() / tn;
+    Some((against_tilt / model).clamp(LATERAL_SCALE_MIN, LATERAL_SCALE_MAX))
+}
+
 /// The modelled drag deceleration [m/s²] at height `altitude` for the air-relative speed and the
 /// mass (crate::onboard, scale 1).
 pub fn model_drag(altitude: f64, air_speed: f64, mass: f64) -> f64 {
     onboard::drag_constant(altitude, air_speed, mass) * air_speed * air_speed
 }
 
-/// The low-passed drag scale (1 until the first sample).
+/// A low-passed scale on an onboard aerodynamic model, the drag's or the lateral force's (1 until
+/// the first sample).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DragScale {
+pub struct AeroScale {
     pub scale: f64,
     pub initialised: bool,
 }
 
-impl Default for DragScale {
+impl Default for AeroScale {
     fn default() -> Self {
-        DragScale { scale: 1.0, initialised: false }
+        AeroScale { scale: 1.0, initialised: false }
     }
 }
 
-impl DragScale {
+impl AeroScale {
     /// Take one sample over a step of `h` seconds (none holds the estimate). The filter starts
     /// from the model's own 1, its prior: a first sample taken as the estimate carries the gust
     /// of its instant (seen: 1.40 where the filtered value settled at 1.19).
@@ -106,8 +149,29 @@ mod tests {
     }
 
     #[test]
+    fn a_lateral_sample_is_the_sensed_force_across_the_flow_over_the_modelled_one() {
+        // falling vertically at 100 m/s, the body tilted 10° from retrograde (vertical) towards +x:
+        // pitch 80°, the nose leaning towards +x
+        let phi = 10f64.to_radians();
+        let air = AirData { mach: 0.3, alpha: PI, beta: 0.0, roll: PI, pitch: PI / 2.0 - phi, yaw: 0.0 };
+        let v = [0.0, 0.0, -100.0];
+        let model = |p: f64| 4.0 * p.sin() / phi.sin(); // 4 m/s² at the 10° tilt
+        // 3 m/s² sensed towards −x (against the tilt), no thrust: 0.75 of the model
+        let k = lateral_scale_sample(&[-3.0, 0.0, 9.0], 0.0, 5000.0, &air, &IDENTITY, &v, model).unwrap();
+        assert!((k - 0.75).abs() < 1e-9, "{k}");
+        // 1 m/s² of thrust along the tilted axis adds its own lateral part, which is not aerodynamic
+        let t = 5000.0;
+        let f = [-3.0 + phi.sin(), 0.0, 9.0 + phi.cos()];
+        assert!((lateral_scale_sample(&f, t, 5000.0, &air, &IDENTITY, &v, model).unwrap() - 0.75).abs() < 1e-9);
+        // upright (no tilt) or too little modelled force: no sample
+        let upright = AirData { pitch: PI / 2.0, ..air };
+        assert_eq!(lateral_scale_sample(&[-3.0, 0.0, 9.0], 0.0, 5000.0, &upright, &IDENTITY, &v, model), None);
+        assert_eq!(lateral_scale_sample(&[-0.3, 0.0, 9.0], 0.0, 5000.0, &air, &IDENTITY, &v, |p: f64| 0.4 * p.sin() / phi.sin()), None);
+    }
+
+    #[test]
     fn the_filter_follows_a_step_with_its_time_constant() {
-        let mut d = DragScale::default();
+        let mut d = AeroScale::default();
         d.update(None, 0.01);
         assert_eq!(d.scale, 1.0);
         assert!(!d.initialised);

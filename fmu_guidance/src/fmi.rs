@@ -5,7 +5,7 @@ use crate::air_data::{self, AirData, WindEstimate, wind_sample};
 use crate::descendo::command::recovery_command;
 use crate::descendo::guidance::{Descendo, Nav, Report, Settings, air_relative};
 use crate::descendo::socp::norm;
-use crate::drag_estimate::{DragScale, SCALE_MAX, SCALE_MIN, drag_scale_sample, model_drag};
+use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN, drag_scale_sample, lateral_scale_sample, model_drag};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
@@ -117,6 +117,8 @@ pub struct RobustnessParameters {
     pub drl_correction_burn: BooleanVar,
     pub boostback_aim_drag_scale: RealVar,
     pub gui_steering_tilt_max: RealVar,
+    /// The lateral-force scale estimate's switch (issue #12; declared last).
+    pub gui_lift_estimation: BooleanVar,
 }
 
 /// A fixed Boolean parameter (a guidance switch).
@@ -139,6 +141,7 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; false: the paper's DRL, no burn before h_s")?,
         boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
         gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
+        gui_lift_estimation: flag(d, "gui.lift_estimation", sc::GUI_LIFT_ESTIMATION, "scale the onboard lateral aerodynamic force of the tilted stage (plans' steering bounds and the command's tilt) by the ratio of the sensed force across the flow (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one at the measured tilt, low-passed, where the body is tilted and that force large; needs gui.wind_estimation; false: the nominal model")?,
     })
 }
 
@@ -276,7 +279,10 @@ pub struct RlvGuidance {
     wind: WindEstimate,
     wind_estimation: bool,
     /// The drag scale estimated from the specific force in the recovery burn (gui.drag_estimation).
-    drag: DragScale,
+    drag: AeroScale,
+    /// The lateral-force scale estimate (`gui.lift_estimation`).
+    lift: AeroScale,
+    lift_estimation: bool,
     drag_estimation: bool,
 }
 
@@ -328,6 +334,8 @@ impl RlvGuidance {
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
         self.drag_estimation = io.boolean(self.vars.robustness.gui_drag_estimation);
         self.settings.drag_scale = self.drag.scale;
+        self.lift_estimation = io.boolean(self.vars.robustness.gui_lift_estimation);
+        self.settings.lift_scale = self.lift.scale;
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
@@ -380,6 +388,14 @@ impl RlvGuidance {
             self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
             self.settings.drag_scale = self.drag.scale;
         }
+        if self.lift_estimation && self.wind_estimation {
+            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
+            let v_air = air_relative(&self.settings, &nav.v);
+            let (h, speed) = (self.settings.pad_alt + nav.r[2].max(0.0), norm(&v_air));
+            let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
+            self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
+            self.settings.lift_scale = self.lift.scale;
+        }
         if self.settings.attitude_tau > 0.0 {
             // the measured body axis (eq. 3's i_B in LP, C_BL's first row), in RP axes
             let b_lp = air_data::c_bl(air.roll, air.pitch, air.yaw)[0];
@@ -393,6 +409,9 @@ impl RlvGuidance {
             let mut wind = if self.wind_estimation && self.wind.initialised { format!(" [wind estimate ({:.1}, {:.1}) m/s]", self.wind.wind[0], self.wind.wind[1]) } else { String::new() };
             if self.drag_estimation && self.drag.initialised {
                 wind.push_str(&format!(" [drag scale {:.3}]", self.drag.scale));
+            }
+            if self.lift_estimation && self.lift.initialised {
+                wind.push_str(&format!(" [lift scale {:.3}]", self.lift.scale));
             }
             log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){wind}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
         }
@@ -543,7 +562,9 @@ impl Model for RlvGuidance {
             configured: false,
             wind: WindEstimate::default(),
             wind_estimation: sc::GUI_WIND_ESTIMATION,
-            drag: DragScale::default(),
+            drag: AeroScale::default(),
+            lift: AeroScale::default(),
+            lift_estimation: false,
             omega_rp: [0.0; 3],
             drag_estimation: sc::GUI_DRAG_ESTIMATION,
         })
@@ -609,6 +630,8 @@ impl Model for RlvGuidance {
         w.f64(self.seq.flip_sign);
         w.bool(self.seq.correction.is_some());
         w.f64(self.seq.correction.unwrap_or(0.0));
+        w.f64(self.lift.scale);
+        w.bool(self.lift.initialised);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -651,6 +674,10 @@ impl Model for RlvGuidance {
             return Err(StateError(format!("flip direction {flip_sign} in state is not ±1")));
         }
         let (has_correction, correction_pitch) = (r.bool()?, r.f64()?);
+        let (lift_scale, lift_initialised) = (r.f64()?, r.bool()?);
+        if !(LATERAL_SCALE_MIN..=LATERAL_SCALE_MAX).contains(&lift_scale) {
+            return Err(StateError(format!("lateral-force scale {lift_scale} in state is outside [{LATERAL_SCALE_MIN}, {LATERAL_SCALE_MAX}]")));
+        }
         if correction_pitch != 0.0 && correction_pitch != PI {
             return Err(StateError(format!("correction-burn pitch {correction_pitch} rad in state is neither 0 nor π")));
         }
@@ -670,7 +697,8 @@ impl Model for RlvGuidance {
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new(), virtual_control: 0.0 };
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift };
-        self.drag = DragScale { scale: drag_scale, initialised: drag_initialised };
+        self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
+        self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
         self.configured = false;
         Ok(())
     }

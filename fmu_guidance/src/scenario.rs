@@ -44,6 +44,10 @@ pub const GUI_ADAPT_T_F: bool = true;
 /// upright cap of the last half metre cuts, and that landing is at the precision edge whatever
 /// the model. Until that terminal phase is robust the nominal keeps the paper's model.
 pub const GUI_DRAG_ESTIMATION: bool = false;
+/// Estimate the lateral aerodynamic force's scale from the sensed specific force
+/// (`gui.lift_estimation`, crate::drag_estimate::lateral_scale_sample). Default off: the nominal
+/// missions fly the paper's model.
+pub const GUI_LIFT_ESTIMATION: bool = false;
 /// Response time of the attitude loop the commands go through [s] (`gui.attitude_tau`). 0: perfect
 /// attitude, the paper's assumption and the plant's attitude_mode 0. With the plant's closed
 /// attitude (RlvControl, whose bandwidth is 2–3 rad/s at the landing) the 6-DoF scenarios set

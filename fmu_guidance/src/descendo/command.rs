@@ -244,7 +244,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // Realise the planned force with thrust plus the aerodynamic force of the tilted
             // stage (the plan models drag only).
             let (h, air_speed) = (s.pad_alt + nav.r[2].max(0.0), norm(&v_air));
-            let lateral = |phi: f64| super::guidance::lateral_force(h, air_speed, phi);
+            let lateral = |phi: f64| super::guidance::lateral_force(s, h, air_speed, phi);
             // The body stays within steering_tilt_max of retrograde only where the dynamic
             // pressure makes that an aerodynamic-load limit (above incidence_min_q, as the plans'
             // steering bounds): a slow stage whose air-relative velocity a gust tilts must not be

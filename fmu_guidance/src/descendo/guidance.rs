@@ -80,6 +80,9 @@ pub struct Settings {
     /// Factor on the onboard drag model: 1 unless estimated from the sensed specific force
     /// (crate::drag_estimate).
     pub drag_scale: f64,
+    /// Factor on the onboard lateral aerodynamic force of the tilted stage (`lateral_force`): 1
+    /// unless estimated from the sensed specific force (crate::drag_estimate).
+    pub lift_scale: f64,
     /// Retry a failed step with a later t_f (`Descendo::step_to_t_f`).
     pub adapt_t_f: bool,
     /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
@@ -129,6 +132,7 @@ impl Default for Settings {
             warm_start: sc::GUI_WARM_START,
             wind: [0.0; 3],
             drag_scale: 1.0,
+            lift_scale: 1.0,
             adapt_t_f: sc::GUI_ADAPT_T_F,
             sink_tau: super::command::SINK_TAU_S,
             attitude_tau: sc::GUI_ATTITUDE_TAU_S,
@@ -186,13 +190,19 @@ pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
 /// [m/s].
 pub fn lift_force_slope(s: &Settings, h: f64, air_speed: f64) -> f64 {
     let tilt = s.steering_tilt_max.clamp(1e-3, std::f64::consts::FRAC_PI_2);
-    lateral_force(h, air_speed, tilt) / tilt.sin()
+    lateral_force(s, h, air_speed, tilt) / tilt.sin()
 }
 
 /// The onboard aerodynamic force across the flow of the base-first stage tilted by `phi` [rad]
-/// from retrograde, against the tilt [N] (Q S `onboard::lateral_force_coefficient`), at the
-/// height `h` [m] for the air-relative speed [m/s].
-pub fn lateral_force(h: f64, air_speed: f64, phi: f64) -> f64 {
+/// from retrograde, against the tilt [N]: Q S `onboard::lateral_force_coefficient` times the
+/// estimated lateral-force scale (`Settings::lift_scale`), at the height `h` [m] for the
+/// air-relative speed [m/s].
+pub fn lateral_force(s: &Settings, h: f64, air_speed: f64, phi: f64) -> f64 {
+    s.lift_scale * nominal_lateral_force(h, air_speed, phi)
+}
+
+/// `lateral_force` of the nominal model (scale 1).
+pub fn nominal_lateral_force(h: f64, air_speed: f64, phi: f64) -> f64 {
     let q = 0.5 * onboard::density(h) * air_speed * air_speed;
     q * onboard::S_REF * onboard::lateral_force_coefficient(phi, air_speed / onboard::speed_of_sound(h))
 }
