@@ -1,11 +1,15 @@
 """Robust recovery (issue #12), through the FMUs as a user flies them: the closed-loop boostback
 (fmu_guidance/src/phases/boostback.rs) from lift-off, nominal and in the full Kourou mean wind,
-and the landing when no plan reaches the pad (descendo::command, the terminal descent law)."""
+the landing when no plan reaches the pad (descendo::command, the terminal descent law), the DRL
+correction burn, a mismatched onboard lateral-force model, and 20 runs of the shipped
+rtls_recovery campaign."""
 from __future__ import annotations
 
 import copy
+import csv
 import json
 import re
+import subprocess
 import sys
 
 import pytest
@@ -118,3 +122,32 @@ def test_kourou_wind_drl_from_lift_off_lands_with_the_correction_burn(tmp_path):
     rep, log = flown(sc, tmp_path)
     assert "correction burn cut-off" in log
     assert_within_the_touchdown_criteria(rep["touchdown"])
+
+
+def test_a_mismatched_onboard_model_lands_with_the_lateral_force_estimate(tmp_path):
+    """Half the plant's normal force (disp.cn = 0.5) leaves the onboard lateral-force model four
+    times too strong at 10–15° of tilt (the axial force's part of it does not halve): the plans
+    count on steering the stage does not have, and the nominal RTLS from lift-off lands softly
+    1.1 km off (15°; 1.4 km at 10°). With gui.lift_estimation the scale settles at its 0.3 bound
+    within seconds of the first steering and the recovery lands within DESIGN.md §8. Measured:
+    0.01 m, −0.49 m/s, 0.01 m/s, 0.14°, 419.97 s, 1253 kg left."""
+    rep, log = flown(with_parameters(**{"disp.cn": 0.5, "gui.steering_tilt_max": 15.0, "gui.lift_estimation": True}), tmp_path)
+    scales = [float(s) for s in re.findall(r"\[lift scale ([0-9.]+)\]", log)]
+    assert scales and min(scales) < 0.5, scales[:5]
+    assert_within_the_touchdown_criteria(rep["touchdown"])
+
+
+def test_twenty_rtls_recovery_runs_all_succeed(tmp_path):
+    """The shipped rtls_recovery campaign (its fixed seed), runs 0–19 on 2 workers: every run
+    meets spec/plant.md §11's success criterion (within 10 m, v_z ∈ [−2, 0] m/s, |v_h| ≤ 1 m/s,
+    tilt ≤ 5°, |ω| ≤ 5°/s, propellant left)."""
+    out = tmp_path / "twenty"
+    spec = ROOT / "examples" / "campaigns" / "rtls_recovery.json"
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "campaign.py"), str(spec), "--out", str(out), "--runs", "20", "--workers", "2", "--fmu-dir", str(FMU_DIR)],
+                       capture_output=True, text=True, timeout=1800, cwd=ROOT)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    with open(out / "runs.csv", newline="") as f:
+        got = list(csv.DictReader(f))
+    assert sorted(int(row["run"]) for row in got) == list(range(20))
+    failed = [(row["run"], row["miss_m"], row["success_failures"]) for row in got if row["success"] != "1"]
+    assert not failed, failed

@@ -121,7 +121,10 @@ fn main() -> Result<(), String> {
     };
     let p1 = seed_problem(&s, &nav);
     let first = write("socp1", &p1)?;
-    write("socp2", &socp2_about(&s, &nav, &p1, &first))?;
+    // The independent models write the paper's trapezoidal rule: SOCP 2 without the
+    // discretisation defects (their rows are checked in SI by socp's unit tests).
+    let paper = Settings { defect_correction: false, ..s.clone() };
+    write("socp2", &socp2_about(&paper, &nav, &p1, &first))?;
     std::fs::write(dir.join("reference.json"), reference_json(&s, &nav, &first)).map_err(|e| e.to_string())?;
     // A coast-arc problem (spec/descendo.md §7): the lossless SOCP 1 with a 60 kN minimum thrust on
     // the burn schedule that the relaxed SOCP 1 solution's windows give (engine off outside them).
