@@ -29,6 +29,13 @@ pub const FILTER_TAU_S: f64 = 3.0;
 pub const SCALE_MIN: f64 = 0.5;
 pub const SCALE_MAX: f64 = 2.0;
 
+/// The body axis (RP, from the attitude in `air`, `c_lr` RP → LP) and the aerodynamic part of the
+/// sensed specific force `f_rp`: less the thrust acceleration `thrust_acc` along that axis.
+fn aerodynamic_specific_force(f_rp: &[f64; 3], thrust_acc: f64, air: &AirData, c_lr: &[[f64; 3]; 3]) -> ([f64; 3], [f64; 3]) {
+    let axis = flow_direction_rp(&AirData { alpha: 0.0, beta: 0.0, ..*air }, c_lr);
+    (axis, std::array::from_fn(|i| f_rp[i] - thrust_acc * axis[i]))
+}
+
 /// One drag-scale sample: the sensed specific force `f_rp` [m/s², RP] less the commanded thrust
 /// acceleration along the body axis (from the attitude in `air`, `c_lr` RP → LP), projected on
 /// the air-relative velocity's opposite, over the modelled drag deceleration `model_drag` [m/s²]
@@ -40,8 +47,7 @@ pub fn drag_scale_sample(f_rp: &[f64; 3], thrust_cmd: f64, mass: f64, air: &AirD
     if !(model_drag >= MIN_DRAG_M_S2) || !(thrust_acc <= MAX_THRUST_FRACTION * model_drag) || !(speed > 1.0) || !f_rp.iter().all(|x| x.is_finite()) {
         return None;
     }
-    let axis = flow_direction_rp(&AirData { alpha: 0.0, beta: 0.0, ..*air }, c_lr);
-    let aero: [f64; 3] = std::array::from_fn(|i| f_rp[i] - thrust_acc * axis[i]);
+    let (_, aero) = aerodynamic_specific_force(f_rp, thrust_acc, air, c_lr);
     let drag = -(0..3).map(|i| aero[i] * v_air[i]).sum::<f64>() / speed;
     Some((drag / model_drag).clamp(SCALE_MIN, SCALE_MAX))
 }
@@ -70,7 +76,7 @@ pub fn lateral_scale_sample(f_rp: &[f64; 3], thrust_cmd: f64, mass: f64, air: &A
         return None;
     }
     let thrust_acc = thrust_cmd / mass;
-    let axis = flow_direction_rp(&AirData { alpha: 0.0, beta: 0.0, ..*air }, c_lr);
+    let (axis, aero) = aerodynamic_specific_force(f_rp, thrust_acc, air, c_lr);
     let u = [-v_air[0] / speed, -v_air[1] / speed, -v_air[2] / speed];
     let d = axis[0] * u[0] + axis[1] * u[1] + axis[2] * u[2];
     let tilt = [axis[0] - d * u[0], axis[1] - d * u[1], axis[2] - d * u[2]];
@@ -83,7 +89,6 @@ pub fn lateral_scale_sample(f_rp: &[f64; 3], thrust_cmd: f64, mass: f64, air: &A
     if !(model >= MIN_LATERAL_M_S2) || !(thrust_acc * tn <= model) {
         return None;
     }
-    let aero: [f64; 3] = std::array::from_fn(|i| f_rp[i] - thrust_acc * axis[i]);
     let against_tilt = -(0..3).map(|i| aero[i] * tilt[i]).sum::<f64>() / tn;
     Some((against_tilt / model).clamp(LATERAL_SCALE_MIN, LATERAL_SCALE_MAX))
 }

@@ -379,22 +379,21 @@ impl RlvGuidance {
             self.wind.update(wind_sample(&nav.v, &air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
             self.settings.wind = self.wind.wind;
         }
-        // the drag scale is measured against the wind-corrected model, so it needs the wind estimate
-        if self.drag_estimation && self.wind_estimation {
-            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
-            let v_air = air_relative(&self.settings, &nav.v);
-            let speed = norm(&v_air);
-            let model = model_drag(self.settings.pad_alt + nav.r[2].max(0.0), speed, nav.mass);
-            self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
-            self.settings.drag_scale = self.drag.scale;
-        }
-        if self.lift_estimation && self.wind_estimation {
+        // the drag and lateral-force scales are measured against the wind-corrected model, so they
+        // need the wind estimate
+        if (self.drag_estimation || self.lift_estimation) && self.wind_estimation {
             let f = self.vars.robustness.specific_force.map(|v| io.real(v));
             let v_air = air_relative(&self.settings, &nav.v);
             let (h, speed) = (self.settings.pad_alt + nav.r[2].max(0.0), norm(&v_air));
-            let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
-            self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
-            self.settings.lift_scale = self.lift.scale;
+            if self.drag_estimation {
+                self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
+                self.settings.drag_scale = self.drag.scale;
+            }
+            if self.lift_estimation {
+                let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
+                self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
+                self.settings.lift_scale = self.lift.scale;
+            }
         }
         if self.settings.attitude_tau > 0.0 {
             // the measured body axis (eq. 3's i_B in LP, C_BL's first row), in RP axes

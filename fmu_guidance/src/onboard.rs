@@ -107,16 +107,6 @@ pub fn lateral_force_coefficient(phi: f64, mach: f64) -> f64 {
     cn * c - drag_coefficient(mach) * c * c * s
 }
 
-/// The lift slope of the plans' and the command's linear model, K/(Q S) [per unit sin φ]: the
-/// secant of `lateral_force_coefficient` at the tilt `tilt` (the steering tilt limit, where the
-/// plans' steering bounds sit), so the model is exact there and the bounds are what the body can
-/// give. The tangent at 0, CN_α − CA, understates the force at 10° 1.5× subsonic and 2.4× at Mach
-/// 3 (the viscous cross-flow); CN_α alone, the model before, overstated it 1.2× and 1.8×.
-pub fn lift_slope(mach: f64, tilt: f64) -> f64 {
-    let tilt = tilt.clamp(1e-3, std::f64::consts::FRAC_PI_2);
-    lateral_force_coefficient(tilt, mach) / tilt.sin()
-}
-
 /// Reference area of the stage [m²] (Ø 3 m).
 pub const S_REF: f64 = std::f64::consts::PI * 1.5 * 1.5;
 
@@ -151,8 +141,6 @@ mod tests {
         let cn = (2.0 * phi).sin() * (0.5 * phi).cos() + 0.65 * 1.2 * 4.71 * phi.sin().powi(2);
         let want = cn * phi.cos() - drag_coefficient(0.5) * phi.cos().powi(2) * phi.sin();
         assert!((lateral_force_coefficient(phi, 0.5) - want).abs() < 1e-12);
-        // the secant slope at 10° reproduces it there
-        assert!((lift_slope(0.5, phi) * phi.sin() - want).abs() < 1e-12);
     }
 
     #[test]

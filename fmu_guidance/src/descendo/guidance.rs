@@ -184,10 +184,11 @@ pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
     s.drag_scale * onboard::drag_constant(h, speed, mass)
 }
 
-/// The onboard aerodynamic force across the flow per radian of tilt from retrograde,
-/// K = Q S L [N] with L the lift slope of the base-first stage at the steering tilt limit
-/// (`onboard::lift_slope`, against the tilt), at the height `h` [m] for the air-relative speed
-/// [m/s].
+/// The plans' linear model of the aerodynamic force across the flow, per unit sin φ of tilt from
+/// retrograde, K [N]: the secant of `lateral_force` at the steering tilt limit, so the plans'
+/// steering bounds are exact there (the tangent at 0, Q S (CN_α − CA), understates the force at
+/// 10° 1.5× subsonic and 2.4× at Mach 3, the viscous cross-flow; Q S CN_α, the model before,
+/// overstated it 1.2× and 1.8×). At the height `h` [m] for the air-relative speed [m/s].
 pub fn lift_force_slope(s: &Settings, h: f64, air_speed: f64) -> f64 {
     let tilt = s.steering_tilt_max.clamp(1e-3, std::f64::consts::FRAC_PI_2);
     lateral_force(s, h, air_speed, tilt) / tilt.sin()
