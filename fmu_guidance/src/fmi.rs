@@ -119,6 +119,8 @@ pub struct RobustnessParameters {
     pub gui_steering_tilt_max: RealVar,
     /// The lateral-force scale estimate's switch (issue #12; declared last).
     pub gui_lift_estimation: BooleanVar,
+    /// The flight-path cone's look-ahead (issue #12; declared last).
+    pub gui_cone_lookahead: RealVar,
 }
 
 /// A fixed Boolean parameter (a guidance switch).
@@ -142,6 +144,7 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
         gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
         gui_lift_estimation: flag(d, "gui.lift_estimation", sc::GUI_LIFT_ESTIMATION, "scale the onboard lateral aerodynamic force of the tilted stage (plans' steering bounds and the command's tilt) by the ratio of the sensed force across the flow (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one at the measured tilt, low-passed, where the body is tilted and that force large; needs gui.wind_estimation; false: the nominal model")?,
+        gui_cone_lookahead: d.real_var(d.parameter("gui.cone_lookahead").start(sc::GUI_CONE_LOOKAHEAD_S).unit("s").range(0.0, 30.0).describe("SOCP 2's flight-path cone (vertex at the pad) contains the stage's straight-line path at its current velocity over this time ahead as well as its current position, so a closing rate a gust has slowed does not make the plan infeasible at its first nodes; 0: the cone through the current position only, the paper's"))?,
     })
 }
 
@@ -329,6 +332,7 @@ impl RlvGuidance {
             wind: self.wind.wind,
             attitude_tau: io.real(self.vars.robustness.gui_attitude_tau),
             steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
+            cone_lookahead: io.real(self.vars.robustness.gui_cone_lookahead),
             ..Settings::default()
         };
         self.wind_estimation = io.boolean(p.gui_wind_estimation);

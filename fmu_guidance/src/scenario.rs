@@ -68,6 +68,14 @@ pub const GUI_STEERING_TILT_MAX_DEG: f64 = 10.0;
 /// Correct the SOCP 2 passes' discretisation with the nonlinear dynamics' defects along the
 /// iterate (`gui.defect_correction`, descendo::guidance::discretisation_defects).
 pub const GUI_DEFECT_CORRECTION: bool = true;
+/// Look-ahead of SOCP 2's flight-path cone [s] (`gui.cone_lookahead`,
+/// descendo::guidance::flight_path_cone_angle): the cone contains the stage's straight-line path
+/// over this time as well as its position. Default 0: the paper's cone through the current
+/// position; the dispersion campaigns set 5 s (issue #12), about the time the recovery burn's
+/// lateral authority (a few m/s² of aerodynamic steering at 4 kPa) needs to take out the
+/// closing-rate deficit a severe gust leaves (5–15 m/s): on the eight failures of 300
+/// rtls_recovery runs, 5 s landed five, 10 s four, no cone at all three.
+pub const GUI_CONE_LOOKAHEAD_S: f64 = 0.0;
 /// Thrust-rate limit [N/s]: assumed 0.5 T_max,plan per second (spec/descendo.md §10, Ṫ_max ≈ 0.5 T_max/s).
 pub const GUI_THRUST_RATE_MAX_N_S: f64 = 1.5e5;
 /// Dry mass of the recovered stage as the plan knows it [kg]: the dry stage of paper Tab. 1b

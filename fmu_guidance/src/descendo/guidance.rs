@@ -48,6 +48,10 @@ pub struct Settings {
     pub v_td: f64,
     /// Floor of the flight-path cone half-angle [rad].
     pub gamma_min: f64,
+    /// The flight-path cone also contains the stage's straight-line path over this time ahead
+    /// [s] (`flight_path_cone_angle`; `gui.cone_lookahead`); 0: through the current position
+    /// only, the paper's cone.
+    pub cone_lookahead: f64,
     pub max_iter: u32,
     pub dry_mass: f64,
     pub isp: f64,
@@ -112,6 +116,7 @@ impl Default for Settings {
             v_relax: 10.0,
             v_td: 0.5,
             gamma_min: 5f64.to_radians(),
+            cone_lookahead: sc::GUI_CONE_LOOKAHEAD_S,
             max_iter: 100,
             dry_mass: sc::DRY_MASS_KG,
             isp: sc::ISP_S,
@@ -467,9 +472,39 @@ pub fn socp2_about(s: &Settings, nav: &Nav, p: &Problem, best: &Trajectory) -> P
     q.lift = Some(steering_bounds(s, best, &v_now));
     q.lift_linearisation = lift_linearisation(s, best, &v_now);
     q.defects = if s.defect_correction { discretisation_defects(s, best) } else { Vec::new() };
-    let gamma = (nav.r[0].hypot(nav.r[1]) / nav.r[2].max(1.0)).atan().max(s.gamma_min);
+    let gamma = flight_path_cone_angle(s, nav);
     q.stage = Stage::Socp2 { w_eta: s.w_eta, w_nu: s.w_nu, w_ref: best.w.clone(), l_ref: best.lift.clone(), cone_tan: gamma.tan() };
     q
+}
+
+/// Samples of the look-ahead path `flight_path_cone_angle` takes the cone's angle over.
+const CONE_LOOKAHEAD_SAMPLES: usize = 20;
+
+/// The half-angle γ_c of SOCP 2's flight-path cone ‖r_h[k]‖ ≤ tan γ_c r_z[k] (vertex at the pad,
+/// axis vertical). spec/descendo.md §4: γ_c = max(atan(‖r_h‖/h), γ_min), the current position on
+/// the cone's surface. With `cone_lookahead` τ_c > 0 the cone also contains the straight line the
+/// stage flies at its current velocity over the next τ_c seconds (only while that line stays
+/// above half the current height): γ_c = max over τ ∈ [0, τ_c] of atan(‖r_h + v_h τ‖ / (h + v_z τ)).
+/// Why: the first nodes of a plan (Δt ≈ 0.7 s late in the burn) cannot turn the stage's closing
+/// rate — the thrust is held within 2° of retrograde above 1 kPa and the steering gives a few
+/// m/s² — so a cone through the current position is violated at once whenever the closing rate
+/// lags the cone's shrink rate tan γ_c |v_z|, which a gust does every few seconds in severe
+/// turbulence; SOCP 2 then needs virtual control (30–75 m/s seen) and is rejected step after
+/// step while the held plan goes stale (rtls_recovery runs 130, 145, 173: 29 rejected steps from
+/// 3.5 km down, 16–38 m off).
+pub fn flight_path_cone_angle(s: &Settings, nav: &Nav) -> f64 {
+    let h = nav.r[2].max(1.0);
+    let through_now = (nav.r[0].hypot(nav.r[1]) / h).atan().max(s.gamma_min);
+    if s.cone_lookahead <= 0.0 || nav.v[2] >= 0.0 {
+        return through_now;
+    }
+    // no further than the line's fall to half the current height
+    let horizon = s.cone_lookahead.min(0.5 * h / -nav.v[2]);
+    (1..=CONE_LOOKAHEAD_SAMPLES)
+        .map(|i| horizon * i as f64 / CONE_LOOKAHEAD_SAMPLES as f64)
+        .map(|tau| (nav.r[0] + nav.v[0] * tau).hypot(nav.r[1] + nav.v[1] * tau) / (h + nav.v[2] * tau))
+        .map(f64::atan)
+        .fold(through_now, f64::max)
 }
 
 /// The first-order form of the steering's orthogonality to the flow about an iterate
@@ -1054,6 +1089,27 @@ mod tests {
     /// The defects measure the SOCP rules' error against the nonlinear dynamics: none for an
     /// acceleration linear in time (no drag), small for a finely integrated trajectory with drag
     /// (the rules' own error on 2.25 s intervals), and the position rule's velocity term is there.
+    /// The flight-path cone through the current position (spec/descendo.md §4) and, with a
+    /// look-ahead, through the straight-line path too: 3 km up and 500 m off, sinking at 100 m/s
+    /// while closing at only 10 m/s, the path 5 s on is 450 m off at 2.5 km, atan(0.18) = 10.2°
+    /// against 9.5° now; a stage closing faster than the cone shrinks keeps the cone through its
+    /// position, and one overhead the floor γ_min.
+    #[test]
+    fn the_flight_path_cone_contains_the_path_the_stage_cannot_turn_within_the_look_ahead() {
+        let s = Settings { cone_lookahead: 5.0, ..Settings::default() };
+        let nav = Nav { t: 0.0, r: [500.0, 0.0, 3000.0], v: [-10.0, 0.0, -100.0], mass: 4500.0 };
+        let paper = Settings { cone_lookahead: 0.0, ..s.clone() };
+        assert!((flight_path_cone_angle(&paper, &nav) - (500.0f64 / 3000.0).atan()).abs() < 1e-12);
+        assert!((flight_path_cone_angle(&s, &nav) - (450.0f64 / 2500.0).atan()).abs() < 1e-12);
+        let closing = Nav { v: [-30.0, 0.0, -100.0], ..nav };
+        assert!((flight_path_cone_angle(&s, &closing) - (500.0f64 / 3000.0).atan()).abs() < 1e-12);
+        let overhead = Nav { r: [0.0, 0.0, 3000.0], v: [0.0, 0.0, -100.0], ..nav };
+        assert!((flight_path_cone_angle(&s, &overhead) - s.gamma_min).abs() < 1e-12);
+        // the look-ahead stops where the line has fallen to half the height: 200 m up at 100 m/s, 1 s
+        let low = Nav { r: [100.0, 0.0, 200.0], v: [0.0, 0.0, -100.0], ..nav };
+        assert!((flight_path_cone_angle(&s, &low) - (100.0f64 / 100.0).atan()).abs() < 1e-12);
+    }
+
     #[test]
     fn discretisation_defects_are_the_rules_error_against_the_nonlinear_dynamics() {
         let no_drag = Settings { drag_scale: 0.0, ..Settings::default() };
