@@ -69,6 +69,10 @@ pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
 /// touchdown mass (hover mass flow m/Isp ≈ 16 kg/s) and room for 20 m of error. Without it the
 /// law can fly out only ≈ h₀τ/5 = 4 m from the 20 m hand-over (seen: 13 m off at the hand-over in
 /// the Kourou wind, 10.4 m at touchdown). An engine that cannot hover (the ignition logic) does not.
+/// Nor does a stage already below LANDING_UPRIGHT_HEIGHT: there it is committed to touch down
+/// (its tilt is capped at 1.5° and the h/5 cap allows it no horizontal speed, so a hover could
+/// not fly out the error, only wait while the ground wind pushes it; seen in severe turbulence:
+/// 0.54 m off at 5 cm, a hover at 1–15 cm for 4 s drifting to 3.7 m and 1.02 m/s).
 pub const TERMINAL_HOVER_RADIUS_M: f64 = 0.5;
 pub const TERMINAL_HOVER_HEIGHT_M: f64 = 10.0;
 pub const TERMINAL_HOVER_MAX_S: f64 = 10.0;
@@ -157,7 +161,7 @@ pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
 pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
-    let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && nav.t < s.t_f + TERMINAL_HOVER_MAX_S;
+    let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && nav.t < s.t_f + TERMINAL_HOVER_MAX_S && h >= LANDING_UPRIGHT_HEIGHT;
     // the envelope's floor: the pad, or the hover height while the error is flown out
     let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
     let above = (h - floor).max(0.0);
@@ -451,6 +455,20 @@ mod tests {
         assert!(late[2] < onboard::G0 - 1.0, "{late:?}");
         let centred = at(0.1, s.t_f + 1.0);
         assert!(centred[2] < onboard::G0 - 1.0, "{centred:?}");
+    }
+
+    /// Below the upright height the stage is committed to touch down: 0.6 m off the pad's axis
+    /// and 5 cm up, at rest, before the hover deadline, the law asks for less than the weight (it
+    /// sinks at v_td), where 1 m up it hovers.
+    #[test]
+    fn below_the_upright_height_the_terminal_descent_does_not_hover() {
+        let s = Settings::default();
+        let at = |h: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [0.6, 0.0, h], v: [0.0; 3], mass: 4600.0 });
+        let low = at(0.05);
+        let d = crate::descendo::guidance::drag_acceleration(&s, &[0.6, 0.0, 0.05], &[0.0; 3], 4600.0);
+        assert!((low[2] - (onboard::G0 - TERMINAL_KVZ * s.v_td - d[2])).abs() < 1e-9, "{low:?}");
+        let high = at(1.0);
+        assert!((high[2] - onboard::G0).abs() < 1e-6, "{high:?}");
     }
 
     /// Near the ground the horizontal speed is nulled, not traded for position: 2 m up and 20 m
