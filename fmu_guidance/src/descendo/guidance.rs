@@ -326,6 +326,37 @@ pub fn ballistic_miss(s: &Settings, nav: &Nav) -> f64 {
     f64::INFINITY
 }
 
+/// The earliest touchdown the onboard model allows from `nav` [s, absolute]: the stage coasts
+/// (at the minimum thrust, retrograde, for an engine that idles; engine off with the ignition
+/// logic) on the drag model with its estimated scale and wind — the thrust points up, nothing
+/// brings it down faster than its fall — until a braking at the plan's full thrust begun at the
+/// last moment stops it at the pad: v_z² / (2 a) = h with a = T_max/m − g plus the drag's
+/// vertical deceleration at that moment, then t + |v_z|/a. The drag falls off as the braking
+/// slows the stage, so a is a little high and the time a little early: a touchdown before it is
+/// out of the stage's reach. INFINITY when the stage does not come down within 20 minutes.
+pub fn earliest_touchdown(s: &Settings, nav: &Nav) -> f64 {
+    let idle = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN { s.thrust_min / nav.mass } else { 0.0 };
+    let (mut r, mut v, mut t) = (nav.r, nav.v, nav.t);
+    let h = 0.25;
+    for _ in 0..4800 {
+        let d = drag_acceleration(s, &r, &v, nav.mass);
+        let a_brake = s.thrust_max / nav.mass - G0 + d[2].max(0.0);
+        let sink = (-v[2]).max(0.0);
+        if a_brake > 0.0 && sink * sink / (2.0 * a_brake) >= r[2].max(0.0) {
+            return t + sink / a_brake;
+        }
+        // semi-implicit Euler at 0.25 s: the drag's time constant (v/g ≥ 10 s here) is long
+        let va = air_relative(s, &v);
+        let n = norm(&va).max(1e-9);
+        for i in 0..3 {
+            v[i] += h * (d[i] - idle * va[i] / n - if i == 2 { G0 } else { 0.0 });
+            r[i] += h * v[i];
+        }
+        t += h;
+    }
+    f64::INFINITY
+}
+
 /// Weight of the landing error in the nearest-point SOCP 1 [per km, against −z[N]]. Assumed: 100,
 /// so a metre of miss outweighs 10 % of the mass (≈ 400 kg at the landing): the nearest point
 /// first, then the propellant.
@@ -351,6 +382,11 @@ pub const T_F_SHIFT_MAX_S: f64 = 30.0;
 /// high-drag runs touched down 10–60 s late with a fixed t_f), two at most so a failing step
 /// costs at most three times a normal one.
 pub const T_F_RETRY_S: [f64; 2] = [5.0, 10.0];
+
+/// Slack over the earliest touchdown (`earliest_touchdown`) of a failed step's first later t_f [s].
+/// Assumed: 5 s, the retries' own step and about the nominal RTLS's 6.6 s (t_f = 390 s against
+/// 383.4 s at h_s), a plan with room for its horizontal correction and the throttle bounds.
+pub const T_F_EARLIEST_SLACK_S: f64 = 5.0;
 
 /// a + h b.
 pub(crate) fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
@@ -601,13 +637,30 @@ impl Descendo {
     /// and landed the DRL later — see issue #4's notes.)
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
         let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new(), virtual_control: 0.0 };
-        let (s_now, shift_max) = (self.effective(s), s.t_f + T_F_SHIFT_MAX_S);
-        self.step_to_t_f(&s_now, nav, shift_max, &mut rep);
+        let shift_max = s.t_f + T_F_SHIFT_MAX_S;
+        // The time of flight chosen (spec/descendo.md §16): never earlier than the earliest
+        // touchdown the onboard model allows (a stage meeting more drag than modelled falls
+        // slower, and at t_f = 390 s the RTLS from h_s is out of reach from 1.15 × the drag:
+        // `earliest_touchdown`, 391.2 s), and later when a step fails (`step_to_t_f`).
+        let s_now = self.effective(s);
+        let t_go = s_now.t_f - nav.t;
+        let earliest = (s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S && !(self.plan.is_some() && plan_frozen(&s_now, nav))).then(|| earliest_touchdown(&s_now, nav));
+        let mut raised = None;
+        if let Some(t_e) = earliest.filter(|t_e| *t_e > s_now.t_f && s_now.t_f < shift_max) {
+            let t_f = t_e.min(shift_max);
+            self.t_f_shift = t_f - s.t_f;
+            raised = Some(format!(" (t_f raised from {:.2} s to {t_f:.2} s, the earliest touchdown the onboard model allows {t_e:.2} s)", s_now.t_f));
+        }
+        self.step_to_t_f(&self.effective(s), nav, shift_max, earliest, &mut rep);
+        if let Some(why) = raised {
+            rep.message.push_str(&why);
+        }
         rep
     }
 
-    /// The step for the touchdown time `s.t_f` (retried up to `t_f_latest`).
-    fn step_to_t_f(&mut self, s: &Settings, nav: &Nav, t_f_latest: f64, rep: &mut Report) {
+    /// The step for the touchdown time `s.t_f` (retried up to `t_f_latest`, no earlier than
+    /// `earliest` + T_F_EARLIEST_SLACK_S).
+    fn step_to_t_f(&mut self, s: &Settings, nav: &Nav, t_f_latest: f64, earliest: Option<f64>, rep: &mut Report) {
         let t_go = s.t_f - nav.t;
         if self.plan.is_some() && plan_frozen(s, nav) {
             rep.status = 7;
@@ -633,7 +686,12 @@ impl Descendo {
         // more drag than modelled, its plans to t_f weaving sideways, 200–400 m off in replay; at
         // t_f + 5 s, 20 m).
         if outcome.is_err() && matches!(rep.status, 2..=5) && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S {
-            for later in T_F_RETRY_S.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
+            // the first retry no earlier than the earliest touchdown with some slack: a plan to
+            // the earliest itself is a last-moment full-thrust stop
+            let (room, wanted) = (t_f_latest - s.t_f, earliest.map_or(T_F_RETRY_S[0], |t_e| (t_e + T_F_EARLIEST_SLACK_S - s.t_f).max(T_F_RETRY_S[0])));
+            let first_later = if wanted > room && room >= T_F_RETRY_S[0] { room } else { wanted };
+            let retries = [first_later, first_later + T_F_RETRY_S[1] - T_F_RETRY_S[0]];
+            for later in retries.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
                 let s_later = Settings { t_f: s.t_f + later, ..s.clone() };
                 let mut rep_later = rep.clone();
                 if let Ok(tr) = self.plan_or_burns(&s_later, nav, first, &mut rep_later) {
@@ -1171,9 +1229,28 @@ mod tests {
         assert!((ballistic_miss(&s, &nav) - want).abs() < 0.1, "{} against {want}", ballistic_miss(&s, &nav));
     }
 
+    /// In vacuum, without idle thrust, the earliest touchdown is the free fall to the height
+    /// where full thrust stops the stage at the pad: z* = (v₀² + 2 g z₀) / (2 (a + g)) with
+    /// a = T_max/m − g, reached at (√(2 a z*) − |v₀|)/g, then √(2 a z*)/a of braking (within the
+    /// 0.25 s step). More drag, later.
+    #[test]
+    fn the_earliest_touchdown_in_vacuum_is_the_last_moment_full_thrust_stop() {
+        let s = Settings { drag_scale: 0.0, thrust_min: 0.0, ..Settings::default() };
+        let nav = Nav { t: 10.0, r: [300.0, 0.0, 5000.0], v: [-20.0, 0.0, -100.0], mass: 4000.0 };
+        let a = s.thrust_max / nav.mass - G0;
+        let z = (100.0f64 * 100.0 + 2.0 * G0 * 5000.0) / (2.0 * (a + G0));
+        let v = (2.0 * a * z).sqrt();
+        let want = 10.0 + (v - 100.0) / G0 + v / a;
+        let got = earliest_touchdown(&s, &nav);
+        assert!((got - want).abs() < 0.3, "{got} against {want}");
+        let times: Vec<f64> = [0.8, 1.0, 1.3].iter().map(|&k| earliest_touchdown(&Settings { drag_scale: k, ..Settings::default() }, &RTLS_AT_H_S)).collect();
+        assert!(times[0] < times[1] && times[1] < times[2], "{times:?}");
+    }
+
     /// A touchdown time the stage cannot make from h_s (the drag-only fall from there takes
-    /// ≈ 100 s and the landing burn more): the step fails at that t_f, and with the retries it
-    /// succeeds at the first later one that is feasible, which the plan then lands at.
+    /// ≈ 100 s and the landing burn more): with t_f fixed the step fails; adapted, t_f is raised
+    /// to the earliest touchdown at least (and retried later if that fails), and the plan lands
+    /// at the t_f it succeeded with.
     #[test]
     fn a_step_that_fails_is_retried_with_a_later_touchdown_time() {
         let early = Settings { t_f: 378.0, ..Settings::default() };
@@ -1184,7 +1261,8 @@ mod tests {
         let rep = g.step(&early, &rtls_at_h_s());
         eprintln!("{}", rep.message);
         assert!(rep.accepted, "{}", rep.message);
-        assert!(T_F_RETRY_S.contains(&g.t_f_shift), "{}", g.t_f_shift);
+        let t_e = earliest_touchdown(&early, &rtls_at_h_s());
+        assert!(t_e > early.t_f && g.t_f_shift >= t_e - early.t_f - 1e-9 && g.t_f_shift <= T_F_SHIFT_MAX_S, "{} (earliest {t_e})", g.t_f_shift);
         assert_eq!(g.plan.as_ref().unwrap().touchdown_time(), early.t_f + g.t_f_shift);
         assert_eq!(g.effective(&early).t_f, early.t_f + g.t_f_shift);
     }
