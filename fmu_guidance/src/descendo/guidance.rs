@@ -377,10 +377,12 @@ pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
 /// 1.5 drag factor from h_s (the campaign's latest fixed-t_f touchdowns were 60 s late, on the
 /// terminal descent), so repeated failures cannot push the landing out of the mission's time.
 pub const T_F_SHIFT_MAX_S: f64 = 30.0;
-/// Later touchdown times tried when a step's plan fails above h_P [s from t_f]. Assumed: 5 and
-/// 10 s, the size of the fall-time errors a ±30 % drag error makes from h_s (the campaign's
-/// high-drag runs touched down 10–60 s late with a fixed t_f), two at most so a failing step
-/// costs at most three times a normal one.
+/// Later touchdown times tried when a step's plan fails above h_P [s from t_f]: the first at
+/// least T_F_RETRY_S[0] later (and at least the earliest touchdown + T_F_EARLIEST_SLACK_S), the
+/// second T_F_RETRY_S[1] − T_F_RETRY_S[0] after the first. Assumed: 5 and 10 s, the size of the
+/// fall-time errors a ±30 % drag error makes from h_s (the campaign's high-drag runs touched down
+/// 10–60 s late with a fixed t_f), two at most so a failing step costs at most three times a
+/// normal one.
 pub const T_F_RETRY_S: [f64; 2] = [5.0, 10.0];
 
 /// Slack over the earliest touchdown (`earliest_touchdown`) of a failed step's first later t_f [s].
@@ -631,10 +633,9 @@ impl Descendo {
         Settings { t_f: s.t_f + self.t_f_shift, ..s.clone() }
     }
 
-    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f (moved
-    /// later when the step fails, `step_to_t_f`), taken when it passes the acceptance tests. (No t_f re-search on rejection: tried, it moved the
-    /// RTLS touchdown from 400.7 s to 393.1 s at h = 0.01 s but crashed the landing at h = 0.02 s,
-    /// and landed the DRL later — see issue #4's notes.)
+    /// One guidance step from the navigated state (spec/descendo.md §1): a plan to t_f (raised to
+    /// the earliest touchdown the onboard model allows, and moved later when the step fails,
+    /// `step_to_t_f`), taken when it passes the acceptance tests.
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
         let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new(), virtual_control: 0.0 };
         let shift_max = s.t_f + T_F_SHIFT_MAX_S;
@@ -688,15 +689,16 @@ impl Descendo {
         if outcome.is_err() && matches!(rep.status, 2..=5) && s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S {
             // the first retry no earlier than the earliest touchdown with some slack: a plan to
             // the earliest itself is a last-moment full-thrust stop
-            let (room, wanted) = (t_f_latest - s.t_f, earliest.map_or(T_F_RETRY_S[0], |t_e| (t_e + T_F_EARLIEST_SLACK_S - s.t_f).max(T_F_RETRY_S[0])));
-            let first_later = if wanted > room && room >= T_F_RETRY_S[0] { room } else { wanted };
+            // (at most the room left to t_f_latest, unless that is under T_F_RETRY_S[0]: no retry)
+            let wanted = earliest.map_or(T_F_RETRY_S[0], |t_e| (t_e + T_F_EARLIEST_SLACK_S - s.t_f).max(T_F_RETRY_S[0]));
+            let first_later = wanted.min((t_f_latest - s.t_f).max(T_F_RETRY_S[0]));
             let retries = [first_later, first_later + T_F_RETRY_S[1] - T_F_RETRY_S[0]];
             for later in retries.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
                 let s_later = Settings { t_f: s.t_f + later, ..s.clone() };
                 let mut rep_later = rep.clone();
                 if let Ok(tr) = self.plan_or_burns(&s_later, nav, first, &mut rep_later) {
                     self.t_f_shift += later;
-                    rep_later.message.push_str(&format!(" (at t_f {:.2} s, {later:+.0} s: the plan to {:.2} s failed)", s_later.t_f, s.t_f));
+                    rep_later.message.push_str(&format!(" (at t_f {:.2} s, {later:+.1} s: the plan to {:.2} s failed)", s_later.t_f, s.t_f));
                     *rep = rep_later;
                     outcome = Ok(tr);
                     break;
