@@ -30,8 +30,9 @@ pub const GUI_WARM_START: bool = true;
 /// Estimate the wind from the air data and fly the onboard drag model in it (crate::air_data).
 /// Default on: the recovery is flown in the wind it meets, not in still air (issue #12).
 pub const GUI_WIND_ESTIMATION: bool = true;
-/// Retry a guidance step that fails above h_P with t_f 5 s and 10 s later, keeping the first
-/// that succeeds (descendo::guidance, T_F_RETRY_S, at most T_F_SHIFT_MAX_S in all). Default on: a
+/// Raise t_f to the earliest touchdown the onboard model allows, and retry a guidance step that
+/// fails above h_P with t_f later, keeping the first that succeeds (descendo::guidance,
+/// T_F_RETRY_S, at most T_F_RETRY_SPAN_S past the earliest touchdown or t_f). Default on: a
 /// fixed absolute t_f does not survive a drag dispersion of ±30 % (issue #12); off, t_f is the
 /// paper's constant.
 pub const GUI_ADAPT_T_F: bool = true;

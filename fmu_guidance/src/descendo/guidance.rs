@@ -373,10 +373,15 @@ pub const STEP_SOLVE_BUDGET: u32 = 10;
 
 /// No t_f retry within this time to go [s]. Assumed: 10 s, the landing burn is under way.
 pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
-/// Largest total move of t_f by the retries [s]. Assumed: 30 s, beyond the fall-time error of a
-/// 1.5 drag factor from h_s (the campaign's latest fixed-t_f touchdowns were 60 s late, on the
-/// terminal descent), so repeated failures cannot push the landing out of the mission's time.
-pub const T_F_SHIFT_MAX_S: f64 = 30.0;
+/// Latest t_f the retries may reach, past the later of the scenario's t_f and the earliest
+/// touchdown the onboard model allows (`earliest_touchdown`) [s]. Assumed: 30 s, beyond the
+/// fall-time error of a 1.5 drag factor from h_s (the campaign's latest fixed-t_f touchdowns were
+/// 60 s late, on the terminal descent), so repeated failures cannot push the landing out of the
+/// mission's time. The earliest touchdown itself is not capped: it is physics, and a cap below it
+/// (it was once 30 s past the scenario's t_f) leaves every plan infeasible — seen from lift-off,
+/// a stage meeting 1.27 times the drag with its earliest touchdown rising past 420 s as the drag
+/// estimate settled, 119 of 131 steps failed or rejected, 203 m off.
+pub const T_F_RETRY_SPAN_S: f64 = 30.0;
 /// Later touchdown times tried when a step's plan fails above h_P [s from t_f]: the first at
 /// least T_F_RETRY_S[0] later (and at least the earliest touchdown + T_F_EARLIEST_SLACK_S), the
 /// second T_F_RETRY_S[1] − T_F_RETRY_S[0] after the first. Assumed: 5 and 10 s, the size of the
@@ -638,21 +643,21 @@ impl Descendo {
     /// `step_to_t_f`), taken when it passes the acceptance tests.
     pub fn step(&mut self, s: &Settings, nav: &Nav) -> Report {
         let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new(), virtual_control: 0.0 };
-        let shift_max = s.t_f + T_F_SHIFT_MAX_S;
         // The time of flight chosen (spec/descendo.md §16): never earlier than the earliest
         // touchdown the onboard model allows (a stage meeting more drag than modelled falls
         // slower, and at t_f = 390 s the RTLS from h_s is out of reach from 1.15 × the drag:
-        // `earliest_touchdown`, 391.2 s), and later when a step fails (`step_to_t_f`).
+        // `earliest_touchdown`, 391.2 s), and later when a step fails (`step_to_t_f`), up to
+        // T_F_RETRY_SPAN_S past the later of the two.
         let s_now = self.effective(s);
         let t_go = s_now.t_f - nav.t;
-        let earliest = (s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S && !(self.plan.is_some() && plan_frozen(&s_now, nav))).then(|| earliest_touchdown(&s_now, nav));
+        let earliest = (s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S && !(self.plan.is_some() && plan_frozen(&s_now, nav))).then(|| earliest_touchdown(&s_now, nav)).filter(|t_e| t_e.is_finite());
+        let t_f_latest = earliest.map_or(s.t_f, |t_e| t_e.max(s.t_f)) + T_F_RETRY_SPAN_S;
         let mut raised = None;
-        if let Some(t_e) = earliest.filter(|t_e| *t_e > s_now.t_f && s_now.t_f < shift_max) {
-            let t_f = t_e.min(shift_max);
-            self.t_f_shift = t_f - s.t_f;
-            raised = Some(format!(" (t_f raised from {:.2} s to {t_f:.2} s, the earliest touchdown the onboard model allows {t_e:.2} s)", s_now.t_f));
+        if let Some(t_e) = earliest.filter(|t_e| *t_e > s_now.t_f) {
+            self.t_f_shift = t_e - s.t_f;
+            raised = Some(format!(" (t_f raised from {:.2} s to {t_e:.2} s, the earliest touchdown the onboard model allows)", s_now.t_f));
         }
-        self.step_to_t_f(&self.effective(s), nav, shift_max, earliest, &mut rep);
+        self.step_to_t_f(&self.effective(s), nav, t_f_latest, earliest, &mut rep);
         if let Some(why) = raised {
             rep.message.push_str(&why);
         }
@@ -1264,9 +1269,25 @@ mod tests {
         eprintln!("{}", rep.message);
         assert!(rep.accepted, "{}", rep.message);
         let t_e = earliest_touchdown(&early, &rtls_at_h_s());
-        assert!(t_e > early.t_f && g.t_f_shift >= t_e - early.t_f - 1e-9 && g.t_f_shift <= T_F_SHIFT_MAX_S, "{} (earliest {t_e})", g.t_f_shift);
+        assert!(t_e > early.t_f && g.t_f_shift >= t_e - early.t_f - 1e-9 && g.t_f_shift <= t_e - early.t_f + T_F_RETRY_SPAN_S, "{} (earliest {t_e})", g.t_f_shift);
         assert_eq!(g.plan.as_ref().unwrap().touchdown_time(), early.t_f + g.t_f_shift);
         assert_eq!(g.effective(&early).t_f, early.t_f + g.t_f_shift);
+    }
+
+    /// The earliest touchdown is a floor however far past the scenario's t_f it lies (a stage
+    /// meeting much more drag than modelled): t_f = 340 s, 43 s before the nominal RTLS h_s
+    /// state's earliest touchdown, is raised to it and the step plans, where a raise capped at
+    /// the retries' span past t_f left every plan infeasible.
+    #[test]
+    fn the_earliest_touchdown_is_not_capped_by_the_retry_span() {
+        let s = Settings { t_f: 340.0, ..Settings::default() };
+        let t_e = earliest_touchdown(&s, &rtls_at_h_s());
+        assert!(t_e > s.t_f + T_F_RETRY_SPAN_S, "{t_e}");
+        let mut g = Descendo::default();
+        let rep = g.step(&s, &rtls_at_h_s());
+        assert!(rep.accepted, "{}", rep.message);
+        let t_f = g.plan.as_ref().unwrap().touchdown_time();
+        assert!(t_f >= t_e - 1e-9 && t_f <= t_e + T_F_RETRY_SPAN_S, "{t_f} against the earliest {t_e}");
     }
 }
 
