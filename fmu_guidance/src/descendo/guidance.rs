@@ -371,6 +371,31 @@ pub const LANDING_ERROR_WEIGHT_PER_KM: f64 = 100.0;
 /// timed, so a run stays a pure function of its inputs.
 pub const STEP_SOLVE_BUDGET: u32 = 10;
 
+/// Stopping rule of the SOCP 2 passes (spec/descendo.md §5, its thresholds): a pass ends the
+/// successive convexification when the thrust acceleration it plans has moved less than
+/// PASS_STOP_DW_M_S2 [m/s²] from the previous iterate and its virtual control Σ|ν| is under
+/// PASS_STOP_NU_M_S [m/s] — measured, with the warm start (`Settings::warm_start`), on the
+/// command of the next guidance period only (`command_change`), not over all nodes as in §5. The
+/// rest of the plan is planned again at the next step, starting from this one, so its
+/// convergence is spread across the steps as a real-time iteration's (Diehl, Bock & Schlöder
+/// 2005); without the warm start the next step starts afresh from SOCP 1, and where coast arcs
+/// and ignitions are planned the windows come from the whole plan: there the rule is §5's. The
+/// acceptance tests still
+/// judge the whole plan (its replay with the nonlinear drag must land). Over all nodes the rule
+/// seldom held in the closed loop: in rtls_recovery run 3 it stopped 39 of 133 warm-started
+/// steps after two passes, the others made all three (NP), the tail of the plan moving by
+/// 0.1–0.8 m/s² from pass to pass while its first nodes had settled.
+pub const PASS_STOP_DW_M_S2: f64 = 0.05;
+pub const PASS_STOP_NU_M_S: f64 = 0.01;
+
+/// The largest change of the thrust acceleration ‖w − w*‖ between two iterates on the same nodes
+/// over those that shape the command until `horizon` (the next guidance step): the nodes up to
+/// it and the one after, between which the command interpolates.
+pub fn command_change(new: &Trajectory, old: &Trajectory, horizon: f64) -> f64 {
+    let shaping = new.t.iter().take_while(|&&t| t <= horizon).count() + 1;
+    new.w.iter().zip(&old.w).take(shaping).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max)
+}
+
 /// No t_f retry within this time to go [s]. Assumed: 10 s, the landing burn is under way.
 pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
 /// Latest t_f the retries may reach, past the later of the scenario's t_f and the earliest
@@ -719,7 +744,13 @@ impl Descendo {
 
     /// A plan for this step: one burn to touchdown, or coast arcs and ignitions (`plan_burns`).
     fn plan_or_burns(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        if s.thrust_min < IGNITION_LOGIC_THRUST_MIN || self.burns.landing { self.plan_and_judge(s, nav, first, rep) } else { self.plan_burns(s, nav, first, rep) }
+        if self.plans_ignitions(s) { self.plan_burns(s, nav, first, rep) } else { self.plan_and_judge(s, nav, first, rep) }
+    }
+
+    /// Whether this step places coast arcs and ignitions (an engine that cannot idle, before its
+    /// landing burn is lit): the windows come from the whole plan, not from its next seconds.
+    fn plans_ignitions(&self, s: &Settings) -> bool {
+        s.thrust_min >= IGNITION_LOGIC_THRUST_MIN && !self.burns.landing
     }
 
     /// Whether this step's successive convexification may start from the held plan.
@@ -815,19 +846,22 @@ impl Descendo {
         Ok(tr)
     }
 
-    /// Up to `passes` SOCP 2 passes about `best`, each linearised about the previous one, with the
-    /// stopping rule of spec/descendo.md §5. Returns the last problem and its solution.
-    /// `warm`: `best` is a converged plan of an earlier step, so the first pass may already meet
-    /// the stopping rule (against SOCP 1's solution it never does).
+    /// Up to `passes` SOCP 2 passes about `best`, each linearised about the previous one, stopped
+    /// by `PASS_STOP_DW_M_S2` on the command of the next guidance period (`command_change`).
+    /// Returns the last problem and its solution. `warm`: `best` is the held plan of an earlier
+    /// step, so the first pass may already meet the stopping rule (against SOCP 1's solution it
+    /// never does).
     fn socp2_passes(&mut self, s: &Settings, nav: &Nav, mut problem: Problem, mut best: Trajectory, passes: usize, warm: bool, rep: &mut Report) -> Result<(Problem, Trajectory), String> {
         for pass in 0..passes {
             problem = socp2_about(s, nav, &problem, &best);
             match self.solve_one(s, &problem, rep) {
                 Ok(t) => {
-                    let dw = t.w.iter().zip(&best.w).map(|(a, b)| norm(&[a[0] - b[0], a[1] - b[1], a[2] - b[2]])).fold(0.0, f64::max);
-                    let nu = t.virtual_control;
+                    // the whole plan without the warm start (the next step does not go on from
+                    // it) and where it places ignitions (its far nodes decide when the engine lights)
+                    let horizon = if s.warm_start && !self.plans_ignitions(s) { nav.t + s.guidance_period } else { f64::INFINITY };
+                    let converged = (warm || pass > 0) && command_change(&t, &best, horizon) < PASS_STOP_DW_M_S2 && t.virtual_control < PASS_STOP_NU_M_S;
                     best = t;
-                    if (warm || pass > 0) && dw < 0.05 && nu < 0.01 {
+                    if converged {
                         break;
                     }
                 }
@@ -1274,6 +1308,26 @@ mod tests {
         assert_eq!(g.effective(&early).t_f, early.t_f + g.t_f_shift);
     }
 
+    /// The passes' stopping rule looks at the nodes up to the next guidance step and the one
+    /// after (the command interpolates between them), not beyond.
+    #[test]
+    fn the_command_change_covers_the_nodes_of_the_next_guidance_period() {
+        let t = vec![100.0, 100.5, 101.0, 101.5, 102.0];
+        let tr = |w: Vec<[f64; 3]>| Trajectory { t: t.clone(), r: vec![[0.0; 3]; 5], v: vec![[0.0; 3]; 5], mass: vec![1.0; 5], sigma: w.iter().map(norm).collect(), w, lift: vec![[0.0; 3]; 5], virtual_control: 0.0 };
+        let base = tr(vec![[0.0, 0.0, 10.0]; 5]);
+        let moved = |k: usize| {
+            let mut w = vec![[0.0, 0.0, 10.0]; 5];
+            w[k] = [0.3, 0.0, 10.4];
+            tr(w)
+        };
+        // horizon 101 s: nodes 0–2 and node 3, the one after
+        for k in 0..4 {
+            assert!((command_change(&moved(k), &base, 101.0) - 0.5).abs() < 1e-12, "node {k}");
+        }
+        assert_eq!(command_change(&moved(4), &base, 101.0), 0.0);
+        assert_eq!(command_change(&moved(3), &base, 100.2), 0.0);
+    }
+
     /// The earliest touchdown is a floor however far past the scenario's t_f it lies (a stage
     /// meeting much more drag than modelled): t_f = 340 s, 43 s before the nominal RTLS h_s
     /// state's earliest touchdown, is raised to it and the step plans, where a raise capped at
@@ -1328,10 +1382,11 @@ mod closed_loop_tests {
     /// against the paper's Fig. 4 (SOCP 1 seeds every step): the same recovery flown on the
     /// onboard model from h_s to t_f under each. The warm start needs under 70 % of the SOCPs,
     /// burns no more propellant (within 1 %), has at least 90 % of its steps accepted, and is
-    /// within 2 m of the pad at its t_f. (Measured: 230 against 435 SOCPs, 494.5 against 636.3
-    /// kg, 109 of 114 and 115 of 120 steps accepted, 1.1 m and 0.6 m above the pad at t_f: SOCP
-    /// 1's seed, ≈ 60 m/s² from the converged plan, leaves three passes short of convergence, the
-    /// SOCP-1-seeded steps fail more often and their retries moved its t_f 5.3 s later.)
+    /// within 2 m of the pad at its t_f. (Measured: 119 against 455 SOCPs — 234 with the passes
+    /// stopped on all nodes, `PASS_STOP_DW_M_S2` — 494.8 against 762.7 kg, 109 of 114 and 119 of
+    /// 124 steps accepted, 1.1 m and 1.2 m above the pad at t_f: SOCP 1's seed, ≈ 60 m/s² from
+    /// the converged plan, leaves three passes short of convergence, the SOCP-1-seeded steps fail
+    /// more often and their retries moved its t_f 10 s later.)
     #[test]
     fn warm_start_flies_the_recovery_on_fewer_socps_and_no_more_propellant() {
         let fly = |s: &Settings| {
