@@ -32,7 +32,7 @@ pub const GUI_WARM_START: bool = true;
 pub const GUI_WIND_ESTIMATION: bool = true;
 /// Raise t_f to the earliest touchdown the onboard model allows, and retry a guidance step that
 /// fails above h_P with t_f later, keeping the first that succeeds (descendo::guidance,
-/// T_F_RETRY_S, at most T_F_RETRY_SPAN_S past the earliest touchdown or t_f). Default on: a
+/// T_F_RETRY_S, at most T_F_RETRY_SPAN_S past the later of the two). Default on: a
 /// fixed absolute t_f does not survive a drag dispersion of ±30 % (issue #12); off, t_f is the
 /// paper's constant.
 pub const GUI_ADAPT_T_F: bool = true;

@@ -380,8 +380,8 @@ pub const STEP_SOLVE_BUDGET: u32 = 10;
 /// convergence is spread across the steps as a real-time iteration's (Diehl, Bock & Schlöder
 /// 2005); without the warm start the next step starts afresh from SOCP 1, and where coast arcs
 /// and ignitions are planned the windows come from the whole plan: there the rule is §5's. The
-/// acceptance tests still
-/// judge the whole plan (its replay with the nonlinear drag must land). Over all nodes the rule
+/// acceptance tests still judge the whole plan (its replay with the nonlinear drag must land).
+/// Over all nodes the rule
 /// seldom held in the closed loop: in rtls_recovery run 3 it stopped 39 of 133 warm-started
 /// steps after two passes, the others made all three (NP), the tail of the plan moving by
 /// 0.1–0.8 m/s² from pass to pass while its first nodes had settled.
@@ -852,13 +852,13 @@ impl Descendo {
     /// step, so the first pass may already meet the stopping rule (against SOCP 1's solution it
     /// never does).
     fn socp2_passes(&mut self, s: &Settings, nav: &Nav, mut problem: Problem, mut best: Trajectory, passes: usize, warm: bool, rep: &mut Report) -> Result<(Problem, Trajectory), String> {
+        // the whole plan without the warm start (the next step does not go on from it) and where
+        // it places ignitions (its far nodes decide when the engine lights)
+        let horizon = if s.warm_start && !self.plans_ignitions(s) { nav.t + s.guidance_period } else { f64::INFINITY };
         for pass in 0..passes {
             problem = socp2_about(s, nav, &problem, &best);
             match self.solve_one(s, &problem, rep) {
                 Ok(t) => {
-                    // the whole plan without the warm start (the next step does not go on from
-                    // it) and where it places ignitions (its far nodes decide when the engine lights)
-                    let horizon = if s.warm_start && !self.plans_ignitions(s) { nav.t + s.guidance_period } else { f64::INFINITY };
                     let converged = (warm || pass > 0) && command_change(&t, &best, horizon) < PASS_STOP_DW_M_S2 && t.virtual_control < PASS_STOP_NU_M_S;
                     best = t;
                     if converged {
