@@ -304,7 +304,7 @@ impl Model for RlvControl {
         Ok(RlvControl { vars: vars.clone(), settings: Settings::default(), controller: Controller::default(), last: None, configured: false })
     }
 
-    fn exit_initialization(&mut self, io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
+    fn exit_initialization(&mut self, io: &mut Store, _experiment: &Experiment, _log: &Logger) -> Result<(), String> {
         self.configure(io)?;
         self.controller = Controller::default();
         self.last = None;
@@ -420,7 +420,7 @@ mod tests {
         let ctx = InstanceContext { instance_name: "c".into(), resource_dir: None, visible: false };
         let mut m = RlvControl::instantiate(&ctx, &d.vars, &log).unwrap();
         let mut io = io;
-        m.exit_initialization(&mut io, 0.0, &log).unwrap();
+        m.exit_initialization(&mut io, &Experiment { start_time: 0.0, stop_time: None }, &log).unwrap();
         (m, io, log)
     }
 

@@ -287,6 +287,8 @@ pub struct RlvGuidance {
     lift: AeroScale,
     lift_estimation: bool,
     drag_estimation: bool,
+    /// The experiment's stop time, where the importer defines it (`Settings::mission_end`).
+    stop_time: Option<f64>,
 }
 
 impl RlvGuidance {
@@ -333,6 +335,7 @@ impl RlvGuidance {
             attitude_tau: io.real(self.vars.robustness.gui_attitude_tau),
             steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
             cone_lookahead: io.real(self.vars.robustness.gui_cone_lookahead),
+            mission_end: self.stop_time.unwrap_or(f64::INFINITY),
             ..Settings::default()
         };
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
@@ -570,10 +573,13 @@ impl Model for RlvGuidance {
             lift_estimation: false,
             omega_rp: [0.0; 3],
             drag_estimation: sc::GUI_DRAG_ESTIMATION,
+            stop_time: None,
         })
     }
 
-    fn exit_initialization(&mut self, io: &mut Store, t0: f64, log: &Logger) -> Result<(), String> {
+    fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String> {
+        let t0 = experiment.start_time;
+        self.stop_time = experiment.stop_time;
         self.configure(io)?;
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
@@ -635,6 +641,8 @@ impl Model for RlvGuidance {
         w.f64(self.seq.correction.unwrap_or(0.0));
         w.f64(self.lift.scale);
         w.bool(self.lift.initialised);
+        w.bool(self.stop_time.is_some());
+        w.f64(self.stop_time.unwrap_or(0.0));
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -678,6 +686,10 @@ impl Model for RlvGuidance {
         }
         let (has_correction, correction_pitch) = (r.bool()?, r.f64()?);
         let (lift_scale, lift_initialised) = (r.f64()?, r.bool()?);
+        let (has_stop_time, stop_time) = (r.bool()?, r.f64()?);
+        if !stop_time.is_finite() {
+            return Err(StateError(format!("stop time {stop_time} in state is not finite")));
+        }
         if !(LATERAL_SCALE_MIN..=LATERAL_SCALE_MAX).contains(&lift_scale) {
             return Err(StateError(format!("lateral-force scale {lift_scale} in state is outside [{LATERAL_SCALE_MIN}, {LATERAL_SCALE_MAX}]")));
         }
@@ -702,7 +714,42 @@ impl Model for RlvGuidance {
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift };
         self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
+        self.stop_time = has_stop_time.then_some(stop_time);
         self.configured = false;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model_description::adapter::{describe, start_store};
+
+    fn initialised(stop_time: Option<f64>) -> (RlvGuidance, Store, Logger) {
+        let d = describe::<RlvGuidance>().unwrap();
+        let mut io = start_store(&d);
+        let log = Logger::silent(&[]);
+        let ctx = InstanceContext { instance_name: "g".into(), resource_dir: None, visible: false };
+        let mut m = RlvGuidance::instantiate(&ctx, &d.vars, &log).unwrap();
+        m.exit_initialization(&mut io, &Experiment { start_time: 0.0, stop_time }, &log).unwrap();
+        (m, io, log)
+    }
+
+    /// The experiment's stop time is the mission's end the guidance plans for (infinite where the
+    /// importer leaves it undefined), and a restored FMU state brings it back.
+    #[test]
+    fn the_stop_time_is_the_mission_end_and_survives_a_state_restore() {
+        assert_eq!(initialised(None).0.settings.mission_end, f64::INFINITY);
+        let (m, _, _) = initialised(Some(450.0));
+        assert_eq!(m.settings.mission_end, 450.0);
+        let mut w = StateWriter::new();
+        m.save_state(&mut w);
+        let bytes = w.into_payload();
+        let (mut other, mut io, log) = initialised(None);
+        let mut r = StateReader::new(&bytes);
+        other.load_state(&mut r).unwrap();
+        r.finish().unwrap();
+        assert_eq!(other.do_step(&mut io, 0.0, 0.01, &log), StepResult::Ok);
+        assert_eq!(other.settings.mission_end, 450.0);
     }
 }

@@ -440,7 +440,8 @@ impl Model for RlvPlant {
         Ok(RlvPlant { vars: vars.clone(), aero, egm96, cfg: None, plant: None, thrust_warned: false })
     }
 
-    fn exit_initialization(&mut self, io: &mut Store, t0: f64, log: &Logger) -> Result<(), String> {
+    fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String> {
+        let t0 = experiment.start_time;
         let cfg = self.config(io)?;
         let p = &self.vars.parameters;
         let init = if io.integer(p.init_mode) == 1 {

@@ -19,7 +19,7 @@ pub mod store;
 pub mod units;
 pub mod variables;
 
-pub use adapter::{Described, InstanceContext, Logger, Model, StateError, StateReader, StateWriter, StepResult, describe};
+pub use adapter::{Described, Experiment, InstanceContext, Logger, Model, StateError, StateReader, StateWriter, StepResult, describe};
 pub use description::{Description, ModelInfo};
 pub use store::Store;
 pub use variables::{

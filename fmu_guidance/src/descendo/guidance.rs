@@ -101,6 +101,11 @@ pub struct Settings {
     /// Correct the SOCP 2 passes' discretisation by the defects of the nonlinear dynamics along
     /// the iterate (`discretisation_defects`); false: the paper's trapezoidal rule alone.
     pub defect_correction: bool,
+    /// The latest time the stage may touch down [s, absolute]: the experiment's stop time
+    /// (fmi2SetupExperiment), where the importer defines one, when the simulation ends and a
+    /// stage still in the air has not landed; infinite otherwise. The terminal hover ends in time
+    /// for it (`command::terminal_acceleration`).
+    pub mission_end: f64,
 }
 
 impl Default for Settings {
@@ -143,6 +148,7 @@ impl Default for Settings {
             attitude_tau: sc::GUI_ATTITUDE_TAU_S,
             body_axis: None,
             defect_correction: sc::GUI_DEFECT_CORRECTION,
+            mission_end: f64::INFINITY,
         }
     }
 }

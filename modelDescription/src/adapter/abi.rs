@@ -7,7 +7,7 @@ use super::ffi::*;
 use super::logger::Logger;
 use super::panics;
 use super::state_bytes::{self, StateError, StateReader, StateWriter};
-use super::{Described, InstanceContext, Model, StepResult};
+use super::{Described, Experiment, InstanceContext, Model, StepResult};
 use crate::store::Store;
 use crate::variables::{BaseType, OutOfRange, Variable};
 use std::collections::HashSet;
@@ -546,7 +546,8 @@ pub fn enter_initialization_mode<M: Model>(c: Fmi2Component) -> Fmi2Status {
 
 pub fn exit_initialization_mode<M: Model>(c: Fmi2Component) -> Fmi2Status {
     with_instance::<M>(c, "fmi2ExitInitializationMode", MASK_EXIT_INIT, |i| {
-        if let Err(e) = i.model.exit_initialization(&mut i.store, i.start_time, &i.log) {
+        let experiment = Experiment { start_time: i.start_time, stop_time: i.stop_time };
+        if let Err(e) = i.model.exit_initialization(&mut i.store, &experiment, &i.log) {
             i.log.status(Status::Error, &format!("fmi2ExitInitializationMode: {e}"));
             return Status::Error;
         }

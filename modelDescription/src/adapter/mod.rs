@@ -25,6 +25,15 @@ pub struct InstanceContext {
     pub visible: bool,
 }
 
+/// The experiment the importer set up (fmi2SetupExperiment): the start time and, where the
+/// importer defines it, the stop time (a model may plan for it: the guidance ends its terminal
+/// hover in time to touch down before it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Experiment {
+    pub start_time: f64,
+    pub stop_time: Option<f64>,
+}
+
 /// Outcome of one model step.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepResult {
@@ -53,8 +62,9 @@ pub trait Model: Sized + 'static {
     /// Create the model (read resources here; an error makes fmi2Instantiate return NULL).
     fn instantiate(ctx: &InstanceContext, vars: &Self::Vars, log: &Logger) -> Result<Self, String>;
 
-    /// fmi2ExitInitializationMode: take parameters and inputs from `io`, compute initial outputs.
-    fn exit_initialization(&mut self, io: &mut Store, start_time: f64, log: &Logger) -> Result<(), String>;
+    /// fmi2ExitInitializationMode: take parameters and inputs from `io`, compute initial outputs
+    /// at `experiment.start_time`.
+    fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String>;
 
     /// Advance from `t` to exactly `t + h` with the inputs in `io`; write outputs to `io`.
     fn do_step(&mut self, io: &mut Store, t: f64, h: f64, log: &Logger) -> StepResult;

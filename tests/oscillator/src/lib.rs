@@ -121,7 +121,7 @@ impl Model for Oscillator {
         Ok(Oscillator { vars: vars.clone(), resource_text, x: 0.0, v: 0.0, omega: 0.0, zeta: 0.0, max_dt: 1e-3, steps: 0, initialised: false })
     }
 
-    fn exit_initialization(&mut self, io: &mut Store, _t0: f64, _log: &Logger) -> Result<(), String> {
+    fn exit_initialization(&mut self, io: &mut Store, _experiment: &Experiment, _log: &Logger) -> Result<(), String> {
         self.omega = io.real(self.vars.omega);
         self.zeta = io.real(self.vars.zeta);
         self.max_dt = io.real(self.vars.max_dt);
@@ -200,7 +200,7 @@ mod tests {
         let log = Logger::silent(&d.description.categories);
         let ctx = InstanceContext { instance_name: "t".into(), resource_dir: None, visible: false };
         let mut m = Oscillator::instantiate(&ctx, &d.vars, &log).unwrap();
-        m.exit_initialization(&mut io, 0.0, &log).unwrap();
+        m.exit_initialization(&mut io, &Experiment { start_time: 0.0, stop_time: None }, &log).unwrap();
         let mut t = 0.0;
         for _ in 0..500 {
             assert_eq!(m.do_step(&mut io, t, 0.01, &log), StepResult::Ok);
