@@ -62,20 +62,42 @@ pub const TERMINAL_POSITION_TAU_S: f64 = 1.5;
 pub const TERMINAL_VH_PER_M: f64 = 0.2;
 pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
 /// Bounded hover of the terminal descent law: while the stage is more than HOVER_RADIUS from the
-/// pad and the time is within HOVER_MAX after t_f, the sink envelope ends at HOVER_HEIGHT instead
-/// of the pad, so the horizontal error can be flown out (the h/5 speed cap allows ≈ 2 m/s there);
-/// then the stage descends whatever the error. Assumed: 0.5 m, half the precision radius of
-/// DESIGN.md §8; 10 m, where h/5 allows 2 m/s; 10 s, ≈ 160 kg of propellant at the RTLS
-/// touchdown mass (hover mass flow m/Isp ≈ 16 kg/s) and room for 20 m of error. Without it the
-/// law can fly out only ≈ h₀τ/5 = 4 m from the 20 m hand-over (seen: 13 m off at the hand-over in
-/// the Kourou wind, 10.4 m at touchdown). An engine that cannot hover (the ignition logic) does not.
+/// pad, the sink envelope ends at HOVER_HEIGHT instead of the pad, so the horizontal error can be
+/// flown out (the h/5 speed cap allows ≈ 2 m/s there); then the stage descends whatever the
+/// error. The hover lasts while the propellant left (onboard dry mass) is over
+/// TERMINAL_HOVER_RESERVE_KG (a pad out of the propellant's reach is still flown towards, so the
+/// stage lands as near it as it can): until TERMINAL_HOVER_MIN_S after
+/// t_f, and on to TERMINAL_HOVER_MAX_S while the stage still closes on the pad at
+/// TERMINAL_HOVER_CLOSING_M_S or more. Assumed: 0.5 m, half the precision radius of DESIGN.md §8;
+/// 10 m, where h/5 allows 2 m/s; a reserve of 300 kg, the descent from the hover height (≈ 10 s at
+/// the hover's m/Isp ≈ 16 kg/s) and 3σ of the dry mass the onboard model does not know (165 kg);
+/// 10 s, the first bound (room for 20 m); 0.5 m/s, a quarter of the speed cap, so a stage the law
+/// holds off the pad (its horizontal loop has no integral action: seen, rtls_full run 58 held
+/// 0.7 m off at rest by a wind-estimate error until the simulation ended, no touchdown) descends
+/// after 10 s, as one whose last metre closes slowly; 60 s, the longest any hover lasts; and
+/// always TERMINAL_HOVER_DESCENT_S before the mission's end. Without a hover the law can fly out only ≈ h₀τ/5 = 4 m from the 20 m hand-over (seen:
+/// 13 m off at the hand-over in the Kourou wind, 10.4 m at touchdown). With a fixed 10 s (its
+/// first bound, room for 20 m), severe turbulence in the last kilometre left stages 30–55 m off
+/// at the hover's start, closing at 1.9 m/s when the 10 s ran out and touching down 13–35 m off
+/// (rtls_full 11, rtls_recovery 216, drl_recovery 85, 147, 255) with 1.3–5.7 t of propellant left.
+/// An engine that cannot hover (the ignition logic) does not.
 /// Nor does a stage already below LANDING_UPRIGHT_HEIGHT: there it is committed to touch down
 /// (its tilt is capped at 1.5° and the h/5 cap allows it no horizontal speed, so a hover could
 /// not fly out the error, only wait while the ground wind pushes it; seen in severe turbulence:
 /// 0.54 m off at 5 cm, a hover at 1–15 cm for 4 s drifting to 3.7 m and 1.02 m/s).
 pub const TERMINAL_HOVER_RADIUS_M: f64 = 0.5;
 pub const TERMINAL_HOVER_HEIGHT_M: f64 = 10.0;
-pub const TERMINAL_HOVER_MAX_S: f64 = 10.0;
+pub const TERMINAL_HOVER_RESERVE_KG: f64 = 300.0;
+pub const TERMINAL_HOVER_MIN_S: f64 = 10.0;
+pub const TERMINAL_HOVER_CLOSING_M_S: f64 = 0.5;
+pub const TERMINAL_HOVER_MAX_S: f64 = 60.0;
+/// The hover ends this long before the mission's end (`Settings::mission_end`, the experiment's
+/// stop time) whatever the error, so the stage touches down before the simulation ends [s].
+/// Assumed: 10 s, twice the descent from the hover height on the envelope (τ ln(h_hover/(v_td τ))
+/// ≈ 3 s to 0.5 m, then 1 s at v_td). Seen without: rtls_recovery run 216 (C_A × ρ 1.41, t_f
+/// moved to ≈ 412 s), 154 m off at the hover's start with 1.7 t left, hovered on past the
+/// scenario's 450 s stop time and never touched down.
+pub const TERMINAL_HOVER_DESCENT_S: f64 = 10.0;
 
 /// Share of the terminal thrust authority (over gravity) the envelope's constant-deceleration part
 /// uses [-]. Assumed: a half, the other half for the feedback and the horizontal correction; it
@@ -161,7 +183,9 @@ pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
 pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
-    let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && nav.t < s.t_f + TERMINAL_HOVER_MAX_S && h >= LANDING_UPRIGHT_HEIGHT;
+    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
+    let in_time = (nav.t < s.t_f + TERMINAL_HOVER_MIN_S || (nav.t < s.t_f + TERMINAL_HOVER_MAX_S && closing >= TERMINAL_HOVER_CLOSING_M_S)) && nav.t + TERMINAL_HOVER_DESCENT_S < s.mission_end;
+    let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > TERMINAL_HOVER_RESERVE_KG;
     // the envelope's floor: the pad, or the hover height while the error is flown out
     let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
     let above = (h - floor).max(0.0);
@@ -441,9 +465,12 @@ mod tests {
         assert!((c.pitch - PI / 2.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
     }
 
-    /// Far from the pad the law holds at the hover height until TERMINAL_HOVER_MAX_S after t_f,
-    /// then descends: 10 m up and 5 m off, at rest, it asks for the weight (plus the horizontal
-    /// push) before the deadline and for less than the weight after it; on the pad's axis it descends.
+    /// Far from the pad the law holds at the hover height until TERMINAL_HOVER_MIN_S after t_f
+    /// (on to TERMINAL_HOVER_MAX_S while it closes on the pad), or until the propellant would not
+    /// cover the error and the reserve, or TERMINAL_HOVER_DESCENT_S before the mission's end,
+    /// then descends: 10 m up
+    /// and 5 m off, at rest, it asks for the weight (plus the horizontal push) before the deadline
+    /// and for less than the weight after it; on the pad's axis it descends.
     #[test]
     fn the_terminal_descent_hovers_a_bounded_time_to_fly_out_the_error() {
         let s = Settings::default();
@@ -455,6 +482,22 @@ mod tests {
         assert!(late[2] < onboard::G0 - 1.0, "{late:?}");
         let centred = at(0.1, s.t_f + 1.0);
         assert!(centred[2] < onboard::G0 - 1.0, "{centred:?}");
+        // 40 m off, 30 s into the hover and closing at 1.9 m/s: it goes on while the propellant
+        // left is over the reserve (4600 kg: 1850 kg left; and 200 m off with 450 kg, which does
+        // not fly out the error, 100 s at the hover's 16 kg/s: it still flies towards the pad),
+        // not when the stage is nearly dry (3000 kg: 250 kg left), nor when it no longer closes
+        // on the pad
+        let far = |x: f64, mass: f64, vx: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 30.0, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass });
+        assert!((far(40.0, 4600.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(40.0, 4600.0, -1.9));
+        assert!((far(200.0, 3200.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(200.0, 3200.0, -1.9));
+        assert!(far(40.0, 3000.0, -1.9)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 3000.0, -1.9));
+        assert!(far(40.0, 4600.0, -0.2)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 4600.0, -0.2));
+        // the mission ends 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
+        // (TERMINAL_HOVER_DESCENT_S before the end), even within the first 10 s
+        let ending = Settings { mission_end: s.t_f + 15.0, ..Settings::default() };
+        let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
+        assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
+        assert!(at_end(s.t_f + 6.0)[2] < onboard::G0 - 1.0, "{:?}", at_end(s.t_f + 6.0));
     }
 
     /// Below the upright height the stage is committed to touch down: 0.6 m off the pad's axis
