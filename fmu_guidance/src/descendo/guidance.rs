@@ -773,7 +773,13 @@ impl Descendo {
         if !self.warm_startable(s, nav, first) {
             return attempt(self, Seed::Socp1, rep);
         }
-        attempt(self, Seed::HeldPlan, rep).or_else(|warm_why| attempt(self, Seed::Socp1, rep).map_err(|why| format!("from the held plan: {warm_why}; from SOCP 1: {why}")))
+        attempt(self, Seed::HeldPlan, rep).or_else(|warm_why| {
+            let out = attempt(self, Seed::Socp1, rep).map_err(|why| format!("from the held plan: {warm_why}; from SOCP 1: {why}"));
+            if out.is_ok() {
+                rep.message.push_str(&format!(" (from SOCP 1; from the held plan: {warm_why})"));
+            }
+            out
+        })
     }
 
     /// A plan for a burn from now to t_f, judged; a rejected warm-started solution is retried from
