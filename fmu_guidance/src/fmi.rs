@@ -3,7 +3,7 @@
 
 use crate::air_data::{self, AirData, WindEstimate, wind_sample};
 use crate::descendo::command::recovery_command;
-use crate::descendo::guidance::{Descendo, Nav, Report, Settings, air_relative};
+use crate::descendo::guidance::{Descendo, Nav, Report, SOCP1_FIRST_STEPS, Settings, air_relative};
 use crate::descendo::socp::norm;
 use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN, drag_scale_sample, lateral_scale_sample, model_drag};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
@@ -643,6 +643,7 @@ impl Model for RlvGuidance {
         w.bool(self.lift.initialised);
         w.bool(self.stop_time.is_some());
         w.f64(self.stop_time.unwrap_or(0.0));
+        w.u32(self.descendo.socp1_first_steps);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -687,6 +688,10 @@ impl Model for RlvGuidance {
         let (has_correction, correction_pitch) = (r.bool()?, r.f64()?);
         let (lift_scale, lift_initialised) = (r.f64()?, r.bool()?);
         let (has_stop_time, stop_time) = (r.bool()?, r.f64()?);
+        let socp1_first_steps = r.u32()?;
+        if socp1_first_steps > SOCP1_FIRST_STEPS {
+            return Err(StateError(format!("{socp1_first_steps} SOCP 1-first steps in state, at most {SOCP1_FIRST_STEPS}")));
+        }
         if !stop_time.is_finite() {
             return Err(StateError(format!("stop time {stop_time} in state is not finite")));
         }
@@ -711,7 +716,7 @@ impl Model for RlvGuidance {
         self.next_solve = f[6];
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new(), virtual_control: 0.0 };
-        self.descendo = Descendo { plan, solves, steps, burns, t_f_shift };
+        self.descendo = Descendo { plan, solves, steps, burns, t_f_shift, socp1_first_steps };
         self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
         self.stop_time = has_stop_time.then_some(stop_time);

@@ -656,7 +656,19 @@ pub struct Descendo {
     /// The planned touchdown time's shift from Settings::t_f so far [s] (the retries of
     /// `step_to_t_f`, with `Settings::adapt_t_f`).
     pub t_f_shift: f64,
+    /// Steps left that try the SOCP 1 start before the held plan's (`SOCP1_FIRST_STEPS`).
+    pub socp1_first_steps: u32,
 }
+
+/// After a step whose held-plan start failed, this many steps start from SOCP 1 and fall back to
+/// the held plan (the other order), before the held plan is tried first again. The held-plan
+/// start fails in streaks: in six rtls_recovery runs of severe wind and high drag, 10–25 steps in
+/// a row whose warm-started passes need virtual control and a relaxation gap (4–10 m/s²) about
+/// the held plan's velocities, while SOCP 1's solution, planned from the stage's state, seeds
+/// passes that land; each such step spent its three warm passes before the four of the SOCP 1
+/// start (7 solves, 150–300 ms, the steps over the p99 budget). Assumed: 4, a quarter of the
+/// shorter streaks, so the held plan is tried again within 4 s once the flight lets it.
+pub const SOCP1_FIRST_STEPS: u32 = 4;
 
 impl Descendo {
     pub fn vehicle(s: &Settings, mass: f64) -> Vehicle {
@@ -710,7 +722,9 @@ impl Descendo {
         }
         let first = self.steps == 0;
         self.steps += 1;
-        let mut outcome = self.plan_or_burns(s, nav, first, rep);
+        let socp1_first = self.socp1_first_steps > 0;
+        self.socp1_first_steps = self.socp1_first_steps.saturating_sub(1);
+        let mut outcome = self.plan_or_burns(s, nav, first, socp1_first, rep);
         // Time of flight as a decision (spec/descendo.md §16): when a step fails above h_P, a
         // later touchdown may be what the flight needs (a stage that meets more drag than the
         // model, or starts slower, cannot be brought down sooner: the thrust points up). Up to two
@@ -732,7 +746,7 @@ impl Descendo {
             for later in retries.into_iter().filter(|d| s.t_f + d <= t_f_latest + 1e-9) {
                 let s_later = Settings { t_f: s.t_f + later, ..s.clone() };
                 let mut rep_later = rep.clone();
-                if let Ok(tr) = self.plan_or_burns(&s_later, nav, first, &mut rep_later) {
+                if let Ok(tr) = self.plan_or_burns(&s_later, nav, first, false, &mut rep_later) {
                     self.t_f_shift += later;
                     rep_later.message.push_str(&format!(" (at t_f {:.2} s, {later:+.1} s: the plan to {:.2} s failed)", s_later.t_f, s.t_f));
                     *rep = rep_later;
@@ -749,8 +763,9 @@ impl Descendo {
     }
 
     /// A plan for this step: one burn to touchdown, or coast arcs and ignitions (`plan_burns`).
-    fn plan_or_burns(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        if self.plans_ignitions(s) { self.plan_burns(s, nav, first, rep) } else { self.plan_and_judge(s, nav, first, rep) }
+    /// `socp1_first`: try the SOCP 1 start before the held plan's (`SOCP1_FIRST_STEPS`).
+    fn plan_or_burns(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        if self.plans_ignitions(s) { self.plan_burns(s, nav, first, socp1_first, rep) } else { self.plan_and_judge(s, nav, first, socp1_first, rep) }
     }
 
     /// Whether this step places coast arcs and ignitions (an engine that cannot idle, before its
@@ -765,15 +780,30 @@ impl Descendo {
     }
 
     /// Run `attempt` seeded from the held plan where `warm_startable` allows, and seeded by SOCP 1
-    /// where it does not or when that attempt fails (Err names both reasons). The held plan is the
-    /// previous step's converged SOCP 2 solution, one or two passes from convergence, where
-    /// SOCP 1's frozen drag and relaxed tilt put its solution ≈ 60 m/s² away from it (`cargo
-    /// bench`).
-    fn held_plan_then_socp1<T>(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report, attempt: impl Fn(&mut Self, Seed, &mut Report) -> Result<T, String>) -> Result<T, String> {
+    /// where it does not or when that attempt fails (Err names both reasons); with `socp1_first`,
+    /// the other way round. The held plan is the previous step's converged SOCP 2 solution, one or
+    /// two passes from convergence, where SOCP 1's frozen drag and relaxed tilt put its solution
+    /// ≈ 60 m/s² away from it (`cargo bench`). A held-plan start that fails makes the next
+    /// SOCP1_FIRST_STEPS steps start from SOCP 1; one that succeeds after SOCP 1 failed ends that.
+    fn held_plan_then_socp1<T>(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report, attempt: impl Fn(&mut Self, Seed, &mut Report) -> Result<T, String>) -> Result<T, String> {
         if !self.warm_startable(s, nav, first) {
             return attempt(self, Seed::Socp1, rep);
         }
+        if socp1_first {
+            return attempt(self, Seed::Socp1, rep).or_else(|cold_why| {
+                let out = attempt(self, Seed::HeldPlan, rep).map_err(|why| format!("from SOCP 1: {cold_why}; from the held plan: {why}"));
+                match &out {
+                    Ok(_) => {
+                        self.socp1_first_steps = 0;
+                        rep.message.push_str(&format!(" (from the held plan; from SOCP 1: {cold_why})"));
+                    }
+                    Err(_) => self.socp1_first_steps = SOCP1_FIRST_STEPS,
+                }
+                out
+            });
+        }
         attempt(self, Seed::HeldPlan, rep).or_else(|warm_why| {
+            self.socp1_first_steps = SOCP1_FIRST_STEPS;
             let out = attempt(self, Seed::Socp1, rep).map_err(|why| format!("from the held plan: {warm_why}; from SOCP 1: {why}"));
             if out.is_ok() {
                 rep.message.push_str(&format!(" (from SOCP 1; from the held plan: {warm_why})"));
@@ -784,8 +814,8 @@ impl Descendo {
 
     /// A plan for a burn from now to t_f, judged; a rejected warm-started solution is retried from
     /// SOCP 1.
-    fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
-        self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep)))
+    fn plan_and_judge(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+        self.held_plan_then_socp1(s, nav, first, socp1_first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), s.thrust_min, rep).and_then(|(tr, stage, _)| g.judge(s, nav, tr, stage, rep)))
     }
 
     /// Coast arcs and ignitions (spec/descendo.md §7) for an engine whose minimum thrust cannot
@@ -794,10 +824,10 @@ impl Descendo {
     /// lossless stage's schedule, engine off outside them and within [T_min, T_max] inside. An
     /// ignition is committed once it falls within the next guidance period; once the engine is in
     /// the plan's last window, it burns to touchdown.
-    fn plan_burns(&mut self, s: &Settings, nav: &Nav, first: bool, rep: &mut Report) -> Result<Trajectory, String> {
+    fn plan_burns(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report) -> Result<Trajectory, String> {
         // the engine burns now when a committed burn is under way in the held plan
         let burning_now = self.burns.lit > 0 && self.plan.as_ref().is_some_and(|p| nav.mass * norm(&p.w_at(nav.t)) > 0.5 * s.thrust_min);
-        let relaxed = self.held_plan_then_socp1(s, nav, first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), 0.0, rep));
+        let relaxed = self.held_plan_then_socp1(s, nav, first, socp1_first, rep, |g, seed, rep| g.plan_to(s, nav, first, seed, BurnSchedule::always(s.nodes), 0.0, rep));
         let (relaxed, _, relaxed_problem) = relaxed.map_err(|e| format!("relaxed stage: {e}"))?;
         let mut burns = burn_schedule(&relaxed, s.thrust_min, self.burns.windows_left(burning_now), burning_now);
         let lossless = if nav.r[2] > s.h_p {
@@ -1318,6 +1348,42 @@ mod tests {
         assert!(t_e > early.t_f && g.t_f_shift >= t_e - early.t_f - 1e-9 && g.t_f_shift <= t_e - early.t_f + T_F_RETRY_SPAN_S, "{} (earliest {t_e})", g.t_f_shift);
         assert_eq!(g.plan.as_ref().unwrap().touchdown_time(), early.t_f + g.t_f_shift);
         assert_eq!(g.effective(&early).t_f, early.t_f + g.t_f_shift);
+    }
+
+    /// A held-plan start that fails makes the next SOCP1_FIRST_STEPS steps start from SOCP 1
+    /// (the held plan their fallback), and a held-plan fallback that succeeds ends that early.
+    #[test]
+    fn a_failed_held_plan_start_puts_socp1_first_for_the_next_steps() {
+        let s = Settings::default();
+        let nav = rtls_at_h_s();
+        let mut g = Descendo::default();
+        assert!(g.step(&s, &nav).accepted);
+        let tried = std::cell::RefCell::new(Vec::new());
+        let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 0, accepted: false, message: String::new(), virtual_control: 0.0 };
+        let only = |ok: Seed| {
+            let tried = &tried;
+            move |_: &mut Descendo, seed: Seed, _: &mut Report| -> Result<(), String> {
+                tried.borrow_mut().push(seed);
+                if seed == ok { Ok(()) } else { Err(format!("{seed:?} fails")) }
+            }
+        };
+        // held plan first: it fails, SOCP 1 lands, the next steps put SOCP 1 first
+        assert!(g.held_plan_then_socp1(&s, &nav, false, false, &mut rep, only(Seed::Socp1)).is_ok());
+        assert_eq!(*tried.borrow(), vec![Seed::HeldPlan, Seed::Socp1]);
+        assert_eq!(g.socp1_first_steps, SOCP1_FIRST_STEPS);
+        // SOCP 1 first: when it lands, the held plan is not tried
+        tried.borrow_mut().clear();
+        assert!(g.held_plan_then_socp1(&s, &nav, false, true, &mut rep, only(Seed::Socp1)).is_ok());
+        assert_eq!(*tried.borrow(), vec![Seed::Socp1]);
+        // SOCP 1 first fails, the held plan lands: back to the held plan first
+        tried.borrow_mut().clear();
+        assert!(g.held_plan_then_socp1(&s, &nav, false, true, &mut rep, only(Seed::HeldPlan)).is_ok());
+        assert_eq!(*tried.borrow(), vec![Seed::Socp1, Seed::HeldPlan]);
+        assert_eq!(g.socp1_first_steps, 0);
+        // a step counts one of the SOCP 1-first steps off
+        g.socp1_first_steps = SOCP1_FIRST_STEPS;
+        g.step(&s, &nav);
+        assert_eq!(g.socp1_first_steps, SOCP1_FIRST_STEPS - 1);
     }
 
     /// The passes' stopping rule looks at the nodes up to the next guidance step and the one
