@@ -372,10 +372,13 @@ pub const LANDING_ERROR_WEIGHT_PER_KM: f64 = 100.0;
 /// the later t_f of the retries); a step that runs out keeps the held plan, and the next step,
 /// one guidance period later, starts the ladder again from a newer state (spec/descendo.md §8:
 /// the recovery ladder may be spread across calls). Assumed: 10, from the step-time budget of
-/// DESIGN.md §9 (p99 ≤ 150 ms) at the ≈ 10–15 ms a solve takes on one core; without a bound a
-/// failing step made up to 21 solves (p99 250–470 ms over the recovery campaigns). Counted, not
-/// timed, so a run stays a pure function of its inputs.
-pub const STEP_SOLVE_BUDGET: u32 = 10;
+/// DESIGN.md §9 (p99 ≤ 150 ms) at the ≈ 20 ms a solve takes in the closed loop on one core
+/// (build, solve, replay): 7. Without a bound a failing step made up to 21 solves (p99 250–470 ms
+/// over the recovery campaigns); with 10, a failing step spent ≈ 200 ms (p99 170–220 ms). Seven
+/// is one rung's start and the other's (held plan 3, SOCP 1 4) at the step's t_f, or, after a
+/// failed held-plan start (`SOCP1_FIRST_STEPS`), SOCP 1's start at t_f and the held plan's at the
+/// first later t_f. Counted, not timed, so a run stays a pure function of its inputs.
+pub const STEP_SOLVE_BUDGET: u32 = 7;
 
 /// Stopping rule of the SOCP 2 passes (spec/descendo.md §5, its thresholds): a pass ends the
 /// successive convexification when the thrust acceleration it plans has moved less than
@@ -660,8 +663,9 @@ pub struct Descendo {
     pub socp1_first_steps: u32,
 }
 
-/// After a step whose held-plan start failed, this many steps start from SOCP 1 and fall back to
-/// the held plan (the other order), before the held plan is tried first again. The held-plan
+/// After a step whose held-plan start failed, this many steps start from SOCP 1 at their t_f, the
+/// held plan not tried there (the retries at a later t_f still start from it), before the held
+/// plan is tried first again. The held-plan
 /// start fails in streaks: in six rtls_recovery runs of severe wind and high drag, 10–25 steps in
 /// a row whose warm-started passes need virtual control and a relaxation gap (4–10 m/s²) about
 /// the held plan's velocities, while SOCP 1's solution, planned from the stage's state, seeds
@@ -781,26 +785,16 @@ impl Descendo {
 
     /// Run `attempt` seeded from the held plan where `warm_startable` allows, and seeded by SOCP 1
     /// where it does not or when that attempt fails (Err names both reasons); with `socp1_first`,
-    /// the other way round. The held plan is the previous step's converged SOCP 2 solution, one or
-    /// two passes from convergence, where SOCP 1's frozen drag and relaxed tilt put its solution
+    /// seeded by SOCP 1 only. The held plan is the previous step's converged SOCP 2 solution, one
+    /// or two passes from convergence, where SOCP 1's frozen drag and relaxed tilt put its solution
     /// ≈ 60 m/s² away from it (`cargo bench`). A held-plan start that fails makes the next
-    /// SOCP1_FIRST_STEPS steps start from SOCP 1; one that succeeds after SOCP 1 failed ends that.
+    /// SOCP1_FIRST_STEPS steps start from SOCP 1.
     fn held_plan_then_socp1<T>(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report, attempt: impl Fn(&mut Self, Seed, &mut Report) -> Result<T, String>) -> Result<T, String> {
         if !self.warm_startable(s, nav, first) {
             return attempt(self, Seed::Socp1, rep);
         }
         if socp1_first {
-            return attempt(self, Seed::Socp1, rep).or_else(|cold_why| {
-                let out = attempt(self, Seed::HeldPlan, rep).map_err(|why| format!("from SOCP 1: {cold_why}; from the held plan: {why}"));
-                match &out {
-                    Ok(_) => {
-                        self.socp1_first_steps = 0;
-                        rep.message.push_str(&format!(" (from the held plan; from SOCP 1: {cold_why})"));
-                    }
-                    Err(_) => self.socp1_first_steps = SOCP1_FIRST_STEPS,
-                }
-                out
-            });
+            return attempt(self, Seed::Socp1, rep);
         }
         attempt(self, Seed::HeldPlan, rep).or_else(|warm_why| {
             self.socp1_first_steps = SOCP1_FIRST_STEPS;
@@ -1350,8 +1344,8 @@ mod tests {
         assert_eq!(g.effective(&early).t_f, early.t_f + g.t_f_shift);
     }
 
-    /// A held-plan start that fails makes the next SOCP1_FIRST_STEPS steps start from SOCP 1
-    /// (the held plan their fallback), and a held-plan fallback that succeeds ends that early.
+    /// A held-plan start that fails makes the next SOCP1_FIRST_STEPS steps start from SOCP 1,
+    /// without the held plan at their t_f.
     #[test]
     fn a_failed_held_plan_start_puts_socp1_first_for_the_next_steps() {
         let s = Settings::default();
@@ -1371,15 +1365,12 @@ mod tests {
         assert!(g.held_plan_then_socp1(&s, &nav, false, false, &mut rep, only(Seed::Socp1)).is_ok());
         assert_eq!(*tried.borrow(), vec![Seed::HeldPlan, Seed::Socp1]);
         assert_eq!(g.socp1_first_steps, SOCP1_FIRST_STEPS);
-        // SOCP 1 first: when it lands, the held plan is not tried
-        tried.borrow_mut().clear();
-        assert!(g.held_plan_then_socp1(&s, &nav, false, true, &mut rep, only(Seed::Socp1)).is_ok());
-        assert_eq!(*tried.borrow(), vec![Seed::Socp1]);
-        // SOCP 1 first fails, the held plan lands: back to the held plan first
-        tried.borrow_mut().clear();
-        assert!(g.held_plan_then_socp1(&s, &nav, false, true, &mut rep, only(Seed::HeldPlan)).is_ok());
-        assert_eq!(*tried.borrow(), vec![Seed::Socp1, Seed::HeldPlan]);
-        assert_eq!(g.socp1_first_steps, 0);
+        // SOCP 1 first: the held plan is not tried, whether SOCP 1 lands or not
+        for ok in [Seed::Socp1, Seed::HeldPlan] {
+            tried.borrow_mut().clear();
+            assert_eq!(g.held_plan_then_socp1(&s, &nav, false, true, &mut rep, only(ok)).is_ok(), ok == Seed::Socp1);
+            assert_eq!(*tried.borrow(), vec![Seed::Socp1]);
+        }
         // a step counts one of the SOCP 1-first steps off
         g.socp1_first_steps = SOCP1_FIRST_STEPS;
         g.step(&s, &nav);
@@ -1460,11 +1451,12 @@ mod closed_loop_tests {
     /// against the paper's Fig. 4 (SOCP 1 seeds every step): the same recovery flown on the
     /// onboard model from h_s to t_f under each. The warm start needs under 70 % of the SOCPs,
     /// burns no more propellant (within 1 %), has at least 90 % of its steps accepted, and is
-    /// within 2 m of the pad at its t_f. (Measured: 119 against 455 SOCPs — 234 with the passes
-    /// stopped on all nodes, `PASS_STOP_DW_M_S2` — 494.8 against 762.7 kg, 109 of 114 and 119 of
-    /// 124 steps accepted, 1.1 m and 1.2 m above the pad at t_f: SOCP 1's seed, ≈ 60 m/s² from
-    /// the converged plan, leaves three passes short of convergence, the SOCP-1-seeded steps fail
-    /// more often and their retries moved its t_f 10 s later.)
+    /// within 2 m of the pad at its t_f. (Measured: 119 against 485 SOCPs — 234 with the passes
+    /// stopped on all nodes, `PASS_STOP_DW_M_S2` — 494.8 against 547.3 kg, 109 of 114 and 94 of
+    /// 115 steps accepted, 1.1 m and 9.6 m above the pad at t_f: SOCP 1's seed, ≈ 60 m/s² from
+    /// the converged plan, leaves three passes short of convergence and the SOCP-1-seeded steps
+    /// fail more often. With a budget of 10 solves a step, `STEP_SOLVE_BUDGET`, their retries
+    /// moved its t_f 10 s later: 455 SOCPs, 762.7 kg, 119 of 124 accepted, 1.2 m.)
     #[test]
     fn warm_start_flies_the_recovery_on_fewer_socps_and_no_more_propellant() {
         let fly = |s: &Settings| {
