@@ -416,6 +416,15 @@ pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
 /// a stage meeting 1.27 times the drag with its earliest touchdown rising past 420 s as the drag
 /// estimate settled, 119 of 131 steps failed or rejected, 203 m off.
 pub const T_F_RETRY_SPAN_S: f64 = 30.0;
+/// The planned touchdown time is never later than this before the mission's end
+/// (`Settings::mission_end`, the experiment's stop time), neither raised to the earliest
+/// touchdown nor retried past it [s]: a stage still in the air when the simulation ends has not
+/// landed. Assumed: 10 s, twice the terminal descent's lag behind t_f (touchdown ≤ 5 s after it,
+/// the mission tests' tolerance). Past its earliest touchdown the onboard model then has no
+/// pinpoint plan, and the stage lands where it can in time, not on the pad after the end. Seen:
+/// rtls_recovery run 3 (C_N 1.37, drag 1.18), its replays 0.03 m off, planned to touch down at
+/// 450.4 s with the scenario's stop time at 450 s: 0.6 m above the pad when the simulation ended.
+pub const T_F_MISSION_END_MARGIN_S: f64 = 10.0;
 /// Later touchdown times tried when a step's plan fails above h_P [s from t_f]: the first at
 /// least T_F_RETRY_S[0] later (and at least the earliest touchdown + T_F_EARLIEST_SLACK_S), the
 /// second T_F_RETRY_S[1] − T_F_RETRY_S[0] after the first. Assumed: 5 and 10 s, the size of the
@@ -694,15 +703,21 @@ impl Descendo {
         // touchdown the onboard model allows (a stage meeting more drag than modelled falls
         // slower, and at t_f = 390 s the RTLS from h_s is out of reach from 1.15 × the drag:
         // `earliest_touchdown`, 391.2 s), and later when a step fails (`step_to_t_f`), up to
-        // T_F_RETRY_SPAN_S past the later of the two.
+        // T_F_RETRY_SPAN_S past the later of the two; neither later than T_F_MISSION_END_MARGIN_S
+        // before the mission's end.
         let s_now = self.effective(s);
         let t_go = s_now.t_f - nav.t;
         let earliest = (s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S && !(self.plan.is_some() && plan_frozen(&s_now, nav))).then(|| earliest_touchdown(&s_now, nav)).filter(|t_e| t_e.is_finite());
-        let t_f_latest = earliest.map_or(s.t_f, |t_e| t_e.max(s.t_f)) + T_F_RETRY_SPAN_S;
+        let t_f_end = s.mission_end - T_F_MISSION_END_MARGIN_S;
+        let t_f_latest = (earliest.map_or(s.t_f, |t_e| t_e.max(s.t_f)) + T_F_RETRY_SPAN_S).min(t_f_end);
         let mut raised = None;
-        if let Some(t_e) = earliest.filter(|t_e| *t_e > s_now.t_f) {
-            self.t_f_shift = t_e - s.t_f;
-            raised = Some(format!(" (t_f raised from {:.2} s to {t_e:.2} s, the earliest touchdown the onboard model allows)", s_now.t_f));
+        if let Some(t_e) = earliest.filter(|t_e| t_e.min(t_f_end) > s_now.t_f) {
+            self.t_f_shift = t_e.min(t_f_end) - s.t_f;
+            raised = Some(if t_e > t_f_end {
+                format!(" (t_f raised from {:.2} s to {t_f_end:.2} s, {T_F_MISSION_END_MARGIN_S} s before the mission's end; the onboard model's earliest touchdown is {t_e:.2} s)", s_now.t_f)
+            } else {
+                format!(" (t_f raised from {:.2} s to {t_e:.2} s, the earliest touchdown the onboard model allows)", s_now.t_f)
+            });
         }
         self.step_to_t_f(&self.effective(s), nav, t_f_latest, earliest, &mut rep);
         if let Some(why) = raised {
@@ -1375,6 +1390,20 @@ mod tests {
         g.socp1_first_steps = SOCP1_FIRST_STEPS;
         g.step(&s, &nav);
         assert_eq!(g.socp1_first_steps, SOCP1_FIRST_STEPS - 1);
+    }
+
+    /// The planned touchdown time stays T_F_MISSION_END_MARGIN_S before the mission's end: t_f =
+    /// 378 s from h_s (the earliest touchdown 383.2 s) with the mission ending at 390 s is raised
+    /// to 380 s, not beyond, and a retry does not pass it either.
+    #[test]
+    fn the_touchdown_time_stays_before_the_missions_end() {
+        let s = Settings { t_f: 378.0, mission_end: 390.0, ..Settings::default() };
+        let t_e = earliest_touchdown(&s, &rtls_at_h_s());
+        assert!(t_e > s.mission_end - T_F_MISSION_END_MARGIN_S, "{t_e}");
+        let mut g = Descendo::default();
+        let rep = g.step(&s, &rtls_at_h_s());
+        assert!((g.effective(&s).t_f - (s.mission_end - T_F_MISSION_END_MARGIN_S)).abs() < 1e-9, "{}: {}", g.effective(&s).t_f, rep.message);
+        assert!(rep.message.contains("before the mission's end"), "{}", rep.message);
     }
 
     /// The passes' stopping rule looks at the nodes up to the next guidance step and the one
