@@ -63,7 +63,7 @@ pub const TERMINAL_VH_PER_M: f64 = 0.2;
 pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
 /// Bounded hover of the terminal descent law: while the stage is more than HOVER_RADIUS from the
 /// pad, the sink envelope ends at HOVER_HEIGHT instead of the pad, so the horizontal error can be
-/// flown out (the h/5 speed cap allows ≈ 2 m/s there); then the stage descends whatever the
+/// flown out (at up to `hover_speed`, 10 m/s, where the descent's h/5 cap allows 2 m/s); then the stage descends whatever the
 /// error. The hover lasts while the propellant left (onboard dry mass) is over
 /// TERMINAL_HOVER_RESERVE_KG (a pad out of the propellant's reach is still flown towards, so the
 /// stage lands as near it as it can): until TERMINAL_HOVER_MIN_S after
@@ -98,6 +98,25 @@ pub const TERMINAL_HOVER_MAX_S: f64 = 60.0;
 /// moved to ≈ 412 s), 154 m off at the hover's start with 1.7 t left, hovered on past the
 /// scenario's 450 s stop time and never touched down.
 pub const TERMINAL_HOVER_DESCENT_S: f64 = 10.0;
+
+/// The horizontal speed towards the pad the bounded hover allows at a distance `r_h` [m/s]: at
+/// most TERMINAL_HOVER_SPEED_M_S, and no more than it can brake from over `r_h` at
+/// TERMINAL_HOVER_BRAKING of the horizontal acceleration the largest tilt gives in a hover,
+/// √(2 a r_h) with a = TERMINAL_HOVER_BRAKING · g tan(TERMINAL_TILT_MAX). Held at the hover
+/// height, the stage need not null its horizontal speed as near the ground (the descent's h/5
+/// per second); with h/5 alone the hover crawled at 2 m/s, and a stage 150–450 m off at its start
+/// (the last kilometre's plans rejected in severe wind) was still 100–320 m off with 1–5 t of
+/// propellant when the mission's time ran out (rtls_recovery 216, drl_full 52).
+pub fn hover_speed(r_h: f64) -> f64 {
+    let a = TERMINAL_HOVER_BRAKING * onboard::G0 * TERMINAL_TILT_MAX.tan();
+    (2.0 * a * r_h.max(0.0)).sqrt().min(TERMINAL_HOVER_SPEED_M_S)
+}
+
+/// See `hover_speed`. Assumed: 10 m/s, stopped within 28 m and 5.6 s at the braking
+/// acceleration, under the descent's 4 s from the hover height once the hover ends; a half of
+/// the tilt's acceleration for braking, the other half for the velocity loop's corrections.
+pub const TERMINAL_HOVER_SPEED_M_S: f64 = 10.0;
+pub const TERMINAL_HOVER_BRAKING: f64 = 0.5;
 
 /// Share of the terminal thrust authority (over gravity) the envelope's constant-deceleration part
 /// uses [-]. Assumed: a half, the other half for the feedback and the horizontal correction; it
@@ -196,7 +215,7 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let sink = exponential.min(braking).max(v_floor);
     let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
     let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
-    let v_ref_max = TERMINAL_VH_PER_M * h;
+    let v_ref_max = if hover { hover_speed(r_h).max(TERMINAL_VH_PER_M * h) } else { TERMINAL_VH_PER_M * h };
     let (kv, position_tau) = terminal_horizontal_gains(s);
     let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
     let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
@@ -494,6 +513,11 @@ mod tests {
         assert!(far(40.0, 4600.0, -0.2)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 4600.0, -0.2));
         // the mission ends 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
         // (TERMINAL_HOVER_DESCENT_S before the end), even within the first 10 s
+        // closing on the pad at 5 m/s, hovering: 200 m off it speeds up (the hover's 10 m/s, not
+        // the descent's h/5 = 2 m/s), 5 m off it brakes (√(2 a r) = 4.2 m/s)
+        let closing = |x: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [-5.0, 0.0, 0.0], mass: 4600.0 });
+        assert!(closing(200.0)[0] < -1.0 && closing(5.0)[0] > 0.5, "{:?} {:?}", closing(200.0), closing(5.0));
+        assert!((hover_speed(200.0) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed(5.0) - (2.0 * 0.5 * onboard::G0 * TERMINAL_TILT_MAX.tan() * 5.0).sqrt()).abs() < 1e-12);
         let ending = Settings { mission_end: s.t_f + 15.0, ..Settings::default() };
         let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
         assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
