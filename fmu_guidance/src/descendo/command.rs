@@ -112,6 +112,19 @@ pub fn hover_speed(r_h: f64) -> f64 {
     (2.0 * a * r_h.max(0.0)).sqrt().min(TERMINAL_HOVER_SPEED_M_S)
 }
 
+/// The horizontal speed the hover allows at a distance `r_h` and height `h` [m/s]: `hover_speed`
+/// at the hover height and above, the descent's h/5 from TERMINAL_HOVER_SPEED_BAND_M below it
+/// down, blended linearly between, so a stage that has sunk near the ground (climbing back to
+/// the hover height) still nulls its horizontal speed there rather than trading it for position.
+pub fn hover_speed_at(r_h: f64, h: f64) -> f64 {
+    let descent = TERMINAL_VH_PER_M * h;
+    let f = ((h - (TERMINAL_HOVER_HEIGHT_M - TERMINAL_HOVER_SPEED_BAND_M)) / TERMINAL_HOVER_SPEED_BAND_M).clamp(0.0, 1.0);
+    descent + f * (hover_speed(r_h) - descent).max(0.0)
+}
+
+/// See `hover_speed_at`. Assumed: 5 m, half the hover height.
+pub const TERMINAL_HOVER_SPEED_BAND_M: f64 = 5.0;
+
 /// See `hover_speed`. Assumed: 10 m/s, stopped within 28 m and 5.6 s at the braking
 /// acceleration, under the descent's 4 s from the hover height once the hover ends; a half of
 /// the tilt's acceleration for braking, the other half for the velocity loop's corrections.
@@ -215,7 +228,7 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let sink = exponential.min(braking).max(v_floor);
     let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
     let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
-    let v_ref_max = if hover { hover_speed(r_h).max(TERMINAL_VH_PER_M * h) } else { TERMINAL_VH_PER_M * h };
+    let v_ref_max = if hover { hover_speed_at(r_h, h) } else { TERMINAL_VH_PER_M * h };
     let (kv, position_tau) = terminal_horizontal_gains(s);
     let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
     let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
@@ -518,6 +531,8 @@ mod tests {
         let closing = |x: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [-5.0, 0.0, 0.0], mass: 4600.0 });
         assert!(closing(200.0)[0] < -1.0 && closing(5.0)[0] > 0.5, "{:?} {:?}", closing(200.0), closing(5.0));
         assert!((hover_speed(200.0) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed(5.0) - (2.0 * 0.5 * onboard::G0 * TERMINAL_TILT_MAX.tan() * 5.0).sqrt()).abs() < 1e-12);
+        // the hover's speed at its height, the descent's h/5 near the ground
+        assert!((hover_speed_at(200.0, TERMINAL_HOVER_HEIGHT_M) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed_at(200.0, 2.0) - TERMINAL_VH_PER_M * 2.0).abs() < 1e-12);
         let ending = Settings { mission_end: s.t_f + 15.0, ..Settings::default() };
         let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
         assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
