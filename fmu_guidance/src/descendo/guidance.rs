@@ -668,7 +668,7 @@ pub struct Descendo {
     /// The planned touchdown time's shift from Settings::t_f so far [s] (the retries of
     /// `step_to_t_f`, with `Settings::adapt_t_f`).
     pub t_f_shift: f64,
-    /// Steps left that try the SOCP 1 start before the held plan's (`SOCP1_FIRST_STEPS`).
+    /// Steps left that start from SOCP 1 alone at their t_f (`SOCP1_FIRST_STEPS`).
     pub socp1_first_steps: u32,
 }
 
@@ -782,7 +782,7 @@ impl Descendo {
     }
 
     /// A plan for this step: one burn to touchdown, or coast arcs and ignitions (`plan_burns`).
-    /// `socp1_first`: try the SOCP 1 start before the held plan's (`SOCP1_FIRST_STEPS`).
+    /// `socp1_first`: start from SOCP 1 alone, not from the held plan (`SOCP1_FIRST_STEPS`).
     fn plan_or_burns(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report) -> Result<Trajectory, String> {
         if self.plans_ignitions(s) { self.plan_burns(s, nav, first, socp1_first, rep) } else { self.plan_and_judge(s, nav, first, socp1_first, rep) }
     }
@@ -805,10 +805,7 @@ impl Descendo {
     /// ≈ 60 m/s² away from it (`cargo bench`). A held-plan start that fails makes the next
     /// SOCP1_FIRST_STEPS steps start from SOCP 1.
     fn held_plan_then_socp1<T>(&mut self, s: &Settings, nav: &Nav, first: bool, socp1_first: bool, rep: &mut Report, attempt: impl Fn(&mut Self, Seed, &mut Report) -> Result<T, String>) -> Result<T, String> {
-        if !self.warm_startable(s, nav, first) {
-            return attempt(self, Seed::Socp1, rep);
-        }
-        if socp1_first {
+        if socp1_first || !self.warm_startable(s, nav, first) {
             return attempt(self, Seed::Socp1, rep);
         }
         attempt(self, Seed::HeldPlan, rep).or_else(|warm_why| {
