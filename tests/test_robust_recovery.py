@@ -124,6 +124,24 @@ def test_kourou_wind_drl_from_lift_off_lands_with_the_correction_burn(tmp_path):
     assert_within_the_touchdown_criteria(rep["touchdown"])
 
 
+def test_the_drag_met_in_the_ballistic_coast_is_known_when_descendo_takes_over(tmp_path):
+    """The DRL from lift-off with 1.3 times the axial force the onboard model has (drl_full's
+    setting: correction burn, impact aimed with 1.3 times the drag, drag estimation): the
+    accelerometer senses the drag alone in the ballistic coast's descent, so the drag scale at
+    DESCENDO's first step is the plant's 1.3 (within 5 %), not the model's prior 1, and the
+    recovery lands within DESIGN.md §8. Before the estimate ran in the coast, the first plans
+    braked for the model's drag with the scale at 1.0–1.12 (the braking thrust masks the drag), and
+    the stage, once the scale reached 1.3, was out of the pad's reach: drl_full run 18
+    (C_A 1.28) landed 1.1 km short. Measured: scale 1.288 at 278.26 s; 0.01 m, 7.3 t left."""
+    sc = copy.deepcopy(DRL)
+    sc["parameters"].update({"drl.correction_burn": True, "boostback.aim_drag_scale": 1.3, "gui.drag_estimation": True, "disp.ca": 1.3})
+    rep, log = flown(sc, tmp_path)
+    first = re.search(r"logSolver: t = ([\d.]+) s: .*?\[drag scale ([0-9.]+)\]", log)
+    assert first, "no drag scale logged at DESCENDO's steps"
+    assert abs(float(first.group(2)) - 1.3) <= 0.05 * 1.3, first.group(0)[:300]
+    assert_within_the_touchdown_criteria(rep["touchdown"])
+
+
 def test_a_mismatched_onboard_model_lands_with_the_lateral_force_estimate(tmp_path):
     """Half the plant's normal force (disp.cn = 0.5) leaves the onboard lateral-force model four
     times too strong at 10–15° of tilt (the axial force's part of it does not halve): the plans

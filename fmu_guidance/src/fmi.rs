@@ -131,7 +131,7 @@ fn flag(d: &mut Declarations, name: &str, start: bool, what: &str) -> Result<Boo
 fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, DeclError> {
     Ok(RobustnessParameters {
         gui_adapt_t_f: flag(d, "gui.adapt_t_f", sc::GUI_ADAPT_T_F, "when a guidance step fails above h_P, retry it with the planned touchdown time 5 s and then 10 s later and keep the first that succeeds (at most 30 s in all); false: t_f fixed, as the paper")?,
-        gui_drag_estimation: flag(d, "gui.drag_estimation", sc::GUI_DRAG_ESTIMATION, "scale the onboard drag model by the ratio of the sensed drag (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one, low-passed, where the drag is large and the thrust small; false: the nominal model")?,
+        gui_drag_estimation: flag(d, "gui.drag_estimation", sc::GUI_DRAG_ESTIMATION, "scale the onboard drag model by the ratio of the sensed drag (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one, low-passed, where the drag is large and the thrust small, from the ballistic coast on; false: the nominal model")?,
         boostback_closed_loop: flag(d, "boostback.closed_loop", sc::BOOSTBACK_CLOSED_LOOP, "RTLS: steer the boostback (θ = 180°, yaw free, thrust horizontal) along the velocity still to be gained to put the drag-only impact point (spherical rotating Earth) on the recovery pad, throttle down and cut off when under 0.1 m/s, at most twice boostback.duration; false: the paper's fixed burn of boostback.duration at boostback.pitch/yaw")?,
         specific_force: [
             d.add_input("rp.fx", 0.0, "m/s2", "specific force along the RP x axis (accelerometer, for the drag estimate)")?,
@@ -234,7 +234,7 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
         init_phase: int(d, "init.phase", 0, 0.0, 7.0, "phase at the experiment's start time (start mid-mission)")?,
         // declared last, so the value references of the earlier variables stay as they were
         gui_warm_start: flag(d, "gui.warm_start", sc::GUI_WARM_START, "above h_P, start the SOCP 2 passes from the held plan (SOCP 1 only when there is none or they fail); false: SOCP 1 seeds every step, as the paper's Fig. 4")?,
-        gui_wind_estimation: flag(d, "gui.wind_estimation", sc::GUI_WIND_ESTIMATION, "estimate the wind from the air data inputs (mach, alpha, beta and the attitude) during the recovery burn and fly the onboard drag model on the air-relative velocity; false: still air, as before")?,
+        gui_wind_estimation: flag(d, "gui.wind_estimation", sc::GUI_WIND_ESTIMATION, "estimate the wind from the air data inputs (mach, alpha, beta and the attitude) from the ballistic coast on and fly the onboard drag model on the air-relative velocity; false: still air, as before")?,
     })
 }
 
@@ -278,10 +278,10 @@ pub struct RlvGuidance {
     /// `settings`, `profile` and `c_lr` match the parameters in the store. False after a restored
     /// FMU state (they are rebuilt from the restored parameters at the next step, as the plant does).
     configured: bool,
-    /// The wind estimated from the air data in the recovery burn (gui.wind_estimation).
+    /// The wind estimated from the air data from the ballistic coast on (gui.wind_estimation).
     wind: WindEstimate,
     wind_estimation: bool,
-    /// The drag scale estimated from the specific force in the recovery burn (gui.drag_estimation).
+    /// The drag scale estimated from the specific force from the ballistic coast on (gui.drag_estimation).
     drag: AeroScale,
     /// The lateral-force scale estimate (`gui.lift_estimation`).
     lift: AeroScale,
@@ -366,7 +366,20 @@ impl RlvGuidance {
         for e in &events {
             log.category("logGuidance", Status::Ok, e);
         }
+        let a = &self.vars.air_data;
+        let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
+        let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
         if let Some(c) = open_loop {
+            // The ballistic coast's descent into the atmosphere is where the accelerometer senses
+            // the drag alone (engine off): the estimates start there, so that the recovery burn's
+            // first plans at h_s fly the drag the stage meets, not the model's (seen: drl_full
+            // run 18, C_A 1.28 times the model's, the scale 1.0 at DESCENDO's first step and held
+            // at 1.12 through the first plans' braking thrust, which masks the drag; those plans
+            // braked for less drag than the stage met and left it 2 km short of the pad once the
+            // estimate, with the thrust off, reached 1.3).
+            if self.seq.phase == Phase::BallisticCoast {
+                self.estimate_air(io, &nav, &air);
+            }
             self.command = match self.closed_loop_boostback(io, t, log) {
                 Boostback::NotSteered => c,
                 Boostback::Steered(steered) => steered,
@@ -379,29 +392,7 @@ impl RlvGuidance {
             return;
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
-        let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
-        let a = &self.vars.air_data;
-        let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
-        if self.wind_estimation {
-            self.wind.update(wind_sample(&nav.v, &air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
-            self.settings.wind = self.wind.wind;
-        }
-        // the drag and lateral-force scales are measured against the wind-corrected model, so they
-        // need the wind estimate
-        if (self.drag_estimation || self.lift_estimation) && self.wind_estimation {
-            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
-            let v_air = air_relative(&self.settings, &nav.v);
-            let (h, speed) = (self.settings.pad_alt + nav.r[2].max(0.0), norm(&v_air));
-            if self.drag_estimation {
-                self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
-                self.settings.drag_scale = self.drag.scale;
-            }
-            if self.lift_estimation {
-                let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
-                self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
-                self.settings.lift_scale = self.lift.scale;
-            }
-        }
+        self.estimate_air(io, &nav, &air);
         if self.settings.attitude_tau > 0.0 {
             // the measured body axis (eq. 3's i_B in LP, C_BL's first row), in RP axes
             let b_lp = air_data::c_bl(air.roll, air.pitch, air.yaw)[0];
@@ -438,6 +429,33 @@ impl RlvGuidance {
         let (r, v) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3));
         let mass = (io.real(i.mass) - released).max(sc::DRY_MASS_KG);
         (predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt, self.profile.aim_drag_scale), mass)
+    }
+
+    /// The wind, drag-scale and lateral-force-scale estimates' update from this communication
+    /// point's air data and sensed specific force (that of the interval ending here, flown with
+    /// `self.command`), each where its flag asks for it.
+    fn estimate_air(&mut self, io: &Store, nav: &Nav, air: &AirData) {
+        let air = *air;
+        if self.wind_estimation {
+            self.wind.update(wind_sample(&nav.v, &air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
+            self.settings.wind = self.wind.wind;
+        }
+        // the drag and lateral-force scales are measured against the wind-corrected model, so they
+        // need the wind estimate
+        if (self.drag_estimation || self.lift_estimation) && self.wind_estimation {
+            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
+            let v_air = air_relative(&self.settings, &nav.v);
+            let (h, speed) = (self.settings.pad_alt + nav.r[2].max(0.0), norm(&v_air));
+            if self.drag_estimation {
+                self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
+                self.settings.drag_scale = self.drag.scale;
+            }
+            if self.lift_estimation {
+                let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
+                self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
+                self.settings.lift_scale = self.lift.scale;
+            }
+        }
     }
 
     /// DRL with `drl.correction_burn`, at separation: decide the correction burn's pitch from the
