@@ -435,9 +435,8 @@ impl RlvGuidance {
     /// point's air data and sensed specific force (that of the interval ending here, flown with
     /// `self.command`), each where its flag asks for it.
     fn estimate_air(&mut self, io: &Store, nav: &Nav, air: &AirData) {
-        let air = *air;
         if self.wind_estimation {
-            self.wind.update(wind_sample(&nav.v, &air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
+            self.wind.update(wind_sample(&nav.v, air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
             self.settings.wind = self.wind.wind;
         }
         // the drag and lateral-force scales are measured against the wind-corrected model, so they
@@ -447,12 +446,12 @@ impl RlvGuidance {
             let v_air = air_relative(&self.settings, &nav.v);
             let (h, speed) = (self.settings.pad_alt + nav.r[2].max(0.0), norm(&v_air));
             if self.drag_estimation {
-                self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
+                self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
                 self.settings.drag_scale = self.drag.scale;
             }
             if self.lift_estimation {
                 let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
-                self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, &air, &self.c_lr, &v_air, model), self.h_last);
+                self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, air, &self.c_lr, &v_air, model), self.h_last);
                 self.settings.lift_scale = self.lift.scale;
             }
         }

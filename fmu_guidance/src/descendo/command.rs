@@ -63,8 +63,8 @@ pub const TERMINAL_VH_PER_M: f64 = 0.2;
 pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
 /// Bounded hover of the terminal descent law: while the stage is more than HOVER_RADIUS from the
 /// pad, the sink envelope ends at HOVER_HEIGHT instead of the pad, so the horizontal error can be
-/// flown out (at up to `hover_speed`, 10 m/s, where the descent's h/5 cap allows 2 m/s); then the stage descends whatever the
-/// error. The hover lasts while the propellant left (onboard dry mass) is over
+/// flown out (at up to `hover_speed`, 10 m/s, where the descent's h/5 cap allows 2 m/s); then
+/// the stage descends whatever the error. The hover lasts while the propellant left (onboard dry mass) is over
 /// TERMINAL_HOVER_RESERVE_KG (a pad out of the propellant's reach is still flown towards, so the
 /// stage lands as near it as it can): until TERMINAL_HOVER_MIN_S after
 /// t_f, and on to TERMINAL_HOVER_MAX_S while the stage still closes on the pad at
@@ -129,6 +129,7 @@ pub const TERMINAL_HOVER_SPEED_BAND_M: f64 = 5.0;
 /// acceleration, under the descent's 4 s from the hover height once the hover ends; a half of
 /// the tilt's acceleration for braking, the other half for the velocity loop's corrections.
 pub const TERMINAL_HOVER_SPEED_M_S: f64 = 10.0;
+/// Share of the hover tilt's horizontal acceleration `hover_speed` brakes with [-] (see there).
 pub const TERMINAL_HOVER_BRAKING: f64 = 0.5;
 
 /// Share of the terminal thrust authority (over gravity) the envelope's constant-deceleration part
@@ -524,8 +525,6 @@ mod tests {
         assert!((far(200.0, 3200.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(200.0, 3200.0, -1.9));
         assert!(far(40.0, 3000.0, -1.9)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 3000.0, -1.9));
         assert!(far(40.0, 4600.0, -0.2)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 4600.0, -0.2));
-        // the mission ends 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
-        // (TERMINAL_HOVER_DESCENT_S before the end), even within the first 10 s
         // closing on the pad at 5 m/s, hovering: 200 m off it speeds up (the hover's 10 m/s, not
         // the descent's h/5 = 2 m/s), 5 m off it brakes (√(2 a r) = 4.2 m/s)
         let closing = |x: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [-5.0, 0.0, 0.0], mass: 4600.0 });
@@ -533,6 +532,8 @@ mod tests {
         assert!((hover_speed(200.0) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed(5.0) - (2.0 * 0.5 * onboard::G0 * TERMINAL_TILT_MAX.tan() * 5.0).sqrt()).abs() < 1e-12);
         // the hover's speed at its height, the descent's h/5 near the ground
         assert!((hover_speed_at(200.0, TERMINAL_HOVER_HEIGHT_M) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed_at(200.0, 2.0) - TERMINAL_VH_PER_M * 2.0).abs() < 1e-12);
+        // the mission ends 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
+        // (TERMINAL_HOVER_DESCENT_S before the end), even within the first 10 s
         let ending = Settings { mission_end: s.t_f + 15.0, ..Settings::default() };
         let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
         assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
