@@ -163,7 +163,7 @@ class Master:
                 raise MasterError(f"{c.name}: {bad} are not parameters")
             c.set(mine)
 
-    def initialize(self, params: dict, start: float, stop: float):
+    def initialize(self, params: dict, start: float, stop: float | None):
         for c in self.components:
             c.fmu.instantiate(callbacks=self.callbacks, loggingOn=self.log is not None)
             c.fmu.setupExperiment(startTime=start, stopTime=stop)

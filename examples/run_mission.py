@@ -375,7 +375,8 @@ class Flight:
 def fly(scenario: dict, fmu_dir: Path = FMU_DIR, log=None, columns: list | None = None, progress: bool = True,
         until=None) -> Flight:
     """Fly a scenario (its "parameters" applied to both FMUs, from "start_time" [s, default 0] to
-    "stop_time" or touchdown, at "step_size"). `columns`: the history columns to sample ("plant.x",
+    "stop_time" or touchdown, at "step_size"; "experiment_stop_time", default "stop_time", is the
+    stop time declared to the FMUs, null for none). `columns`: the history columns to sample ("plant.x",
     "guidance.y"; default every output); `log`: an open file for both FMUs' log; `until`: a test on
     the latest row that ends the flight early. Raises MasterError for a bad scenario or missing
     FMU, and fmpy's exception when an FMU call fails."""
@@ -386,7 +387,10 @@ def fly(scenario: dict, fmu_dir: Path = FMU_DIR, log=None, columns: list | None 
     m = Master(comps, log=log)
     try:
         wall0 = time.perf_counter()
-        m.initialize(scenario["parameters"], t0, stop)
+        # the stop time declared to fmi2SetupExperiment: the flight's own unless the scenario says
+        # otherwise ("experiment_stop_time", null for an undefined one); the FMUs' flight must not
+        # depend on it (DESIGN.md §4)
+        m.initialize(scenario["parameters"], t0, scenario.get("experiment_stop_time", stop))
         want = set(columns) if columns is not None else None
         outs = [(c.name, Channel(c, [n for n, v in c.variables.items() if v.causality == "output"
                                      and (want is None or f"{c.name}.{n}" in want)])) for c in comps]

@@ -121,6 +121,8 @@ pub struct RobustnessParameters {
     pub gui_lift_estimation: BooleanVar,
     /// The flight-path cone's look-ahead (issue #12; declared last).
     pub gui_cone_lookahead: RealVar,
+    /// The mission's latest touchdown time (issue #26; declared last).
+    pub gui_touchdown_latest: RealVar,
 }
 
 /// A fixed Boolean parameter (a guidance switch).
@@ -145,6 +147,7 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
         gui_lift_estimation: flag(d, "gui.lift_estimation", sc::GUI_LIFT_ESTIMATION, "scale the onboard lateral aerodynamic force of the tilted stage (plans' steering bounds and the command's tilt) by the ratio of the sensed force across the flow (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one at the measured tilt, low-passed, where the body is tilted and that force large; needs gui.wind_estimation; false: the nominal model")?,
         gui_cone_lookahead: d.real_var(d.parameter("gui.cone_lookahead").start(sc::GUI_CONE_LOOKAHEAD_S).unit("s").range(0.0, 30.0).describe("SOCP 2's flight-path cone (vertex at the pad) contains the stage's straight-line path at its current velocity over this time ahead as well as its current position, so a closing rate a gust has slowed does not make the plan infeasible at its first nodes; 0: the cone through the current position only, the paper's"))?,
+        gui_touchdown_latest: d.real_var(d.parameter("gui.touchdown_latest").start(sc::GUI_TOUCHDOWN_LATEST_S).unit("s").range(0.0, 1.0e5).describe("latest touchdown time of the mission (the pad's window): the planned touchdown time stays 10 s before it (the raise to the earliest touchdown and the t_f retries included) and the terminal hover ends in time to touch down by it; the experiment's stop time plays no part"))?,
     })
 }
 
@@ -287,8 +290,6 @@ pub struct RlvGuidance {
     lift: AeroScale,
     lift_estimation: bool,
     drag_estimation: bool,
-    /// The experiment's stop time, where the importer defines it (`Settings::mission_end`).
-    stop_time: Option<f64>,
 }
 
 impl RlvGuidance {
@@ -335,7 +336,7 @@ impl RlvGuidance {
             attitude_tau: io.real(self.vars.robustness.gui_attitude_tau),
             steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
             cone_lookahead: io.real(self.vars.robustness.gui_cone_lookahead),
-            mission_end: self.stop_time.unwrap_or(f64::INFINITY),
+            touchdown_latest: io.real(self.vars.robustness.gui_touchdown_latest),
             ..Settings::default()
         };
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
@@ -590,13 +591,11 @@ impl Model for RlvGuidance {
             lift_estimation: false,
             omega_rp: [0.0; 3],
             drag_estimation: sc::GUI_DRAG_ESTIMATION,
-            stop_time: None,
         })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String> {
         let t0 = experiment.start_time;
-        self.stop_time = experiment.stop_time;
         self.configure(io)?;
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
@@ -658,8 +657,6 @@ impl Model for RlvGuidance {
         w.f64(self.seq.correction.unwrap_or(0.0));
         w.f64(self.lift.scale);
         w.bool(self.lift.initialised);
-        w.bool(self.stop_time.is_some());
-        w.f64(self.stop_time.unwrap_or(0.0));
         w.u32(self.descendo.socp1_first_steps);
     }
 
@@ -704,13 +701,9 @@ impl Model for RlvGuidance {
         }
         let (has_correction, correction_pitch) = (r.bool()?, r.f64()?);
         let (lift_scale, lift_initialised) = (r.f64()?, r.bool()?);
-        let (has_stop_time, stop_time) = (r.bool()?, r.f64()?);
         let socp1_first_steps = r.u32()?;
         if socp1_first_steps > SOCP1_FIRST_STEPS {
             return Err(StateError(format!("{socp1_first_steps} SOCP 1-first steps in state, at most {SOCP1_FIRST_STEPS}")));
-        }
-        if !stop_time.is_finite() {
-            return Err(StateError(format!("stop time {stop_time} in state is not finite")));
         }
         if !(LATERAL_SCALE_MIN..=LATERAL_SCALE_MAX).contains(&lift_scale) {
             return Err(StateError(format!("lateral-force scale {lift_scale} in state is outside [{LATERAL_SCALE_MIN}, {LATERAL_SCALE_MAX}]")));
@@ -736,7 +729,6 @@ impl Model for RlvGuidance {
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift, socp1_first_steps };
         self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
-        self.stop_time = has_stop_time.then_some(stop_time);
         self.configured = false;
         Ok(())
     }
@@ -757,21 +749,12 @@ mod tests {
         (m, io, log)
     }
 
-    /// The experiment's stop time is the mission's end the guidance plans for (infinite where the
-    /// importer leaves it undefined), and a restored FMU state brings it back.
+    /// No behaviour depends on the experiment's stop time (issue #26): the latest touchdown is the
+    /// mission parameter `gui.touchdown_latest`, the same whatever stop time the importer sets.
     #[test]
-    fn the_stop_time_is_the_mission_end_and_survives_a_state_restore() {
-        assert_eq!(initialised(None).0.settings.mission_end, f64::INFINITY);
-        let (m, _, _) = initialised(Some(450.0));
-        assert_eq!(m.settings.mission_end, 450.0);
-        let mut w = StateWriter::new();
-        m.save_state(&mut w);
-        let bytes = w.into_payload();
-        let (mut other, mut io, log) = initialised(None);
-        let mut r = StateReader::new(&bytes);
-        other.load_state(&mut r).unwrap();
-        r.finish().unwrap();
-        assert_eq!(other.do_step(&mut io, 0.0, 0.01, &log), StepResult::Ok);
-        assert_eq!(other.settings.mission_end, 450.0);
+    fn the_latest_touchdown_is_a_parameter_not_the_stop_time() {
+        for stop in [None, Some(400.0), Some(2000.0)] {
+            assert_eq!(initialised(stop).0.settings.touchdown_latest, sc::GUI_TOUCHDOWN_LATEST_S);
+        }
     }
 }

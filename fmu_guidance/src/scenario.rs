@@ -13,6 +13,13 @@ pub const LP_AZIMUTH_DEG: f64 = -0.02;
 pub const H_S_M: f64 = 25_000.0;
 /// Planned touchdown time t_f [s]. DESIGN.md §6.
 pub const T_F_S: f64 = 390.0;
+/// Latest touchdown time of the mission [s] (`gui.touchdown_latest`, descendo::guidance::
+/// Settings::touchdown_latest): the planned touchdown time stays 10 s before it (neither the raise
+/// to the earliest touchdown nor the t_f retries pass it) and the terminal hover ends in time to be
+/// down by it. A mission parameter (the pad's window), never the experiment's stop time, which no
+/// vehicle knows (issue #26). Assumed: 450 s, the RTLS t_f of 390 s plus a minute, the time the
+/// shipped scenarios end; for the DRL (t_f 384 s) it leaves a minute too.
+pub const GUI_TOUCHDOWN_LATEST_S: f64 = 450.0;
 /// Guidance rate [Hz]. spec/descendo.md §10 (1 Hz).
 pub const GUI_RATE_HZ: f64 = 1.0;
 /// Discretisation nodes N. spec/descendo.md §10.

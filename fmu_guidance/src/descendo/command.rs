@@ -91,12 +91,12 @@ pub const TERMINAL_HOVER_RESERVE_KG: f64 = 300.0;
 pub const TERMINAL_HOVER_MIN_S: f64 = 10.0;
 pub const TERMINAL_HOVER_CLOSING_M_S: f64 = 0.5;
 pub const TERMINAL_HOVER_MAX_S: f64 = 60.0;
-/// The hover ends this long before the mission's end (`Settings::mission_end`, the experiment's
-/// stop time) whatever the error, so the stage touches down before the simulation ends [s].
+/// The hover ends this long before the mission's latest touchdown (`Settings::touchdown_latest`,
+/// `gui.touchdown_latest`) whatever the error, so the stage is down by then [s].
 /// Assumed: 10 s, twice the descent from the hover height on the envelope (τ ln(h_hover/(v_td τ))
 /// ≈ 3 s to 0.5 m, then 1 s at v_td). Seen without: rtls_recovery run 216 (C_A × ρ 1.41, t_f
 /// moved to ≈ 412 s), 154 m off at the hover's start with 1.7 t left, hovered on past the
-/// scenario's 450 s stop time and never touched down.
+/// scenario's 450 s end and never touched down.
 pub const TERMINAL_HOVER_DESCENT_S: f64 = 10.0;
 
 /// The horizontal speed towards the pad the bounded hover allows at a distance `r_h` [m/s]: at
@@ -217,7 +217,7 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
     let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
-    let in_time = (nav.t < s.t_f + TERMINAL_HOVER_MIN_S || (nav.t < s.t_f + TERMINAL_HOVER_MAX_S && closing >= TERMINAL_HOVER_CLOSING_M_S)) && nav.t + TERMINAL_HOVER_DESCENT_S < s.mission_end;
+    let in_time = (nav.t < s.t_f + TERMINAL_HOVER_MIN_S || (nav.t < s.t_f + TERMINAL_HOVER_MAX_S && closing >= TERMINAL_HOVER_CLOSING_M_S)) && nav.t + TERMINAL_HOVER_DESCENT_S < s.touchdown_latest;
     let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > TERMINAL_HOVER_RESERVE_KG;
     // the envelope's floor: the pad, or the hover height while the error is flown out
     let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
@@ -532,9 +532,9 @@ mod tests {
         assert!((hover_speed(200.0) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed(5.0) - (2.0 * 0.5 * onboard::G0 * TERMINAL_TILT_MAX.tan() * 5.0).sqrt()).abs() < 1e-12);
         // the hover's speed at its height, the descent's h/5 near the ground
         assert!((hover_speed_at(200.0, TERMINAL_HOVER_HEIGHT_M) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed_at(200.0, 2.0) - TERMINAL_VH_PER_M * 2.0).abs() < 1e-12);
-        // the mission ends 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
+        // the latest touchdown 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
         // (TERMINAL_HOVER_DESCENT_S before the end), even within the first 10 s
-        let ending = Settings { mission_end: s.t_f + 15.0, ..Settings::default() };
+        let ending = Settings { touchdown_latest: s.t_f + 15.0, ..Settings::default() };
         let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
         assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
         assert!(at_end(s.t_f + 6.0)[2] < onboard::G0 - 1.0, "{:?}", at_end(s.t_f + 6.0));

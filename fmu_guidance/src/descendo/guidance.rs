@@ -101,11 +101,11 @@ pub struct Settings {
     /// Correct the SOCP 2 passes' discretisation by the defects of the nonlinear dynamics along
     /// the iterate (`discretisation_defects`); false: the paper's trapezoidal rule alone.
     pub defect_correction: bool,
-    /// The latest time the stage may touch down [s, absolute]: the experiment's stop time
-    /// (fmi2SetupExperiment), where the importer defines one, when the simulation ends and a
-    /// stage still in the air has not landed; infinite otherwise. The terminal hover ends in time
-    /// for it (`command::terminal_acceleration`).
-    pub mission_end: f64,
+    /// The latest time the stage may touch down [s, absolute] (`gui.touchdown_latest`): a mission
+    /// parameter, the pad's window, never the experiment's stop time. The planned touchdown time
+    /// stays T_F_MISSION_END_MARGIN_S before it and the terminal hover ends in time for it
+    /// (`command::terminal_acceleration`).
+    pub touchdown_latest: f64,
 }
 
 impl Default for Settings {
@@ -148,7 +148,7 @@ impl Default for Settings {
             attitude_tau: sc::GUI_ATTITUDE_TAU_S,
             body_axis: None,
             defect_correction: sc::GUI_DEFECT_CORRECTION,
-            mission_end: f64::INFINITY,
+            touchdown_latest: sc::GUI_TOUCHDOWN_LATEST_S,
         }
     }
 }
@@ -417,7 +417,7 @@ pub const T_F_RETRY_MIN_T_GO_S: f64 = 10.0;
 /// estimate settled, 119 of 131 steps failed or rejected, 203 m off.
 pub const T_F_RETRY_SPAN_S: f64 = 30.0;
 /// The planned touchdown time is never later than this before the mission's end
-/// (`Settings::mission_end`, the experiment's stop time), neither raised to the earliest
+/// (`Settings::touchdown_latest`, the mission's latest touchdown), neither raised to the earliest
 /// touchdown nor retried past it [s]: a stage still in the air when the simulation ends has not
 /// landed. Assumed: 10 s, twice the terminal descent's lag behind t_f (touchdown ≤ 5 s after it,
 /// the mission tests' tolerance). Past its earliest touchdown the onboard model then has no
@@ -708,7 +708,7 @@ impl Descendo {
         let s_now = self.effective(s);
         let t_go = s_now.t_f - nav.t;
         let earliest = (s.adapt_t_f && nav.r[2] > s.h_p && t_go > T_F_RETRY_MIN_T_GO_S && !(self.plan.is_some() && plan_frozen(&s_now, nav))).then(|| earliest_touchdown(&s_now, nav)).filter(|t_e| t_e.is_finite());
-        let t_f_end = s.mission_end - T_F_MISSION_END_MARGIN_S;
+        let t_f_end = s.touchdown_latest - T_F_MISSION_END_MARGIN_S;
         let t_f_latest = (earliest.map_or(s.t_f, |t_e| t_e.max(s.t_f)) + T_F_RETRY_SPAN_S).min(t_f_end);
         let mut raised = None;
         if let Some(t_e) = earliest.filter(|t_e| t_e.min(t_f_end) > s_now.t_f) {
@@ -1394,12 +1394,12 @@ mod tests {
     /// to 380 s, not beyond, and a retry does not pass it either.
     #[test]
     fn the_touchdown_time_stays_before_the_missions_end() {
-        let s = Settings { t_f: 378.0, mission_end: 390.0, ..Settings::default() };
+        let s = Settings { t_f: 378.0, touchdown_latest: 390.0, ..Settings::default() };
         let t_e = earliest_touchdown(&s, &rtls_at_h_s());
-        assert!(t_e > s.mission_end - T_F_MISSION_END_MARGIN_S, "{t_e}");
+        assert!(t_e > s.touchdown_latest - T_F_MISSION_END_MARGIN_S, "{t_e}");
         let mut g = Descendo::default();
         let rep = g.step(&s, &rtls_at_h_s());
-        assert!((g.effective(&s).t_f - (s.mission_end - T_F_MISSION_END_MARGIN_S)).abs() < 1e-9, "{}: {}", g.effective(&s).t_f, rep.message);
+        assert!((g.effective(&s).t_f - (s.touchdown_latest - T_F_MISSION_END_MARGIN_S)).abs() < 1e-9, "{}: {}", g.effective(&s).t_f, rep.message);
         assert!(rep.message.contains("before the mission's end"), "{}", rep.message);
     }
 
