@@ -2,6 +2,7 @@
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
 use crate::air_data::{self, AirData, WindEstimate, wind_sample};
+use crate::attitude_loop::AttitudeLoop;
 use crate::descendo::command::recovery_command;
 use crate::descendo::guidance::{Descendo, Nav, Report, SOCP1_FIRST_STEPS, Settings, air_relative};
 use crate::descendo::socp::norm;
@@ -140,8 +141,8 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
             d.add_input("rp.fy", 0.0, "m/s2", "specific force along the RP y axis (accelerometer, for the drag estimate)")?,
             d.add_input("rp.fz", 0.0, "m/s2", "specific force along the RP z axis (accelerometer, for the drag estimate)")?,
         ],
-        gui_attitude_tau: d.real_var(d.parameter("gui.attitude_tau").start(sc::GUI_ATTITUDE_TAU_S).unit("s").range(0.0, 10.0).describe("response time of the attitude loop that realises the commands: 0 = perfect attitude (the paper's); > 0 (closed attitude, RlvControl: 0.4 s) slows the terminal descent's horizontal loops by 1 + 3 K_V τ and sizes its thrust on the measured body axis (inputs roll, pitch, yaw)"))?,
-        flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 1.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation)"))?,
+        gui_attitude_tau: d.real_var(d.parameter("gui.attitude_tau").start(sc::GUI_ATTITUDE_TAU_S).unit("s").range(-1.0, 10.0).describe("response time of the attitude loop that realises the commands: negative (default) = worked out from the inputs: 0 while the measured attitude (inputs roll, pitch, yaw) repeats the commands (perfect attitude), 0.4 s (RlvControl's) once it departs from them (closed attitude); 0 = perfect attitude (the paper's); > 0 slows the terminal descent's horizontal loops by 1 + 3 K_V τ and sizes its thrust on the measured body axis"))?,
+        flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 2.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation), 2 (default) = 1 where the attitude loop is seen closed (see gui.attitude_tau), 0 in perfect attitude"))?,
         drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; false: the paper's DRL, no burn before h_s")?,
         boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
         gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
@@ -290,6 +291,11 @@ pub struct RlvGuidance {
     lift: AeroScale,
     lift_estimation: bool,
     drag_estimation: bool,
+    /// Perfect or closed attitude, seen from the inputs (crate::attitude_loop).
+    attitude_loop: AttitudeLoop,
+    /// `gui.attitude_tau` as set (negative: automatic) and `flip1.direction` = 2 (automatic).
+    attitude_tau_setting: f64,
+    flip1_auto: bool,
 }
 
 impl RlvGuidance {
@@ -309,7 +315,11 @@ impl RlvGuidance {
             boostback_yaw: deg(p.boostback_yaw),
             boostback_closed_loop: io.boolean(self.vars.robustness.boostback_closed_loop),
             h_s: io.real(p.h_s),
-            flip1_with_the_air: io.integer(self.vars.robustness.flip1_direction) == 1,
+            flip1_with_the_air: match io.integer(self.vars.robustness.flip1_direction) {
+                1 => true,
+                2 => self.attitude_loop.closed,
+                _ => false,
+            },
             drl_correction: io.boolean(self.vars.robustness.drl_correction_burn),
             aim_drag_scale: io.real(self.vars.robustness.boostback_aim_drag_scale),
         };
@@ -333,12 +343,14 @@ impl RlvGuidance {
             warm_start: io.boolean(p.gui_warm_start),
             adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
             wind: self.wind.wind,
-            attitude_tau: io.real(self.vars.robustness.gui_attitude_tau),
+            attitude_tau: self.attitude_loop.tau(io.real(self.vars.robustness.gui_attitude_tau)),
             steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
             cone_lookahead: io.real(self.vars.robustness.gui_cone_lookahead),
             touchdown_latest: io.real(self.vars.robustness.gui_touchdown_latest),
             ..Settings::default()
         };
+        self.attitude_tau_setting = io.real(self.vars.robustness.gui_attitude_tau);
+        self.flip1_auto = io.integer(self.vars.robustness.flip1_direction) == 2;
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
         self.drag_estimation = io.boolean(self.vars.robustness.gui_drag_estimation);
         self.settings.drag_scale = self.drag.scale;
@@ -356,8 +368,23 @@ impl RlvGuidance {
         [io.real(h[offset]), io.real(h[offset + 1]), io.real(h[offset + 2])]
     }
 
-    /// Decide the command for the interval that follows the communication point `t`.
+    /// Decide the command for the interval that follows the communication point `t`, after
+    /// seeing from the measured attitude whether the loop that realises it is closed.
     fn decide(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) {
+        let a = &self.vars.air_data;
+        if let Some(departure) = self.attitude_loop.observe([io.real(a.roll), io.real(a.pitch), io.real(a.yaw)]) {
+            log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: closed attitude loop (the measured attitude departs {:.2e}° from every recent command): the terminal descent assumes a {:.1} s attitude response{}", departure.to_degrees(), self.attitude_loop.tau(self.attitude_tau_setting), if self.flip1_auto { ", the flip after separation turns the way of the air" } else { "" }));
+        }
+        self.settings.attitude_tau = self.attitude_loop.tau(self.attitude_tau_setting);
+        if self.flip1_auto {
+            self.profile.flip1_with_the_air = self.attitude_loop.closed;
+        }
+        self.decide_command(io, t, t_cmd, log);
+        self.attitude_loop.commanded([self.command.roll, self.command.pitch, self.command.yaw]);
+    }
+
+    /// The command for the interval that follows the communication point `t`.
+    fn decide_command(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) {
         let mut events = Vec::new();
         self.plan_correction_burn(io, t, t_cmd, &mut events);
         let i = &self.vars.inputs;
@@ -588,14 +615,18 @@ impl Model for RlvGuidance {
             wind_estimation: sc::GUI_WIND_ESTIMATION,
             drag: AeroScale::default(),
             lift: AeroScale::default(),
-            lift_estimation: false,
+            lift_estimation: sc::GUI_LIFT_ESTIMATION,
             omega_rp: [0.0; 3],
             drag_estimation: sc::GUI_DRAG_ESTIMATION,
+            attitude_loop: AttitudeLoop::default(),
+            attitude_tau_setting: sc::GUI_ATTITUDE_TAU_S,
+            flip1_auto: sc::FLIP1_DIRECTION == 2,
         })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String> {
         let t0 = experiment.start_time;
+        self.attitude_loop = AttitudeLoop::default();
         self.configure(io)?;
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
@@ -658,6 +689,9 @@ impl Model for RlvGuidance {
         w.f64(self.lift.scale);
         w.bool(self.lift.initialised);
         w.u32(self.descendo.socp1_first_steps);
+        w.bool(self.attitude_loop.closed);
+        w.u32(self.attitude_loop.points);
+        w.f64s(&self.attitude_loop.recent.iter().flatten().copied().collect::<Vec<_>>());
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -702,6 +736,15 @@ impl Model for RlvGuidance {
         let (has_correction, correction_pitch) = (r.bool()?, r.f64()?);
         let (lift_scale, lift_initialised) = (r.f64()?, r.bool()?);
         let socp1_first_steps = r.u32()?;
+        let (loop_closed, loop_points) = (r.bool()?, r.u32()?);
+        let recent = r.u64()? as usize;
+        if recent % 3 != 0 || recent > 3 * crate::attitude_loop::HISTORY {
+            return Err(StateError(format!("{recent} recent attitude-command values in state, a multiple of 3 up to {}", 3 * crate::attitude_loop::HISTORY)));
+        }
+        let recent = (0..recent).map(|_| r.f64()).collect::<Result<Vec<f64>, StateError>>()?;
+        if !recent.iter().all(|x| x.is_finite()) {
+            return Err(StateError("recent attitude commands in state are not finite".into()));
+        }
         if socp1_first_steps > SOCP1_FIRST_STEPS {
             return Err(StateError(format!("{socp1_first_steps} SOCP 1-first steps in state, at most {SOCP1_FIRST_STEPS}")));
         }
@@ -729,6 +772,7 @@ impl Model for RlvGuidance {
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift, socp1_first_steps };
         self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
+        self.attitude_loop = AttitudeLoop { recent: recent.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(), points: loop_points, closed: loop_closed };
         self.configured = false;
         Ok(())
     }

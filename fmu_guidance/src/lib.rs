@@ -3,11 +3,13 @@
 //! Launch and recovery guidance of the paper: the phase sequencer, open-loop ascent and boostback
 //! profiles and DESCENDO (SOCP 1, SOCP 2, the look-up table), solved online with Clarabel.
 //!
+//! - [`attitude_loop`]: perfect or closed attitude, seen from the measured attitude;
 //! - [`onboard`]: the guidance's own models (flat RP frame, tabulated density, drag coefficient);
 //! - [`descendo`]: the SOCPs, the successive convexification loop, acceptance, the look-up table;
 //! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
 pub mod air_data;
+pub mod attitude_loop;
 pub mod descendo;
 pub mod drag_estimate;
 pub mod fmi;

@@ -253,7 +253,7 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
         wind_model: int(d, "wind.model", 0, 0.0, 2.0, "mean wind: 0 none, 1 NASA check-case-8 linear shear, 2 Kourou design profile")?,
         wind_turbulence: int(d, "wind.turbulence", 0, 0.0, 3.0, "Dryden turbulence: 0 none, 1 light, 2 moderate, 3 severe")?,
         wind_seed: int(d, "wind.seed", 1, 0.0, 2_147_483_647.0, "seed of the reproducible turbulence generator")?,
-        sim_dt: d.real_var(d.parameter("sim.dt").start(sc::SIM_DT_S).unit("s").range(1e-5, 0.1).describe("fixed RK4 integrator step (communication steps are split into steps of at most this)"))?,
+        sim_dt: d.real_var(d.parameter("sim.dt").start(sc::SIM_DT_S).unit("s").range(1e-5, 0.1).describe("fixed RK4 integrator step (communication steps are split into steps of at most this); in closed attitude (attitude_mode 1) at most 0.002 s whatever is set, spec/plant.md §7's 500 Hz with the actuator dynamics"))?,
         init_mode: int(d, "init.mode", 0, 0.0, 1.0, "0 = on the launch pad at the start time, 1 = the state given by init.*")?,
         init_rp: init_state(d)?,
         init_roll: d.add_parameter("init.roll", sc::ROLL_ASCENT_RAD, "rad", "initial roll relative to LP (init.mode = 1)")?,
@@ -327,14 +327,15 @@ impl RlvPlant {
             3 => Turbulence::Severe,
             _ => Turbulence::None,
         };
+        let attitude_mode = if io.integer(p.attitude_mode) == 1 { AttitudeMode::Closed } else { AttitudeMode::Perfect };
         Ok(PlantConfig {
-            attitude_mode: if io.integer(p.attitude_mode) == 1 { AttitudeMode::Closed } else { AttitudeMode::Perfect },
+            attitude_mode,
             thrust_max: t_max,
             thrust_min: t_min,
             isp: io.real(p.engine_isp),
             gravity: if io.integer(p.gravity_model) == 1 { Gravity::Harmonics(self.egm96.clone()) } else { Gravity::ZonalJ2J4 },
             wind: WindField::new(mean, turbulence, io.integer(p.wind_seed) as u64).with_mean_scaled_towards(io.real(p.disp.wind_scale), io.real(p.disp.wind_direction)),
-            dt: io.real(p.sim_dt),
+            dt: if attitude_mode == AttitudeMode::Closed { io.real(p.sim_dt).min(sc::SIM_DT_CLOSED_MAX_S) } else { io.real(p.sim_dt) },
             lp,
             rp,
             lp_azimuth: lp_az,

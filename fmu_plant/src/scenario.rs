@@ -21,6 +21,10 @@ pub const ENGINE_THRUST_MIN_N: f64 = 0.0;
 pub const ENGINE_ISP_S: f64 = 282.0;
 /// Integrator step [s]. spec/plant.md §7 (100 Hz in perfect-attitude mode).
 pub const SIM_DT_S: f64 = 0.01;
+/// Largest integrator step in closed attitude [s]: spec/plant.md §7 asks ≥ 500 Hz with the
+/// actuator dynamics (the TVC's second-order servo, the attitude loop's 2–3 rad/s), so `sim.dt` is
+/// capped at this there and a user who only switches `attitude_mode` to 1 gets it (issue #26).
+pub const SIM_DT_CLOSED_MAX_S: f64 = 0.002;
 /// Initial propellant load [kg]. spec/plant.md §2 (25 913 + 66 337).
 pub const PROPELLANT_MASS_0_KG: f64 = 92_250.0;
 /// Ascent roll reference φ [rad]. spec/plant.md §8 (φ_ref = π).

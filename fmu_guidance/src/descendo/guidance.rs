@@ -145,7 +145,7 @@ impl Default for Settings {
             lift_scale: 1.0,
             adapt_t_f: sc::GUI_ADAPT_T_F,
             sink_tau: super::command::SINK_TAU_S,
-            attitude_tau: sc::GUI_ATTITUDE_TAU_S,
+            attitude_tau: 0.0,
             body_axis: None,
             defect_correction: sc::GUI_DEFECT_CORRECTION,
             touchdown_latest: sc::GUI_TOUCHDOWN_LATEST_S,
