@@ -10,7 +10,7 @@ use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCAL
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
-use crate::phases::boostback::{Impact, boostback_thrust, earth_rate_in, predict_impact, yaw_along};
+use crate::phases::boostback::{CORRECTION_BURN_DEADBAND_M, Impact, boostback_thrust, earth_rate_in, predict_impact, yaw_along};
 use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
 use model_description::adapter::ffi::Status;
@@ -496,7 +496,8 @@ impl RlvGuidance {
         // the navigation reports the stack's mass until the plant has released the upper stages
         let (impact, mass) = self.predicted_impact(io, if t < p.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 });
         let p = &self.profile;
-        self.seq.correction = impact.and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
+        let beyond_deadband = |imp: &Impact| imp.point[0].hypot(imp.point[1]) > CORRECTION_BURN_DEADBAND_M;
+        self.seq.correction = impact.filter(beyond_deadband).and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
             let d_lp = onboard::apply(&self.c_lr, &dir_rp);
             let v_lp = Self::vec3(io, &self.vars.inputs.lp, 3);
             let forward = d_lp[0] * v_lp[0] + d_lp[1] * v_lp[1] > 0.0;
@@ -511,7 +512,7 @@ impl RlvGuidance {
         });
         if self.seq.correction.is_none() {
             let why = match impact {
-                Some(imp) => format!("the drag-only impact point is ({:.0}, {:.0}) m from the pad already", imp.point[0], imp.point[1]),
+                Some(imp) => format!("the drag-only impact point is ({:.0}, {:.0}) m from the pad, within the {CORRECTION_BURN_DEADBAND_M} m the recovery burn flies out", imp.point[0], imp.point[1]),
                 None => "no impact predicted".to_string(),
             };
             log.push(format!("no correction burn: {why}"));

@@ -30,6 +30,14 @@ pub const PREDICTION_MAX_S: f64 = 1_000.0;
 /// The burn is cut once the velocity still to be gained is below this [m/s]. Assumed: 0.1 m/s,
 /// ≈ 25 m of impact point over the ≈ 250 s fall.
 pub const BOOSTBACK_DV_DONE_M_S: f64 = 0.1;
+/// The DRL correction burn is flown only where the drag-only impact point at separation is
+/// farther than this from the pad [m]; nearer, the recovery burn flies the error out. Assumed:
+/// 1 km, 3σ of the recovery campaigns' h_s position dispersion (330 m per axis), which the recovery
+/// burn lands at 100 % (drl_recovery); the open-loop ascent's 1 % thrust error (1σ) alone moves the
+/// impact point 10–30 km, far outside it. Within it the burn brings nothing the recovery burn
+/// cannot do, and in closed attitude, begun while the stage still turns from the flip after
+/// separation, it costs far more than it corrects (the nominal DRL's 0.6 km became a 36 s burn).
+pub const CORRECTION_BURN_DEADBAND_M: f64 = 1_000.0;
 /// Throttle-down time constant [s]: thrust T_bb · min(1, |Δv| / (a_bb τ)). Assumed: 0.5 s, fifty
 /// communication steps, so the last metres per second are not overshot by one step at full
 /// thrust (≈ 0.5 m/s, 100 m of impact point).
