@@ -71,7 +71,13 @@ def test_a_small_campaign_writes_every_output(six):
         k = sum(int(r[crit]) for r in got)
         assert s[crit]["count"] == k
         lo, hi = s[crit]["wilson95"]
-        assert lo <= k / RUNS <= hi
+        # the Wilson bounds are the roots b of (k/n - b)^2 = z^2 b (1 - b) / n (Wilson 1927), z the
+        # normal 97.5 % quantile: each reported bound is checked against that equation, not against
+        # the report's own formula (k/n lies inside any interval, so that alone could not fail)
+        z2 = 1.959963984540054 ** 2
+        assert 0.0 <= lo < hi <= 1.0
+        for b in (lo, hi):
+            assert abs((k / RUNS - b) ** 2 - z2 * b * (1.0 - b) / RUNS) < 1e-9, (crit, k, lo, hi)
     assert len(s["worst_runs"]) == RUNS and all("--replay" in w["replay"] for w in s["worst_runs"])
     assert s["guidance_step_solve_time_ms"]["steps"] == sum(int(r["steps"]) for r in got)
     md = (six / "report.md").read_text()

@@ -81,7 +81,7 @@ def test_perfect_attitude_is_never_taken_for_a_closed_loop(tmp_path):
     sees a closed loop there (its log says nothing of one), through the whole RTLS."""
     flown(scenario("rtls", "perfect attitude"), tmp_path)
     log = (tmp_path / "fmu.log").read_text()
-    assert "touchdown reported by the plant" in log
+    assert "DESCENDO takes over" in log and "terminated at t = 39" in log
     assert "closed attitude loop" not in log
 
 

@@ -155,12 +155,20 @@ def test_a_mismatched_onboard_model_lands_with_the_lateral_force_estimate(tmp_pa
     assert_within_the_touchdown_criteria(rep["touchdown"])
 
 
+# A campaign seed no change was tuned on (issue #26: not the shipped seed's runs 0-19): the date
+# of the commit that set it.
+FRESH_SEED = 20261221
+
+
 def test_twenty_rtls_recovery_runs_all_succeed(tmp_path):
-    """The shipped rtls_recovery campaign (its fixed seed), runs 0–19 on 2 workers: every run
-    meets spec/plant.md §11's success criterion (within 10 m, v_z ∈ [−2, 0] m/s, |v_h| ≤ 1 m/s,
-    tilt ≤ 5°, |ω| ≤ 5°/s, propellant left)."""
+    """The shipped rtls_recovery campaign on a seed no change was tuned on (FRESH_SEED), 20 runs
+    on 2 workers: every run meets spec/plant.md §11's success criterion (within 10 m,
+    v_z ∈ [−2, 0] m/s, |v_h| ≤ 1 m/s, tilt ≤ 5°, |ω| ≤ 5°/s, propellant left)."""
     out = tmp_path / "twenty"
-    spec = ROOT / "examples" / "campaigns" / "rtls_recovery.json"
+    shipped = json.loads((ROOT / "examples" / "campaigns" / "rtls_recovery.json").read_text())
+    assert shipped["seed"] != FRESH_SEED
+    spec = tmp_path / "rtls_recovery_fresh_seed.json"
+    spec.write_text(json.dumps({**shipped, "seed": FRESH_SEED}))
     r = subprocess.run([sys.executable, str(ROOT / "examples" / "campaign.py"), str(spec), "--out", str(out), "--runs", "20", "--workers", "2", "--fmu-dir", str(FMU_DIR)],
                        capture_output=True, text=True, timeout=1800, cwd=ROOT)
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
