@@ -1,10 +1,12 @@
-"""RlvPlant + RlvGuidance connected name to name by the fmpy master of examples/ (no parameter set:
-the start values are the nominal RTLS). The guidance's sequencer flies the launch, separation,
+"""RlvPlant + RlvGuidance connected name to name by the fmpy master of examples/, flying the paper's
+configuration (examples/scenarios/rtls_paper.json: the fixed 30 s boostback the reference flies;
+the FMUs' defaults close the boostback's loop on the pad instead, issue #26). The guidance's sequencer flies the launch, separation,
 flip, boostback, second flip and ballistic coast; the trajectory must match the open-loop
 reference of spec/plant.md §8 that the plant alone reproduces (tests/test_plant_reference.py), and
 DESCENDO must take over at h_s with an accepted plan."""
 from __future__ import annotations
 
+import json
 import math
 import sys
 from pathlib import Path
@@ -22,7 +24,8 @@ from test_plant_reference import REFERENCE  # noqa: E402
 def flight(fmu_paths):
     plant, guidance = load(fmu_paths["RlvPlant"], "plant"), load(fmu_paths["RlvGuidance"], "guidance")
     m = Master([plant, guidance])
-    m.initialize({}, 0.0, 400.0)
+    paper = json.loads((Path(__file__).resolve().parent.parent / "examples" / "scenarios" / "rtls_paper.json").read_text())
+    m.initialize(paper["parameters"], 0.0, 400.0)
     names_p = ["altitude", "lp.x", "lp.vx", "lp.vz", "mach", "dynamic_pressure", "mass", "alpha_eff"]
     names_g = ["phase", "socp.status", "plan.propellant", "thrust_cmd", "separation_cmd"]
     rows = []

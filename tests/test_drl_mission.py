@@ -31,12 +31,16 @@ def test_drl_touches_down_at_t_f(report):
 
 
 def test_drl_mission_shape_and_figures(report):
+    """The FMUs' default DRL (issue #26): the drag-only impact point at separation is 1.26 km beyond
+    the pad, past the correction burn's 1 km deadband, so a short burn back (phase 3, reported as
+    the boostback) puts it on the pad: tens of kilograms, a lower apogee than the paper's DRL
+    (72.07 km without the burn, rtls_paper.json's switches), then the recovery from h_s."""
     phases = [e["phase"] for e in report["events"]]
-    assert "boostback" not in phases and phases[-2:] == ["recovery burn", "touchdown"]
-    assert report["apogee"]["altitude_m"] / 1e3 == pytest.approx(72.07, abs=0.1)
+    assert phases[-2:] == ["recovery burn", "touchdown"]
+    assert "boostback" in phases and 0.0 < report["propellant"]["boostback_kg"] < 100.0
+    assert 71.5 <= report["apogee"]["altitude_m"] / 1e3 < 72.07
     assert 57.0 <= report["descent"]["max_dynamic_pressure_Pa"] / 1e3 <= 58.5 + 0.1
     assert report["events"][-2]["time_s"] == pytest.approx(283.9, abs=0.2)   # recovery from h_s
-    assert report["propellant"]["boostback_kg"] is None
 
 
 @pytest.mark.parametrize("step", [0.005, 0.02])

@@ -25,8 +25,9 @@ def test_a_boostback_with_too_little_propellant_flames_out_and_the_report_says_s
     start = start_from_row(to_bb.rows[-1])
     sc = copy.deepcopy(base)
     sc["start_time"] = start["time_s"]
+    # the paper's fixed 600 kN boostback (the default closed-loop one throttles down near its cut-off)
     sc["parameters"].update({**start["state"], "init.mode": 1, "init.separated": True, "init.phase": 3,
-                             "init.propellant_mass": 3000.0})
+                             "init.propellant_mass": 3000.0, "boostback.closed_loop": False})
     with open(tmp_path / "fmu.log", "w") as log:
         f = fly(sc, FMU_DIR, log=log, progress=False)
     r = report(f.rows, f.wall_s, sc, f.pads)

@@ -70,7 +70,10 @@ fn main() -> Result<(), String> {
     let mut args = std::env::args().skip(1);
     let dir = PathBuf::from(args.next().ok_or("usage: dump_socp DIR [N]")?);
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let mut s = Settings::default();
+    // The independent models (tests/test_descendo_cross_solver.py) write the paper's configuration
+    // (examples/scenarios/rtls_paper.json): 10° of steering tilt, the cone through the current
+    // position; the defaults' 15° and 5 s look-ahead are the same formulas at other values.
+    let mut s = Settings { steering_tilt_max: 10f64.to_radians(), cone_lookahead: 0.0, ..Settings::default() };
     if let Some(n) = args.next() {
         s.nodes = n.parse().map_err(|e| format!("N: {e}"))?;
     }

@@ -143,7 +143,7 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         ],
         gui_attitude_tau: d.real_var(d.parameter("gui.attitude_tau").start(sc::GUI_ATTITUDE_TAU_S).unit("s").range(-1.0, 10.0).describe("response time of the attitude loop that realises the commands: negative (default) = worked out from the inputs: 0 while the measured attitude (inputs roll, pitch, yaw) repeats the commands (perfect attitude), 0.4 s (RlvControl's) once it departs from them (closed attitude); 0 = perfect attitude (the paper's); > 0 slows the terminal descent's horizontal loops by 1 + 3 K_V τ and sizes its thrust on the measured body axis"))?,
         flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 2.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation), 2 (default) = 1 where the attitude loop is seen closed (see gui.attitude_tau), 0 in perfect attitude"))?,
-        drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; false: the paper's DRL, no burn before h_s")?,
+        drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; flown where that impact point is more than 1 km from the pad and the attitude loop is not seen closed (gui.attitude_tau); false: the paper's DRL, no burn before h_s")?,
         boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
         gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
         gui_lift_estimation: flag(d, "gui.lift_estimation", sc::GUI_LIFT_ESTIMATION, "scale the onboard lateral aerodynamic force of the tilted stage (plans' steering bounds and the command's tilt) by the ratio of the sensed force across the flow (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one at the measured tilt, low-passed, where the body is tilted and that force large; needs gui.wind_estimation; false: the nominal model")?,
@@ -491,6 +491,15 @@ impl RlvGuidance {
     fn plan_correction_burn(&mut self, io: &Store, t: f64, t_cmd: f64, log: &mut Vec<String>) {
         let p = &self.profile;
         if p.mission != Mission::Drl || !p.drl_correction || self.seq.phase != Phase::CoastToSeparation || t_cmd < p.separation {
+            return;
+        }
+        if self.attitude_loop.closed {
+            // The burn is steered from the flip's end on as if the thrust pointed where commanded;
+            // in closed attitude the stage is still turning from the flip after separation then
+            // (measured, the nominal DRL: a 0.65 km impact error became a 36 s burn and a landing
+            // 55 km away). Until the burn waits for the attitude it needs (issue #28) it is not
+            // flown there; the recovery burn flies the error out.
+            log.push("no correction burn: the attitude loop is closed (crate::attitude_loop), where the burn is not flyable right after the flip".to_string());
             return;
         }
         // the navigation reports the stack's mass until the plant has released the upper stages
