@@ -143,7 +143,8 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_coast_arcs(tmp_path):
     cannot hover ends on the frozen plan, whose last-second horizontal braking the upright cap cuts;
     an open point of issue #26, not yet mended)."""
     out = tmp_path / "out"
-    paper = json.loads((ROOT / "examples" / "scenarios" / "rtls_paper.json").read_text())["parameters"]
+    nominal = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())["parameters"]
+    paper = {k: v for k, v in json.loads((ROOT / "examples" / "scenarios" / "rtls_paper.json").read_text())["parameters"].items() if k not in nominal}
     td = fly(scenario_with("rtls", {**paper, "gui.thrust_min": 60e3, "engine.thrust_min": 60e3}, tmp_path), out)["touchdown"]
     assert_within_the_touchdown_criteria(td)
     assert td["time_s"] == pytest.approx(390.0, abs=1.0)

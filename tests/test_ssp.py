@@ -140,5 +140,7 @@ def test_simulate_ssp_touchdown_agrees_with_the_master(fmu_paths, master_touchdo
 def test_libcosim_applies_the_drl_parameter_set(fmu_paths):
     out = cosim_run(fmu_paths["RlvPlant"].parent / "drl.ssp", T_END, [("guidance", "phase"), ("plant", "mass"), ("guidance", "mission")])
     assert out[("guidance", "mission")] == 1
-    assert out[("guidance", "phase")] == 5          # DRL: no boostback, coasting retrograde after the flip
-    assert out[("plant", "mass")] == pytest.approx(11_644.0, abs=1.0)
+    # the DRL's phases, not the RTLS's: at T_END past its short correction burn (phase 3, 122.8-125.6 s;
+    # the RTLS boostback runs to ~150 s), turning to retrograde (4) or coasting (5)
+    assert out[("guidance", "phase")] in (4, 5)
+    assert 11_594.0 <= out[("plant", "mass")] <= 11_645.0   # the DRL stage less its short correction burn (21 kg)
