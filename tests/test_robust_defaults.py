@@ -115,3 +115,20 @@ def test_the_papers_configuration_is_a_scenario_file_that_sets_only_guidance_swi
         "boostback.closed_loop": False, "boostback.aim_drag_scale": 1.0, "drl.correction_burn": False,
         "gui.drag_estimation": False, "gui.lift_estimation": False, "gui.steering_tilt_max": 10.0,
         "gui.cone_lookahead": 0.0}
+
+
+def test_gui_mode_goes_through_the_documented_modes_on_the_nominal_rtls():
+    """`gui.mode` (descendo::modes, the FMU page's codes): 0 (inactive) exactly while the phase is
+    before the recovery burn, then follow plan (1) from DESCENDO's first step, and the terminal
+    descent (4) at touchdown; every value one of the documented codes. (The terminal law and the
+    frozen plan alternate for about a second before the law keeps the stage: the modes are derived
+    at each communication point, not yet latched.)"""
+    _, rows = flown(scenario("rtls", "modes"))
+    modes = [r["guidance.gui.mode"] for r in rows]
+    phases = [r["guidance.phase"] for r in rows]
+    assert set(modes) <= set(range(10))
+    assert all((m == 0) == (p < 6) for m, p in zip(modes, phases))
+    first = phases.index(6)
+    assert modes[first] == 1 and modes[-1] == 4
+    # the recovery burn flies the plan for all but its last seconds
+    assert sum(m == 1 for m in modes) * 0.01 > 100.0

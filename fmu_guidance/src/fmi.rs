@@ -3,7 +3,8 @@
 
 use crate::air_data::{self, AirData, WindEstimate, wind_sample};
 use crate::attitude_loop::AttitudeLoop;
-use crate::descendo::command::recovery_command;
+use crate::descendo::command::recovery_command_in_mode;
+use crate::descendo::modes::{Mode, ModeLatch};
 use crate::descendo::guidance::{Descendo, Nav, Report, SOCP1_FIRST_STEPS, Settings, air_relative};
 use crate::descendo::socp::norm;
 use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN, drag_scale_sample, lateral_scale_sample, model_drag};
@@ -99,6 +100,8 @@ pub struct Vars {
     pub air_data: AirDataInputs,
     pub parameters: Parameters,
     pub robustness: RobustnessParameters,
+    /// `gui.mode` (issue #26; declared after every other variable).
+    pub gui_mode: IntegerVar,
 }
 
 /// Switches of the robust-recovery mechanisms (issue #12), declared after every other variable
@@ -296,6 +299,9 @@ pub struct RlvGuidance {
     /// `gui.attitude_tau` as set (negative: automatic) and `flip1.direction` = 2 (automatic).
     attitude_tau_setting: f64,
     flip1_auto: bool,
+    /// The recovery burn's command mode flown (`gui.mode`), and the one the last recovery command chose.
+    mode: ModeLatch,
+    recovery_mode: Mode,
 }
 
 impl RlvGuidance {
@@ -381,6 +387,14 @@ impl RlvGuidance {
         }
         self.decide_command(io, t, t_cmd, log);
         self.attitude_loop.commanded([self.command.roll, self.command.pitch, self.command.yaw]);
+        let mode = match self.seq.phase {
+            Phase::RecoveryBurn => self.recovery_mode,
+            Phase::Landed => Mode::Landed,
+            _ => Mode::Inactive,
+        };
+        if let Some(line) = self.mode.update(mode, t) {
+            log.category("logGuidance", Status::Ok, &line);
+        }
     }
 
     /// The command for the interval that follows the communication point `t`.
@@ -446,7 +460,7 @@ impl RlvGuidance {
         // from "z = 0" and had not touched down by the end of the run). Near the pad they agree
         // within centimetres (8 cm at 1 km).
         let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.pad_alt], ..nav };
-        self.command = recovery_command(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
+        (self.command, self.recovery_mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
     }
 
     /// The drag-only impact point of the navigated state (RP frame), aimed with
@@ -574,6 +588,7 @@ impl RlvGuidance {
         let (prop, td) = self.descendo.plan.as_ref().map(|p| (p.propellant(), p.touchdown_time())).unwrap_or((0.0, 0.0));
         io.set_real(o.plan_propellant, prop);
         io.set_real(o.plan_touchdown_time, td);
+        io.set_integer(self.vars.gui_mode, self.mode.mode.code());
     }
 }
 
@@ -604,7 +619,7 @@ impl Model for RlvGuidance {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)?, robustness: declare_robustness(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)?, robustness: declare_robustness(d)?, gui_mode: d.integer_var(d.real("gui.mode", Causality::Output, Variability::Discrete).describe(&Mode::description()))? })
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -631,12 +646,16 @@ impl Model for RlvGuidance {
             attitude_loop: AttitudeLoop::default(),
             attitude_tau_setting: sc::GUI_ATTITUDE_TAU_S,
             flip1_auto: sc::FLIP1_DIRECTION == 2,
+            mode: ModeLatch::default(),
+            recovery_mode: Mode::Inactive,
         })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String> {
         let t0 = experiment.start_time;
         self.attitude_loop = AttitudeLoop::default();
+        self.mode = ModeLatch { mode: Mode::Inactive, since: t0 };
+        self.recovery_mode = Mode::Inactive;
         self.configure(io)?;
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
@@ -702,6 +721,9 @@ impl Model for RlvGuidance {
         w.bool(self.attitude_loop.closed);
         w.u32(self.attitude_loop.points);
         w.f64s(&self.attitude_loop.recent.iter().flatten().copied().collect::<Vec<_>>());
+        w.i32(self.mode.mode.code());
+        w.f64(self.mode.since);
+        w.i32(self.recovery_mode.code());
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -755,6 +777,12 @@ impl Model for RlvGuidance {
         if !recent.iter().all(|x| x.is_finite()) {
             return Err(StateError("recent attitude commands in state are not finite".into()));
         }
+        let mode = Mode::from_code(r.i32()?).ok_or_else(|| StateError("invalid gui.mode in state".into()))?;
+        let mode_since = r.f64()?;
+        if !mode_since.is_finite() {
+            return Err(StateError(format!("mode entry time {mode_since} in state is not finite")));
+        }
+        let recovery_mode = Mode::from_code(r.i32()?).ok_or_else(|| StateError("invalid recovery command mode in state".into()))?;
         if socp1_first_steps > SOCP1_FIRST_STEPS {
             return Err(StateError(format!("{socp1_first_steps} SOCP 1-first steps in state, at most {SOCP1_FIRST_STEPS}")));
         }
@@ -782,6 +810,8 @@ impl Model for RlvGuidance {
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift, socp1_first_steps };
         self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
+        self.mode = ModeLatch { mode, since: mode_since };
+        self.recovery_mode = recovery_mode;
         self.attitude_loop = AttitudeLoop { recent: recent.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(), points: loop_points, closed: loop_closed };
         self.configured = false;
         Ok(())

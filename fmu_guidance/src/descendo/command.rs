@@ -7,6 +7,7 @@
 use super::guidance::{Nav, Settings, air_relative, plan_frozen};
 use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
+use super::modes::Mode;
 use super::socp::{COAST_THRUST_FACTOR, norm};
 use crate::onboard;
 use crate::phases::{Command, retrograde_pitch};
@@ -209,6 +210,19 @@ pub fn terminal_thrust(s: &Settings, nav: &Nav, a: &[f64; 3]) -> f64 {
 /// beyond which 1/cos grows fast and the stage is tumbling, not tilting).
 pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
 
+/// Whether the terminal descent law hovers at its height (TERMINAL_HOVER_HEIGHT_M) to fly out a
+/// horizontal error: an engine that can hover, more than TERMINAL_HOVER_RADIUS_M off, above the
+/// upright height, with more than TERMINAL_HOVER_RESERVE_KG of propellant, within the hover's time
+/// (to t_f + TERMINAL_HOVER_MIN_S, on to t_f + TERMINAL_HOVER_MAX_S while closing on the pad at
+/// TERMINAL_HOVER_CLOSING_M_S or more, and TERMINAL_HOVER_DESCENT_S before the latest touchdown).
+pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
+    let h = nav.r[2].max(0.0);
+    let r_h = nav.r[0].hypot(nav.r[1]);
+    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
+    let in_time = (nav.t < s.t_f + TERMINAL_HOVER_MIN_S || (nav.t < s.t_f + TERMINAL_HOVER_MAX_S && closing >= TERMINAL_HOVER_CLOSING_M_S)) && nav.t + TERMINAL_HOVER_DESCENT_S < s.touchdown_latest;
+    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > TERMINAL_HOVER_RESERVE_KG
+}
+
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
 /// velocity towards −r_h/τ_p capped at TERMINAL_VH_PER_M · h, gravity and the onboard
@@ -216,9 +230,7 @@ pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
 pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
-    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
-    let in_time = (nav.t < s.t_f + TERMINAL_HOVER_MIN_S || (nav.t < s.t_f + TERMINAL_HOVER_MAX_S && closing >= TERMINAL_HOVER_CLOSING_M_S)) && nav.t + TERMINAL_HOVER_DESCENT_S < s.touchdown_latest;
-    let hover = s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > TERMINAL_HOVER_RESERVE_KG;
+    let hover = terminal_hover(s, nav);
     // the envelope's floor: the pad, or the hover height while the error is flown out
     let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
     let above = (h - floor).max(0.0);
@@ -248,6 +260,12 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
 /// leaves it undefined).
 #[allow(clippy::too_many_arguments)]
 pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> Command {
+    recovery_command_in_mode(s, plan, landing_burn, nav, t_cmd, v_lp, c_lr, previous).0
+}
+
+/// [`recovery_command`] and the command mode it flies (descendo::modes, `gui.mode`).
+#[allow(clippy::too_many_arguments)]
+pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> (Command, Mode) {
     // Aerodynamics act on the air-relative velocity (the assumed wind, Settings::wind): the
     // retrograde attitude of a coast and the normal force of a tilted stage.
     let w_lp = onboard::apply(c_lr, &s.wind);
@@ -261,29 +279,30 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
     let ignition_logic = s.thrust_min >= IGNITION_LOGIC_THRUST_MIN;
     let impact_speed = (nav.v[2] * nav.v[2] + 2.0 * onboard::G0 * nav.r[2].max(0.0)).sqrt();
     if ignition_logic && landing_burn && impact_speed <= CUTOFF_IMPACT_SPEED {
-        return Command { thrust: 0.0, ..*previous };
+        return (Command { thrust: 0.0, ..*previous }, Mode::EngineCut);
     }
     match plan {
         // The plan frozen (an engine that can hover) or exhausted without touchdown: the terminal
         // descent law, the stage's state fed back (no replan corrects the open-loop drift here).
         Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && (plan_frozen(s, nav) || overruns_braking(s, nav))) => {
             let a = terminal_acceleration(s, nav);
+            let mode = if terminal_hover(s, nav) { Mode::TerminalHover } else { Mode::TerminalDescent };
             // A stage slower than the law's envelope (a plan exhausted high up): no thrust wanted,
             // so it coasts retrograde, base first, until the envelope reaches it (without an
             // attitude to realise, the thrust direction would be undefined; seen: pitch 0, the
             // stage falling broadside from 1.7 km).
             if a[2] <= 0.0 && !ignition_logic {
-                return coast_command(s, c_lr, previous, s.thrust_min, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v));
+                return (coast_command(s, c_lr, previous, s.thrust_min, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)), mode);
             }
             let wanted = terminal_thrust(s, nav, &a);
             // An engine that cannot throttle below the law's thrust would climb away: it is cut
             // (the plan is exhausted at the pad; seen: a 60 kN stage stopped 4 cm above the pad,
             // at t_f, and climbed back on its minimum thrust).
             if ignition_logic && wanted < s.thrust_min {
-                return Command { thrust: 0.0, ..*previous };
+                return (Command { thrust: 0.0, ..*previous }, Mode::EngineCut);
             }
             let thrust = wanted.clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
-            burn_command(c_lr, previous, thrust, a, nav.r[2])
+            (burn_command(c_lr, previous, thrust, a, nav.r[2]), mode)
         }
         Some(plan) => {
             let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, s.thrust_min, s.thrust_max);
@@ -300,7 +319,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             if coast && !steering {
                 // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
                 // as in the ballistic phase, where the stage has no lift the plan does not model.
-                return coast_command(s, c_lr, previous, thrust, v_lp, q);
+                return (coast_command(s, c_lr, previous, thrust, v_lp, q), Mode::PlanCoast);
             }
             // Realise the planned force with thrust plus the aerodynamic force of the tilted
             // stage (the plan models drag only).
@@ -317,7 +336,8 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             // (a stale plan is flown open loop, and the terminal descent after t_f finishes the
             // landing).
             let mut track = [0.0; 3];
-            if plan_frozen(s, nav) {
+            let frozen = plan_frozen(s, nav);
+            if frozen {
                 let (r_p, v_p, _) = plan.state_at(nav.t);
                 let dr: [f64; 3] = std::array::from_fn(|i| r_p[i] - nav.r[i]);
                 if norm(&dr) <= FROZEN_TRACK_MAX_M {
@@ -336,7 +356,7 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
             let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
             let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, lateral, tilt_limit);
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
-            burn_command(c_lr, previous, thrust, dir_rp, nav.r[2])
+            (burn_command(c_lr, previous, thrust, dir_rp, nav.r[2]), if frozen { Mode::FrozenTrack } else { Mode::FollowPlan })
         }
         // No accepted plan (the pad out of reach of every plan so far): coast retrograde with the
         // engine off until the stage must brake, then land where it can on the terminal descent
@@ -344,9 +364,9 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
         None if !ignition_logic && must_brake(s, nav) => {
             let a = terminal_acceleration(s, nav);
             let thrust = terminal_thrust(s, nav, &a).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
-            burn_command(c_lr, previous, thrust, a, nav.r[2])
+            (burn_command(c_lr, previous, thrust, a, nav.r[2]), Mode::PlanFreeBraking)
         }
-        None => Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)) },
+        None => (Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)) }, Mode::PlanFreeCoast),
     }
 }
 

@@ -4,4 +4,5 @@ pub mod command;
 pub mod guidance;
 pub mod ignition;
 pub mod lut;
+pub mod modes;
 pub mod socp;
