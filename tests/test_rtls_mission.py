@@ -126,6 +126,22 @@ def test_rtls_lands_in_moderate_dryden_turbulence(tmp_path):
     assert_within_the_touchdown_criteria(fly(path, tmp_path / "out")["touchdown"])
 
 
+@pytest.mark.parametrize("nodes", [25, 50])
+def test_the_60_kN_rtls_lands_on_the_defaults_at_any_node_count(tmp_path, nodes):
+    """The ignition logic at the smallest and the default gui.nodes (issue #26): with the FMUs'
+    defaults and a 60 kN minimum thrust the RTLS lands within DESIGN.md §8 and the plant's engine
+    never delivers less than 60 kN while lit. At N = 25 the relaxed plan burnt at its last node
+    only, a landing window the lossless problem refused every step (descendo::ignition::
+    burn_schedule now gives the landing burn the last interval); measured before: −1.15 m/s and
+    0.84 m/s horizontal after 513 SOCPs; after: 0.01 m, −0.61 m/s, 0.06 m/s (N = 50: 0.04 m,
+    −0.75 m/s, 0.15 m/s)."""
+    out = tmp_path / "out"
+    td = fly(scenario_with("rtls", {"gui.thrust_min": 60e3, "engine.thrust_min": 60e3, "gui.nodes": nodes}, tmp_path), out)["touchdown"]
+    assert_within_the_touchdown_criteria(td)
+    _, lit = recovery_burns(out / "history.csv")
+    assert lit and all(x >= 60e3 for x in lit)
+
+
 def test_rtls_lands_with_a_60_kN_minimum_thrust_after_coast_arcs(tmp_path):
     """DESIGN.md §6: a realistic minimum thrust (≥ 60 kN) with true coast arcs and ignition logic
     (spec/descendo.md §7) must work too. With gui.thrust_min = 60 kN the engine is off at h_s,
@@ -139,9 +155,8 @@ def test_rtls_lands_with_a_60_kN_minimum_thrust_after_coast_arcs(tmp_path):
     386.97 s, touchdown at 390.09 s, 0.05 m, −0.85 m/s, 0.24 m/s, 0.99°. (With CN_α alone: a
     re-entry burn 297.0–306.6 s, landing burn from 386.7 s, 0.02 m, 0.08 m/s.) Flown with the
     paper's guidance switches (examples/scenarios/rtls_paper.json), on which these figures were
-    measured: with the defaults of issue #26 the 60 kN RTLS misses DESIGN.md §8 (the engine that
-    cannot hover ends on the frozen plan, whose last-second horizontal braking the upright cap cuts;
-    an open point of issue #26, not yet mended)."""
+    measured: the defaults of issue #26 raise t_f to the earliest touchdown (393 s), see the
+    test below."""
     out = tmp_path / "out"
     nominal = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())["parameters"]
     paper = {k: v for k, v in json.loads((ROOT / "examples" / "scenarios" / "rtls_paper.json").read_text())["parameters"].items() if k not in nominal}

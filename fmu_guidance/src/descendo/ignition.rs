@@ -57,6 +57,13 @@ pub fn burn_schedule(tr: &Trajectory, thrust_min: f64, windows_left: u32, lit: b
     if w.is_empty() {
         return BurnSchedule::always(nodes);
     }
+    // The landing burn flies to touchdown and spans at least the last interval (the lossless
+    // problem's final velocity and pointing rows act on its last two nodes): a relaxed plan that
+    // burns only at its last node (seen at N = 25 from the RTLS h_s state: [(0, 1), (24, 25)]) gets
+    // the last two.
+    if let Some(last) = w.last_mut() {
+        *last = (last.0.min(nodes.saturating_sub(2)), nodes);
+    }
     if lit && w[0].0 > 0 {
         w.insert(0, (0, 1));
     }
@@ -156,6 +163,11 @@ mod tests {
         kn[5] = 0.0;
         kn[10..13].iter_mut().for_each(|t| *t = 0.0);
         assert_eq!(relaxed_burn_windows(&profile(&kn), 60e3), vec![(0, 10), (13, 20)]);
+        // a relaxed plan burning at its last node only: the landing burn spans the last interval
+        let mut kn = vec![0.0; 25];
+        kn[0] = 100.0;
+        kn[24] = 100.0;
+        assert_eq!(burn_schedule(&profile(&kn), 60e3, 2, false).burn_windows(), vec![(0, 1), (23, 25)]);
         // never above half the minimum: burn from now
         assert_eq!(burn_schedule(&profile(&[10.0; 10]), 60e3, 2, false).burn_windows(), vec![(0, 10)]);
     }
