@@ -38,7 +38,7 @@ def test_drl_mission_shape_and_figures(report):
     phases = [e["phase"] for e in report["events"]]
     assert phases[-2:] == ["recovery burn", "touchdown"]
     assert "boostback" in phases and 0.0 < report["propellant"]["boostback_kg"] < 100.0
-    assert 71.5 <= report["apogee"]["altitude_m"] / 1e3 < 72.07
+    assert report["apogee"]["altitude_m"] / 1e3 == pytest.approx(71.94, abs=0.1)   # measured 71.94 km
     assert 57.0 <= report["descent"]["max_dynamic_pressure_Pa"] / 1e3 <= 58.5 + 0.1
     assert report["events"][-2]["time_s"] == pytest.approx(283.9, abs=0.2)   # recovery from h_s
 

@@ -29,6 +29,19 @@ def master_at_t_end(fmu_paths):
     return out
 
 
+def master_drl_mass_at_t_end(fmu_paths) -> float:
+    import json
+    params = json.loads((Path(__file__).resolve().parent.parent / "examples" / "scenarios" / "drl.json").read_text())["parameters"]
+    plant, guidance = load(fmu_paths["RlvPlant"], "plant"), load(fmu_paths["RlvGuidance"], "guidance")
+    m = Master([plant, guidance])
+    m.initialize(params, 0.0, 450.0)
+    for k in range(round(T_END / H)):
+        m.step(k * H, H)
+    mass = plant.get(["mass"])["mass"]
+    m.terminate()
+    return mass
+
+
 def test_simulate_ssp_agrees_with_the_master(fmu_paths, master_at_t_end):
     ssp = fmu_paths["RlvPlant"].parent / "rtls.ssp"
     res = simulate_ssp(str(ssp), stop_time=T_END, step_size=H)
@@ -143,4 +156,5 @@ def test_libcosim_applies_the_drl_parameter_set(fmu_paths):
     # the DRL's phases, not the RTLS's: at T_END past its short correction burn (phase 3, 122.8-125.6 s;
     # the RTLS boostback runs to ~150 s), turning to retrograde (4) or coasting (5)
     assert out[("guidance", "phase")] in (4, 5)
-    assert 11_594.0 <= out[("plant", "mass")] <= 11_645.0   # the DRL stage less its short correction burn (21 kg)
+    # the DRL stage at T_END, after its short correction burn, as the master flies drl.json
+    assert out[("plant", "mass")] == pytest.approx(master_drl_mass_at_t_end(fmu_paths), abs=1e-3)

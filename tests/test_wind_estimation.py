@@ -41,6 +41,8 @@ PAPER_SWITCHES = {k: v for k, v in json.loads((ROOT / "examples" / "scenarios" /
 @pytest.fixture(scope="module")
 def windy_recoveries(tmp_path_factory):
     base = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())
+    # the paper's guidance from lift-off too: its fixed boostback's h_s state (9.78 km downrange)
+    base["parameters"].update(PAPER_SWITCHES)
     to_hs = fly(base, FMU_DIR, columns=[*REPORT_COLUMNS, "plant.roll"], progress=False, until=lambda r: r["guidance.phase"] >= 6)
     start = start_from_row(to_hs.rows[-1])
     out = {}
@@ -48,7 +50,7 @@ def windy_recoveries(tmp_path_factory):
         sc = copy.deepcopy(base)
         sc["start_time"] = start["time_s"]
         sc["parameters"].update({**start["state"], "init.mode": 1, "init.separated": True, "init.phase": 6,
-                                 "wind.model": 2, "gui.wind_estimation": estimate, **PAPER_SWITCHES})
+                                 "wind.model": 2, "gui.wind_estimation": estimate})
         log = tmp_path_factory.mktemp("wind") / "fmu.log"
         with open(log, "w") as f:
             flight = fly(sc, FMU_DIR, log=f, progress=False)
@@ -82,5 +84,4 @@ def test_flying_in_the_estimated_wind_lands_near_the_pad_where_still_air_does_no
     _, still_air, _ = windy_recoveries[False]
     td = with_estimate["touchdown"]
     assert td is not None and td["miss_m"] <= 10.0 and -1.0 <= td["vz_m_s"] <= 0.0, td
-    # far outside spec/plant.md §11's 10 m (723 m from the closed-loop boostback's h_s state, issue #26)
-    assert still_air["touchdown"] is None or still_air["touchdown"]["miss_m"] > 100.0, still_air["touchdown"]
+    assert still_air["touchdown"] is None or still_air["touchdown"]["miss_m"] > 1000.0, still_air["touchdown"]
