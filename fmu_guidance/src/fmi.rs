@@ -299,9 +299,8 @@ pub struct RlvGuidance {
     /// `gui.attitude_tau` as set (negative: automatic) and `flip1.direction` = 2 (automatic).
     attitude_tau_setting: f64,
     flip1_auto: bool,
-    /// The recovery burn's command mode flown (`gui.mode`), and the one the last recovery command chose.
+    /// The recovery burn's command mode flown (`gui.mode`).
     mode: ModeLatch,
-    recovery_mode: Mode,
 }
 
 impl RlvGuidance {
@@ -321,11 +320,7 @@ impl RlvGuidance {
             boostback_yaw: deg(p.boostback_yaw),
             boostback_closed_loop: io.boolean(self.vars.robustness.boostback_closed_loop),
             h_s: io.real(p.h_s),
-            flip1_with_the_air: match io.integer(self.vars.robustness.flip1_direction) {
-                1 => true,
-                2 => self.attitude_loop.closed,
-                _ => false,
-            },
+            flip1_with_the_air: io.integer(self.vars.robustness.flip1_direction) == 1,
             drl_correction: io.boolean(self.vars.robustness.drl_correction_burn),
             aim_drag_scale: io.real(self.vars.robustness.boostback_aim_drag_scale),
         };
@@ -349,7 +344,6 @@ impl RlvGuidance {
             warm_start: io.boolean(p.gui_warm_start),
             adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
             wind: self.wind.wind,
-            attitude_tau: self.attitude_loop.tau(io.real(self.vars.robustness.gui_attitude_tau)),
             steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
             cone_lookahead: io.real(self.vars.robustness.gui_cone_lookahead),
             touchdown_latest: io.real(self.vars.robustness.gui_touchdown_latest),
@@ -366,6 +360,7 @@ impl RlvGuidance {
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
         self.omega_rp = earth_rate_in(&rp);
+        self.apply_attitude_loop();
         self.configured = true;
         Ok(())
     }
@@ -381,14 +376,11 @@ impl RlvGuidance {
         if let Some(departure) = self.attitude_loop.observe([io.real(a.roll), io.real(a.pitch), io.real(a.yaw)]) {
             log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: closed attitude loop (the measured attitude departs {:.2e}° from every recent command): the terminal descent assumes a {:.1} s attitude response{}", departure.to_degrees(), self.attitude_loop.tau(self.attitude_tau_setting), if self.flip1_auto { ", the flip after separation turns the way of the air" } else { "" }));
         }
-        self.settings.attitude_tau = self.attitude_loop.tau(self.attitude_tau_setting);
-        if self.flip1_auto {
-            self.profile.flip1_with_the_air = self.attitude_loop.closed;
-        }
-        self.decide_command(io, t, t_cmd, log);
+        self.apply_attitude_loop();
+        let recovery_mode = self.decide_command(io, t, t_cmd, log);
         self.attitude_loop.commanded([self.command.roll, self.command.pitch, self.command.yaw]);
         let mode = match self.seq.phase {
-            Phase::RecoveryBurn => self.recovery_mode,
+            Phase::RecoveryBurn => recovery_mode,
             Phase::Landed => Mode::Landed,
             _ => Mode::Inactive,
         };
@@ -397,8 +389,18 @@ impl RlvGuidance {
         }
     }
 
-    /// The command for the interval that follows the communication point `t`.
-    fn decide_command(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) {
+    /// The settings that follow from the attitude loop seen (the automatic `gui.attitude_tau` and
+    /// `flip1.direction`): the one place they are resolved.
+    fn apply_attitude_loop(&mut self) {
+        self.settings.attitude_tau = self.attitude_loop.tau(self.attitude_tau_setting);
+        if self.flip1_auto {
+            self.profile.flip1_with_the_air = self.attitude_loop.closed;
+        }
+    }
+
+    /// The command for the interval that follows the communication point `t`, and the recovery
+    /// burn's command mode it flies (Inactive for the open-loop phases).
+    fn decide_command(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) -> Mode {
         let mut events = Vec::new();
         self.plan_correction_burn(io, t, t_cmd, &mut events);
         let i = &self.vars.inputs;
@@ -431,7 +433,7 @@ impl RlvGuidance {
                     self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, touchdown, self.command.pitch, &mut Vec::new()).unwrap_or(c)
                 }
             };
-            return;
+            return Mode::Inactive;
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
         self.estimate_air(io, &nav, &air);
@@ -460,7 +462,9 @@ impl RlvGuidance {
         // from "z = 0" and had not touched down by the end of the run). Near the pad they agree
         // within centimetres (8 cm at 1 km).
         let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.pad_alt], ..nav };
-        (self.command, self.recovery_mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
+        let mode;
+        (self.command, mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
+        mode
     }
 
     /// The drag-only impact point of the navigated state (RP frame), aimed with
@@ -647,7 +651,6 @@ impl Model for RlvGuidance {
             attitude_tau_setting: sc::GUI_ATTITUDE_TAU_S,
             flip1_auto: sc::FLIP1_DIRECTION == 2,
             mode: ModeLatch::default(),
-            recovery_mode: Mode::Inactive,
         })
     }
 
@@ -655,7 +658,6 @@ impl Model for RlvGuidance {
         let t0 = experiment.start_time;
         self.attitude_loop = AttitudeLoop::default();
         self.mode = ModeLatch { mode: Mode::Inactive, since: t0 };
-        self.recovery_mode = Mode::Inactive;
         self.configure(io)?;
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
@@ -723,7 +725,6 @@ impl Model for RlvGuidance {
         w.f64s(&self.attitude_loop.recent.iter().flatten().copied().collect::<Vec<_>>());
         w.i32(self.mode.mode.code());
         w.f64(self.mode.since);
-        w.i32(self.recovery_mode.code());
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -782,7 +783,6 @@ impl Model for RlvGuidance {
         if !mode_since.is_finite() {
             return Err(StateError(format!("mode entry time {mode_since} in state is not finite")));
         }
-        let recovery_mode = Mode::from_code(r.i32()?).ok_or_else(|| StateError("invalid recovery command mode in state".into()))?;
         if socp1_first_steps > SOCP1_FIRST_STEPS {
             return Err(StateError(format!("{socp1_first_steps} SOCP 1-first steps in state, at most {SOCP1_FIRST_STEPS}")));
         }
@@ -811,7 +811,6 @@ impl Model for RlvGuidance {
         self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
         self.mode = ModeLatch { mode, since: mode_since };
-        self.recovery_mode = recovery_mode;
         self.attitude_loop = AttitudeLoop { recent: recent.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(), points: loop_points, closed: loop_closed };
         self.configured = false;
         Ok(())
