@@ -7,7 +7,8 @@
 //! vehicle, frozen drag, mass expansion, weights) for a model written independently of ours; SOCP 2 its
 //! linearised drag, trust-region reference, steering, incidence and cone data.
 
-use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S, Settings, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S, seed_problem, socp2_about};
+use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::ignition::{MAX_RECOVERY_BURNS, burn_schedule};
 use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, Vehicle, solve};
 
@@ -144,13 +145,13 @@ fn main() -> Result<(), String> {
 /// atmosphere and drag coefficient at each of its nodes (the guidance's own tables, which a
 /// second implementation of the linearisation takes as given), so the SOCP 2 data can be
 /// recomputed from spec/descendo.md §3 and §5 elsewhere (tests/test_descendo_cross_solver.py).
-fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr: &Trajectory) -> String {
+fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::model::Nav, tr: &Trajectory) -> String {
     let list = |v: &[f64]| v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
     let vecs = |v: &[[f64; 3]]| v.iter().map(|x| format!("[{}]", list(x))).collect::<Vec<_>>().join(",");
-    let h: Vec<f64> = tr.r.iter().map(|r| s.pad_alt + r[2]).collect();
+    let h: Vec<f64> = tr.r.iter().map(|r| s.model.pad_alt + r[2]).collect();
     let speed: Vec<f64> = tr.v.iter().map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()).collect();
     let rho: Vec<f64> = h.iter().map(|&h| onboard::density(h)).collect();
-    let rho_steer: Vec<f64> = h.iter().map(|&h| onboard::density(h.max(s.pad_alt))).collect();
+    let rho_steer: Vec<f64> = h.iter().map(|&h| onboard::density(h.max(s.model.pad_alt))).collect();
     let big_h: Vec<f64> = h.iter().map(|&h| onboard::scale_height(h.max(0.0))).collect();
     let cd: Vec<f64> = h.iter().zip(&speed).map(|(&h, &v)| onboard::drag_coefficient(v.max(1e-3) / onboard::speed_of_sound(h))).collect();
     // the steering bounds' lift slope CN_α − CA is taken at the velocity SOCP 2 steers about: the
@@ -161,7 +162,7 @@ fn reference_json(s: &Settings, nav: &fmu_guidance::descendo::guidance::Nav, tr:
         .enumerate()
         .map(|(k, (&h, &v))| {
             let v = if k == 0 { (nav.v[0] * nav.v[0] + nav.v[1] * nav.v[1] + nav.v[2] * nav.v[2]).sqrt() } else { v };
-            v.max(1e-3) / onboard::speed_of_sound(h.max(s.pad_alt))
+            v.max(1e-3) / onboard::speed_of_sound(h.max(s.model.pad_alt))
         })
         .collect();
     let cd_steer: Vec<f64> = mach_steer.iter().map(|&m| onboard::drag_coefficient(m)).collect();

@@ -5,9 +5,12 @@
 //! model. The evidence for `descendo::ignition::burn_schedule` (spec §7's single ignition at the
 //! last window needs > 100 m/s of virtual control here; the two windows need none).
 
-use fmu_guidance::descendo::guidance::{Nav, Settings, replay, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::{seed_problem, socp2_about};
+use fmu_guidance::descendo::model::{Nav, OnboardModel, replay};
+use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::ignition::{burn_schedule, relaxed_burn_windows};
-use fmu_guidance::descendo::socp::{BurnSchedule, Problem, Trajectory, Vehicle, norm};
+use fmu_guidance::descendo::socp::{BurnSchedule, Problem, Trajectory, Vehicle};
+use fmu_guidance::vec3::norm;
 
 fn solved(p: &Problem) -> Result<Trajectory, String> {
     let (sol, tr) = p.solve_trajectory(100)?;
@@ -29,7 +32,7 @@ fn main() {
     let arg = |i: usize, default: f64| std::env::args().nth(i).map_or(default, |a| a.parse().expect("a number"));
     let (thrust_min, t_f) = (arg(1, 60e3), arg(2, 384.0));
     // examples/scenarios/drl.json's guidance settings; the relaxed stage plans with no minimum
-    let relaxed_settings = Settings { t_f, thrust_max: 600e3, thrust_min: 0.0, pad_alt: 0.0, ..Settings::default() };
+    let relaxed_settings = Settings { t_f, thrust_max: 600e3, thrust_min: 0.0, model: OnboardModel { pad_alt: 0.0, ..OnboardModel::default() }, ..Settings::default() };
     let s = Settings { thrust_min, ..relaxed_settings.clone() };
     let nav = Nav { t: 283.93, r: [-20208.50, 965.06, 24962.38], v: [1197.873, -2.581, -762.801], mass: 11644.08 };
     let p1 = seed_problem(&relaxed_settings, &nav);

@@ -5,12 +5,12 @@
 //! senses the specific force f = (thrust + aerodynamic force)/m; less the thrust acceleration
 //! along the body axis, its component against the air-relative velocity is the drag the vehicle
 //! meets. Its ratio to the modelled drag, low-passed, scales the onboard drag model
-//! (`descendo::guidance::Settings::drag_scale`). Only where the modelled drag is large and the
+//! (`descendo::model::OnboardModel::drag_scale`). Only where the modelled drag is large and the
 //! thrust small against it (the coast and the aerodynamic braking); during the burns the scale is
 //! held. No plant truth: the plant's `rp.f*` outputs, the attitude and the navigated state.
 
 use crate::air_data::{AirData, flow_direction_rp};
-use crate::descendo::socp::norm;
+use crate::vec3::norm;
 use crate::onboard;
 
 /// Least modelled drag deceleration a sample needs [m/s²]. Assumed: 3 m/s², where the flat

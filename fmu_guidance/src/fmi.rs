@@ -5,14 +5,17 @@ use crate::air_data::{self, AirData, WindEstimate, wind_sample};
 use crate::attitude_loop::AttitudeLoop;
 use crate::descendo::command::recovery_command_in_mode;
 use crate::descendo::modes::{Mode, ModeLatch};
-use crate::descendo::guidance::{Descendo, Nav, Report, SOCP1_FIRST_STEPS, Settings, air_relative};
-use crate::descendo::socp::norm;
+use crate::descendo::guidance::{Descendo, Report, SOCP1_FIRST_STEPS};
+use crate::descendo::model::{Nav, OnboardModel};
+use crate::descendo::settings::Settings;
+use crate::vec3::norm;
 use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN, drag_scale_sample, lateral_scale_sample, model_drag};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
 use crate::phases::boostback::{CORRECTION_BURN_DEADBAND_M, Impact, boostback_thrust, earth_rate_in, predict_impact, yaw_along};
-use crate::phases::{Command, Mission, Phase, Profile, Sequencer};
+use crate::command::Command;
+use crate::phases::{Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
 use model_description::adapter::ffi::Status;
 use model_description::*;
@@ -331,7 +334,7 @@ impl RlvGuidance {
         self.settings = Settings {
             nodes: io.integer(p.gui_nodes) as usize,
             passes: io.integer(p.gui_iterations) as usize,
-            passes_first: crate::descendo::guidance::first_step_passes(io.integer(p.gui_iterations) as usize),
+            passes_first: crate::descendo::settings::first_step_passes(io.integer(p.gui_iterations) as usize),
             h_p: io.real(p.gui_h_p),
             w_eta: io.real(p.gui_trust_weight),
             thrust_min: t_min,
@@ -339,11 +342,10 @@ impl RlvGuidance {
             tilt_max: deg(p.gui_tilt_max),
             thrust_rate_max: io.real(p.gui_thrust_rate_max),
             t_f: io.real(p.t_f),
-            pad_alt: io.real(p.rp.alt),
+            model: OnboardModel { pad_alt: io.real(p.rp.alt), wind: self.wind.wind, ..OnboardModel::default() },
             guidance_period: 1.0 / io.real(p.gui_rate),
             warm_start: io.boolean(p.gui_warm_start),
             adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
-            wind: self.wind.wind,
             steering_tilt_max: deg(self.vars.robustness.gui_steering_tilt_max),
             cone_lookahead: io.real(self.vars.robustness.gui_cone_lookahead),
             touchdown_latest: io.real(self.vars.robustness.gui_touchdown_latest),
@@ -353,9 +355,9 @@ impl RlvGuidance {
         self.flip1_auto = io.integer(self.vars.robustness.flip1_direction) == 2;
         self.wind_estimation = io.boolean(p.gui_wind_estimation);
         self.drag_estimation = io.boolean(self.vars.robustness.gui_drag_estimation);
-        self.settings.drag_scale = self.drag.scale;
+        self.settings.model.drag_scale = self.drag.scale;
         self.lift_estimation = io.boolean(self.vars.robustness.gui_lift_estimation);
-        self.settings.lift_scale = self.lift.scale;
+        self.settings.model.lift_scale = self.lift.scale;
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
@@ -461,7 +463,7 @@ impl RlvGuidance {
         // ground 31 km from the pad (seen: a stage landing there on the terminal law sank at v_td
         // from "z = 0" and had not touched down by the end of the run). Near the pad they agree
         // within centimetres (8 cm at 1 km).
-        let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.pad_alt], ..nav };
+        let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.model.pad_alt], ..nav };
         let mode;
         (self.command, mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
         mode
@@ -474,7 +476,7 @@ impl RlvGuidance {
         let i = &self.vars.inputs;
         let (r, v) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3));
         let mass = (io.real(i.mass) - released).max(sc::DRY_MASS_KG);
-        (predict_impact(r, v, mass, self.omega_rp, self.settings.pad_alt, self.profile.aim_drag_scale), mass)
+        (predict_impact(r, v, mass, self.omega_rp, self.settings.model.pad_alt, self.profile.aim_drag_scale), mass)
     }
 
     /// The wind, drag-scale and lateral-force-scale estimates' update from this communication
@@ -482,23 +484,23 @@ impl RlvGuidance {
     /// `self.command`), each where its flag asks for it.
     fn estimate_air(&mut self, io: &Store, nav: &Nav, air: &AirData) {
         if self.wind_estimation {
-            self.wind.update(wind_sample(&nav.v, air, &self.c_lr, self.settings.pad_alt + nav.r[2].max(0.0)), self.h_last);
-            self.settings.wind = self.wind.wind;
+            self.wind.update(wind_sample(&nav.v, air, &self.c_lr, self.settings.model.pad_alt + nav.r[2].max(0.0)), self.h_last);
+            self.settings.model.wind = self.wind.wind;
         }
         // the drag and lateral-force scales are measured against the wind-corrected model, so they
         // need the wind estimate
         if (self.drag_estimation || self.lift_estimation) && self.wind_estimation {
             let f = self.vars.robustness.specific_force.map(|v| io.real(v));
-            let v_air = air_relative(&self.settings, &nav.v);
-            let (h, speed) = (self.settings.pad_alt + nav.r[2].max(0.0), norm(&v_air));
+            let v_air = self.settings.model.air_relative(&nav.v);
+            let (h, speed) = (self.settings.model.pad_alt + nav.r[2].max(0.0), norm(&v_air));
             if self.drag_estimation {
                 self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
-                self.settings.drag_scale = self.drag.scale;
+                self.settings.model.drag_scale = self.drag.scale;
             }
             if self.lift_estimation {
-                let model = |phi: f64| crate::descendo::guidance::nominal_lateral_force(h, speed, phi) / nav.mass;
+                let model = |phi: f64| crate::descendo::model::nominal_lateral_force(h, speed, phi) / nav.mass;
                 self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, air, &self.c_lr, &v_air, model), self.h_last);
-                self.settings.lift_scale = self.lift.scale;
+                self.settings.model.lift_scale = self.lift.scale;
             }
         }
     }
@@ -663,7 +665,7 @@ impl Model for RlvGuidance {
         self.seq = Sequencer::new(phase, t0);
         self.descendo = Descendo::default();
         self.wind = WindEstimate::default();
-        self.settings.wind = self.wind.wind;
+        self.settings.model.wind = self.wind.wind;
         self.report = idle_report();
         self.next_solve = f64::NEG_INFINITY;
         self.command = Command { thrust: 0.0, roll: PI, pitch: if phase == Phase::Ascent { PI / 2.0 } else { self.seq.flip_from }, yaw: 0.0, separation: phase > Phase::CoastToSeparation };

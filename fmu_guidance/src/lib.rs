@@ -10,11 +10,13 @@
 
 pub mod air_data;
 pub mod attitude_loop;
+pub mod command;
 pub mod descendo;
 pub mod drag_estimate;
 pub mod fmi;
 pub mod onboard;
 pub mod phases;
 pub mod scenario;
+pub mod vec3;
 
 pub use fmi::RlvGuidance;

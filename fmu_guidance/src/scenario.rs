@@ -69,7 +69,7 @@ pub const GUI_THRUST_MAX_N: f64 = 3.0e5;
 /// Thrust tilt from vertical [deg]. DESIGN.md §6.
 pub const GUI_TILT_MAX_DEG: f64 = 45.0;
 /// Largest body tilt from retrograde the recovery burn steers with where the dynamic pressure
-/// exceeds 1 kPa [deg] (descendo::guidance::Settings::steering_tilt_max). Assumed: 15° (issue #26);
+/// exceeds 1 kPa [deg] (descendo::settings::Settings::steering_tilt_max). Assumed: 15° (issue #26);
 /// the stage's aerodynamic model covers 0–180° and its lateral force rises steeply with the tilt
 /// (1.7× from 10° to 15°, the cross-flow), so this is a design choice, not a validity limit: 10°
 /// (the nominal missions' first tuning, `rtls_paper.json`) leaves the stage short of lateral

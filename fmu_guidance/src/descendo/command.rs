@@ -4,13 +4,15 @@
 //! and the terminal descent once the plan is exhausted. Plain Rust; the FMI adapter only calls
 //! `recovery_command`.
 
-use super::guidance::{Nav, Settings, air_relative, plan_frozen};
+use super::model::Nav;
+use super::settings::{Settings, plan_frozen};
 use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
 use super::modes::Mode;
-use super::socp::{COAST_THRUST_FACTOR, norm};
+use super::socp::COAST_THRUST_FACTOR;
+use crate::vec3::norm;
 use crate::onboard;
-use crate::phases::{Command, retrograde_pitch};
+use crate::command::{Command, retrograde_pitch};
 use std::f64::consts::PI;
 
 /// Tracking of the frozen plan by an engine that cannot hover (the ignition logic; one that can
@@ -38,16 +40,6 @@ pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
 /// Free-fall impact speed below which the engine is cut with the ignition logic [m/s]. Assumed:
 /// within the 1 m/s touchdown criterion (DESIGN.md §8) with margin; a fall from 3 cm at rest.
 pub const CUTOFF_IMPACT_SPEED: f64 = 0.8;
-
-/// Terminal sink-rate envelope of the terminal descent law: the descent is no faster than
-/// v_td + h/τ (spec/descendo.md §16). τ [s]. Assumed: 1 s, an exponential approach whose
-/// deceleration v/τ stays within the plan's thrust (20 m/s² at 20 m/s, against 64 m/s² of
-/// T_max,plan/m at the RTLS touchdown mass) and whose last 20 m take ≈ 4 s, fed back, in place of
-/// the frozen plan's open-loop last-second full-thrust stop, where a 1 % thrust error alone is
-/// ≈ 1 m/s at touchdown. (Tried as a constraint of the plans too, at the nodes: with Δt ≈ 1.6 s
-/// against τ = 1 s the first-order hold cannot follow the exponential, the replays drifted 30 m
-/// off and from h ≈ 8 km every plan was rejected.)
-pub const SINK_TAU_S: f64 = 1.0;
 
 /// Terminal descent law (`terminal_acceleration`), flown once the plan is frozen (below 20 m or
 /// within 2 s of t_f) or exhausted: vertical-speed gain [1/s], horizontal velocity gain [1/s] and
@@ -245,7 +237,7 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let (kv, position_tau) = terminal_horizontal_gains(s);
     let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
     let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
-    let d = super::guidance::drag_acceleration(s, &nav.r, &nav.v, nav.mass);
+    let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
     let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0], kv * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
     let side = a[0].hypot(a[1]);
     let side_max = a[2] * TERMINAL_TILT_MAX.tan();
@@ -266,11 +258,11 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
 /// [`recovery_command`] and the command mode it flies (descendo::modes, `gui.mode`).
 #[allow(clippy::too_many_arguments)]
 pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> (Command, Mode) {
-    // Aerodynamics act on the air-relative velocity (the assumed wind, Settings::wind): the
+    // Aerodynamics act on the air-relative velocity (the assumed wind, OnboardModel::wind): the
     // retrograde attitude of a coast and the normal force of a tilted stage.
-    let w_lp = onboard::apply(c_lr, &s.wind);
+    let w_lp = onboard::apply(c_lr, &s.model.wind);
     let v_lp = [v_lp[0] - w_lp[0], v_lp[1] - w_lp[1], v_lp[2] - w_lp[2]];
-    let v_air = air_relative(s, &nav.v);
+    let v_air = s.model.air_relative(&nav.v);
     // Engine cut-off with the ignition logic (an engine that may not throttle below the stage's
     // weight): once a free fall from here meets the ground at ≤ CUTOFF_IMPACT_SPEED, the engine
     // is shut down, as a landing-leg contact switch would (at its minimum thrust the stage would
@@ -292,7 +284,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             // attitude to realise, the thrust direction would be undefined; seen: pitch 0, the
             // stage falling broadside from 1.7 km).
             if a[2] <= 0.0 && !ignition_logic {
-                return (coast_command(s, c_lr, previous, s.thrust_min, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)), mode);
+                return (coast_command(s, c_lr, previous, s.thrust_min, v_lp, s.model.dynamic_pressure(&nav.r, &nav.v)), mode);
             }
             let wanted = terminal_thrust(s, nav, &a);
             // An engine that cannot throttle below the law's thrust would climb away: it is cut
@@ -315,7 +307,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             // A coast: the engine off (coast-arc planning), or idling near the minimum thrust;
             // with the ignition logic, the minimum thrust is a burn.
             let coast = if ignition_logic { engine_off } else { thrust < COAST_THRUST_FACTOR * s.thrust_min };
-            let q = super::guidance::dynamic_pressure(s, &nav.r, &nav.v);
+            let q = s.model.dynamic_pressure(&nav.r, &nav.v);
             if coast && !steering {
                 // Near-minimum thrust is a coast (DESIGN.md §6): fly retrograde (α_eff = 180°)
                 // as in the ballistic phase, where the stage has no lift the plan does not model.
@@ -323,8 +315,8 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             }
             // Realise the planned force with thrust plus the aerodynamic force of the tilted
             // stage (the plan models drag only).
-            let (h, air_speed) = (s.pad_alt + nav.r[2].max(0.0), norm(&v_air));
-            let lateral = |phi: f64| super::guidance::lateral_force(s, h, air_speed, phi);
+            let (h, air_speed) = (s.model.pad_alt + nav.r[2].max(0.0), norm(&v_air));
+            let lateral = |phi: f64| s.model.lateral_force(h, air_speed, phi);
             // The body stays within steering_tilt_max of retrograde only where the dynamic
             // pressure makes that an aerodynamic-load limit (above incidence_min_q, as the plans'
             // steering bounds): a slow stage whose air-relative velocity a gust tilts must not be
@@ -366,7 +358,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             let thrust = terminal_thrust(s, nav, &a).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
             (burn_command(c_lr, previous, thrust, a, nav.r[2]), Mode::PlanFreeBraking)
         }
-        None => (Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, super::guidance::dynamic_pressure(s, &nav.r, &nav.v)) }, Mode::PlanFreeCoast),
+        None => (Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, s.model.dynamic_pressure(&nav.r, &nav.v)) }, Mode::PlanFreeCoast),
     }
 }
 
@@ -457,14 +449,14 @@ mod tests {
         // own deceleration v/τ = 10 m/s² is flown, with gravity and the drag compensated
         let nav = Nav { t: 111.0, r: [0.0, 0.0, 10.0], v: [0.0, 0.0, -10.0], mass: 4600.0 };
         let c = recovery_command(&s, Some(&p), false, &nav, 111.005, [0.0; 3], &IDENTITY, &PREVIOUS);
-        let d = crate::descendo::guidance::drag_acceleration(&s, &nav.r, &nav.v, nav.mass);
+        let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
         let expected = 4600.0 * (onboard::G0 + 10.0 - d[2]);
         assert!((c.thrust - expected).abs() < 1e-6, "{} against {expected}", c.thrust);
         assert!(tilt_from_vertical(&c).abs() < 1e-12);
         // faster than the envelope: more thrust, by the vertical gain
         let fast = Nav { v: [0.0, 0.0, -12.0], ..nav };
         let c_fast = recovery_command(&s, Some(&p), false, &fast, 111.005, [0.0; 3], &IDENTITY, &PREVIOUS);
-        let d = crate::descendo::guidance::drag_acceleration(&s, &fast.r, &fast.v, fast.mass);
+        let d = s.model.drag_acceleration(&fast.r, &fast.v, fast.mass);
         let expected = 4600.0 * (onboard::G0 + 12.0 + TERMINAL_KVZ * 2.0 - d[2]);
         assert!((c_fast.thrust - expected).abs() < 1e-6, "{} against {expected}", c_fast.thrust);
     }
@@ -568,7 +560,7 @@ mod tests {
         let s = Settings::default();
         let at = |h: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [0.6, 0.0, h], v: [0.0; 3], mass: 4600.0 });
         let low = at(0.05);
-        let d = crate::descendo::guidance::drag_acceleration(&s, &[0.6, 0.0, 0.05], &[0.0; 3], 4600.0);
+        let d = s.model.drag_acceleration(&[0.6, 0.0, 0.05], &[0.0; 3], 4600.0);
         assert!((low[2] - (onboard::G0 - TERMINAL_KVZ * s.v_td - d[2])).abs() < 1e-9, "{low:?}");
         let high = at(1.0);
         assert!((high[2] - onboard::G0).abs() < 1e-6, "{high:?}");

@@ -3,10 +3,12 @@
 //! and the look-up table that the commands are interpolated from.
 
 use super::ignition::{Burns, IGNITION_LOGIC_THRUST_MIN, burn_schedule, with_landing_burn_from};
-use super::lut::{Plan, lerp3};
-use super::socp::{AffineDrag, BurnSchedule, Defect, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile, norm};
+use super::lut::Plan;
+use super::socp::{AffineDrag, BurnSchedule, Defect, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile};
+use crate::vec3::{PointMass, lerp3, norm, rk4_step};
+use super::model::{Nav, earliest_touchdown, replay, replay_plan};
+use super::settings::{Settings, plan_frozen};
 use crate::onboard::{self, G0};
-use crate::scenario as sc;
 use clarabel::solver::SolverStatus;
 
 /// The replay tolerances grow with the time to go: the first-order-hold plan and the continuous
@@ -17,150 +19,6 @@ pub const REPLAY_VELOCITY_PER_S: f64 = 0.02;
 
 /// Tilt bound of the seeding SOCP 1 above h_P [rad] (see `Descendo::step`).
 pub const SEED_TILT_MAX: f64 = 89.0 * std::f64::consts::PI / 180.0;
-
-/// SOCP 2 passes on the first guidance step: at least five, since the first step has no previous
-/// plan to linearise the drag about (spec/descendo.md §5).
-pub fn first_step_passes(passes: usize) -> usize {
-    passes.max(5)
-}
-
-/// spec/descendo.md §8: the plan is frozen (no more solves) once t_go < 2 s or h < 20 m, where
-/// re-solving with Δt → 0 is ill-conditioned.
-pub fn plan_frozen(s: &Settings, nav: &Nav) -> bool {
-    s.t_f - nav.t < 2.0 || nav.r[2] < 20.0
-}
-
-/// Tunable settings; the defaults are RlvGuidance's start values (`scenario`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Settings {
-    pub nodes: usize,
-    /// SOCP 2 passes per guidance step (NP) and on the first step.
-    pub passes: usize,
-    pub passes_first: usize,
-    /// Below this altitude SOCP 2 is skipped [m].
-    pub h_p: f64,
-    pub w_eta: f64,
-    pub w_nu: f64,
-    pub w_vz: f64,
-    /// SOCP 1 relaxation of the final vertical speed [m/s].
-    pub v_relax: f64,
-    /// Planned touchdown speed [m/s].
-    pub v_td: f64,
-    /// Floor of the flight-path cone half-angle [rad].
-    pub gamma_min: f64,
-    /// The flight-path cone also contains the stage's straight-line path over this time ahead
-    /// [s] (`flight_path_cone_angle`; `gui.cone_lookahead`); 0: through the current position
-    /// only, the paper's cone.
-    pub cone_lookahead: f64,
-    pub max_iter: u32,
-    pub dry_mass: f64,
-    pub isp: f64,
-    pub thrust_min: f64,
-    pub thrust_max: f64,
-    pub tilt_max: f64,
-    pub thrust_rate_max: f64,
-    /// Planned touchdown time t_f [s, absolute].
-    pub t_f: f64,
-    /// Altitude of the recovery pad [m] (density is evaluated at pad_alt + r_z).
-    pub pad_alt: f64,
-    /// Acceptance: Σ‖ν‖ [m/s], relaxation gap [m/s²], replay miss [m] and speed error [m/s].
-    pub nu_tol: f64,
-    pub gap_tol: f64,
-    pub replay_position_tol: f64,
-    pub replay_velocity_tol: f64,
-    /// Largest angle between thrust and the retrograde direction [rad] (see `Problem::incidence`),
-    /// applied where the reference dynamic pressure exceeds `incidence_min_q` [Pa].
-    pub incidence_max: f64,
-    pub incidence_min_q: f64,
-    /// Largest body tilt from retrograde used for aerodynamic steering [rad].
-    pub steering_tilt_max: f64,
-    /// Guidance period 1/f_gui [s] (an ignition within it is committed).
-    pub guidance_period: f64,
-    /// Above h_P, start the SOCP 2 passes from the held plan instead of from SOCP 1.
-    pub warm_start: bool,
-    /// The wind the onboard drag model assumes, RP frame [m/s] (the velocity of the air): the
-    /// drag acts on the air-relative velocity v − w. Zero unless estimated (crate::air_data).
-    pub wind: [f64; 3],
-    /// Factor on the onboard drag model: 1 unless estimated from the sensed specific force
-    /// (crate::drag_estimate).
-    pub drag_scale: f64,
-    /// Factor on the onboard lateral aerodynamic force of the tilted stage (`lateral_force`): 1
-    /// unless estimated from the sensed specific force (crate::drag_estimate).
-    pub lift_scale: f64,
-    /// Retry a failed step with a later t_f (`Descendo::step_to_t_f`).
-    pub adapt_t_f: bool,
-    /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
-    /// (`command::terminal_acceleration`).
-    pub sink_tau: f64,
-    /// Response time of the attitude loop that realises the commands [s] (`gui.attitude_tau`):
-    /// 0 for perfect attitude (the paper's), the closed-attitude controller's ≈ 1/ω otherwise.
-    pub attitude_tau: f64,
-    /// The body axis as measured (RP frame, unit), where the attitude is not perfect
-    /// (attitude_tau > 0): the direction the thrust actually has.
-    pub body_axis: Option<[f64; 3]>,
-    /// Correct the SOCP 2 passes' discretisation by the defects of the nonlinear dynamics along
-    /// the iterate (`discretisation_defects`); false: the paper's trapezoidal rule alone.
-    pub defect_correction: bool,
-    /// The latest time the stage may touch down [s, absolute] (`gui.touchdown_latest`): a mission
-    /// parameter, the pad's window, never the experiment's stop time. The planned touchdown time
-    /// stays T_F_MISSION_END_MARGIN_S before it and the terminal hover ends in time for it
-    /// (`command::terminal_acceleration`).
-    pub touchdown_latest: f64,
-}
-
-impl Default for Settings {
-    fn default() -> Self {
-        Settings {
-            nodes: sc::GUI_NODES as usize,
-            passes: sc::GUI_ITERATIONS as usize,
-            passes_first: first_step_passes(sc::GUI_ITERATIONS as usize),
-            h_p: sc::GUI_H_P_M,
-            w_eta: sc::GUI_TRUST_WEIGHT,
-            w_nu: 100.0,
-            w_vz: 10.0,
-            v_relax: 10.0,
-            v_td: 0.5,
-            gamma_min: 5f64.to_radians(),
-            cone_lookahead: sc::GUI_CONE_LOOKAHEAD_S,
-            max_iter: 100,
-            dry_mass: sc::DRY_MASS_KG,
-            isp: sc::ISP_S,
-            thrust_min: sc::GUI_THRUST_MIN_N,
-            thrust_max: sc::GUI_THRUST_MAX_N,
-            tilt_max: sc::GUI_TILT_MAX_DEG.to_radians(),
-            thrust_rate_max: sc::GUI_THRUST_RATE_MAX_N_S,
-            t_f: sc::T_F_S,
-            pad_alt: sc::LP_ALT_M, // RTLS: the recovery pad is the launch pad
-            nu_tol: 0.05,
-            gap_tol: 0.01,
-            replay_position_tol: 10.0,
-            replay_velocity_tol: 1.0,
-            incidence_max: 2f64.to_radians(),
-            incidence_min_q: 1e3,
-            steering_tilt_max: sc::GUI_STEERING_TILT_MAX_DEG.to_radians(),
-            guidance_period: 1.0 / sc::GUI_RATE_HZ,
-            warm_start: sc::GUI_WARM_START,
-            wind: [0.0; 3],
-            drag_scale: 1.0,
-            lift_scale: 1.0,
-            adapt_t_f: sc::GUI_ADAPT_T_F,
-            sink_tau: super::command::SINK_TAU_S,
-            attitude_tau: 0.0,
-            body_axis: None,
-            defect_correction: sc::GUI_DEFECT_CORRECTION,
-            touchdown_latest: sc::GUI_TOUCHDOWN_LATEST_S,
-        }
-    }
-}
-
-/// Navigated state in the recovery-pad frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Nav {
-    pub t: f64,
-    pub r: [f64; 3],
-    pub v: [f64; 3],
-    pub mass: f64,
-}
 
 /// What one guidance step did.
 #[derive(Debug, Clone, PartialEq)]
@@ -189,12 +47,6 @@ fn status_code(s: &SolverStatus) -> i32 {
     }
 }
 
-/// The onboard drag constant c = ½ρ S C_D / m (crate::onboard) times the estimated drag scale
-/// (`Settings::drag_scale`, crate::drag_estimate).
-pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
-    s.drag_scale * onboard::drag_constant(h, speed, mass)
-}
-
 /// The plans' linear model of the aerodynamic force across the flow, per unit sin φ of tilt from
 /// retrograde, K [N]: the secant of `lateral_force` at the steering tilt limit, so the plans'
 /// steering bounds are exact there (the tangent at 0, Q S (CN_α − CA), understates the force at
@@ -202,53 +54,7 @@ pub fn drag_constant(s: &Settings, h: f64, speed: f64, mass: f64) -> f64 {
 /// overstated it 1.2× and 1.8×). At the height `h` [m] for the air-relative speed [m/s].
 pub fn lift_force_slope(s: &Settings, h: f64, air_speed: f64) -> f64 {
     let tilt = s.steering_tilt_max.clamp(1e-3, std::f64::consts::FRAC_PI_2);
-    lateral_force(s, h, air_speed, tilt) / tilt.sin()
-}
-
-/// The onboard aerodynamic force across the flow of the base-first stage tilted by `phi` [rad]
-/// from retrograde, against the tilt [N]: Q S `onboard::lateral_force_coefficient` times the
-/// estimated lateral-force scale (`Settings::lift_scale`), at the height `h` [m] for the
-/// air-relative speed [m/s].
-pub fn lateral_force(s: &Settings, h: f64, air_speed: f64, phi: f64) -> f64 {
-    s.lift_scale * nominal_lateral_force(h, air_speed, phi)
-}
-
-/// `lateral_force` of the nominal model (scale 1).
-pub fn nominal_lateral_force(h: f64, air_speed: f64, phi: f64) -> f64 {
-    let q = 0.5 * onboard::density(h) * air_speed * air_speed;
-    q * onboard::S_REF * onboard::lateral_force_coefficient(phi, air_speed / onboard::speed_of_sound(h))
-}
-
-/// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
-pub fn air_relative(s: &Settings, v: &[f64; 3]) -> [f64; 3] {
-    [v[0] - s.wind[0], v[1] - s.wind[1], v[2] - s.wind[2]]
-}
-
-/// The onboard nonlinear point mass: d = −½ρ S C_D |v_a| v_a / m in the flat RP frame, with the
-/// air-relative velocity v_a = v − w.
-pub fn drag_acceleration(s: &Settings, r: &[f64; 3], v: &[f64; 3], mass: f64) -> [f64; 3] {
-    let va = air_relative(s, v);
-    let speed = norm(&va);
-    let c = drag_constant(s, s.pad_alt + r[2], speed, mass);
-    [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]]
-}
-
-/// Frozen drag d[k] = −κ[k] (v[k] − w) as an affine form (SOCP 1).
-pub fn frozen_drag(s: &Settings, kappa: &[f64]) -> AffineDrag {
-    let mut d = AffineDrag::frozen(kappa);
-    for (k, kp) in kappa.iter().enumerate() {
-        for i in 0..3 {
-            d.c0[k][i] = kp * s.wind[i];
-        }
-    }
-    d
-}
-
-/// The onboard dynamic pressure ½ρ|v − w|² [Pa] at the RP-frame position `r` (density at the
-/// pad's altitude plus r_z) for the Earth-relative velocity `v` in the assumed wind.
-pub fn dynamic_pressure(s: &Settings, r: &[f64; 3], v: &[f64; 3]) -> f64 {
-    let n = norm(&air_relative(s, v));
-    0.5 * onboard::density(s.pad_alt + r[2].max(0.0)) * n * n
+    s.model.lateral_force(h, air_speed, tilt) / tilt.sin()
 }
 
 /// Unit retrograde directions of a reference trajectory, where its dynamic pressure exceeds
@@ -257,110 +63,12 @@ pub fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<
     rs.iter()
         .zip(vs)
         .map(|(r, v)| {
-            let q = dynamic_pressure(s, r, v);
-            let v = air_relative(s, v);
+            let q = s.model.dynamic_pressure(r, v);
+            let v = s.model.air_relative(v);
             let n = norm(&v);
             (n > 5.0 && q > s.incidence_min_q).then(|| [-v[0] / n, -v[1] / n, -v[2] / n])
         })
         .collect()
-}
-
-/// One RK4 step of length h of the drag-only ballistic point mass (onboard drag, flat gravity).
-fn ballistic_step(s: &Settings, r: &mut [f64; 3], v: &mut [f64; 3], mass: f64, h: f64) {
-    let acc = |r: &[f64; 3], v: &[f64; 3]| {
-        let d = drag_acceleration(s, r, v, mass);
-        [d[0], d[1], d[2] - G0]
-    };
-    let k1v = acc(r, v);
-    let r2 = add(r, v, 0.5 * h);
-    let v2 = add(v, &k1v, 0.5 * h);
-    let k2v = acc(&r2, &v2);
-    let r3 = add(r, &v2, 0.5 * h);
-    let v3 = add(v, &k2v, 0.5 * h);
-    let k3v = acc(&r3, &v3);
-    let r4 = add(r, &v3, h);
-    let v4 = add(v, &k3v, h);
-    let k4v = acc(&r4, &v4);
-    for i in 0..3 {
-        r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-        v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
-    }
-}
-
-/// Drag-only ballistic prediction at the node times: κ = c|v| (held after the predicted impact)
-/// and the predicted velocities.
-pub fn ballistic(s: &Settings, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
-    let (mut r, mut v) = (nav.r, nav.v);
-    let mut t = nav.t;
-    let mut kappa = Vec::with_capacity(times.len());
-    let mut vel = Vec::with_capacity(times.len());
-    let mut last = 0.0;
-    for &tk in times {
-        while t < tk - 1e-9 {
-            let h = (tk - t).min(0.5);
-            ballistic_step(s, &mut r, &mut v, nav.mass, h);
-            t += h;
-        }
-        if r[2] > 0.0 {
-            let speed = norm(&air_relative(s, &v));
-            last = drag_constant(s, s.pad_alt + r[2], speed, nav.mass) * speed;
-        }
-        kappa.push(last);
-        vel.push(v);
-    }
-    (kappa, vel)
-}
-
-/// Horizontal distance from the pad of the drag-only ballistic impact (r_z = 0) from `nav` [m]:
-/// where the stage lands without a plan (it coasts until the terminal law brakes it,
-/// `command::must_brake`, and that law can move it only a little). Infinite when it does not
-/// come down within 600 s.
-pub fn ballistic_miss(s: &Settings, nav: &Nav) -> f64 {
-    let (mut r, mut v) = (nav.r, nav.v);
-    let h = 0.5;
-    for _ in 0..1200 {
-        let (r0, z0) = (r, r[2]);
-        if z0 <= 0.0 {
-            return r[0].hypot(r[1]);
-        }
-        ballistic_step(s, &mut r, &mut v, nav.mass, h);
-        if r[2] <= 0.0 {
-            let f = z0 / (z0 - r[2]);
-            return (r0[0] + f * (r[0] - r0[0])).hypot(r0[1] + f * (r[1] - r0[1]));
-        }
-    }
-    f64::INFINITY
-}
-
-/// The earliest touchdown the onboard model allows from `nav` [s, absolute]: the stage coasts
-/// (at the minimum thrust, retrograde, for an engine that idles; engine off with the ignition
-/// logic) on the drag model with its estimated scale and wind — the thrust points up, nothing
-/// brings it down faster than its fall — until a braking at the plan's full thrust begun at the
-/// last moment stops it at the pad: v_z² / (2 a) = h with a = T_max/m − g plus the drag's
-/// vertical deceleration at that moment, then t + |v_z|/a. The drag falls off as the braking
-/// slows the stage, so a is a little high and the time a little early: a touchdown before it is
-/// out of the stage's reach. INFINITY when the stage does not come down within 20 minutes.
-pub fn earliest_touchdown(s: &Settings, nav: &Nav) -> f64 {
-    let idle = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN { s.thrust_min / nav.mass } else { 0.0 };
-    let (mut r, mut v, mut t) = (nav.r, nav.v, nav.t);
-    let h = 0.25;
-    for _ in 0..4800 {
-        let d = drag_acceleration(s, &r, &v, nav.mass);
-        let a_brake = s.thrust_max / nav.mass - G0 + d[2].max(0.0);
-        let sink = (-v[2]).max(0.0);
-        if a_brake > 0.0 && sink * sink / (2.0 * a_brake) >= r[2].max(0.0) {
-            return t + sink / a_brake;
-        }
-        // semi-implicit Euler at 0.25 s: the drag's time constant (v/g ≥ 10 s here) is long
-        let va = air_relative(s, &v);
-        let n = norm(&va).max(1e-9);
-        for i in 0..3 {
-            v[i] += h * (d[i] - idle * va[i] / n - if i == 2 { G0 } else { 0.0 });
-            r[i] += h * v[i];
-        }
-        t += h;
-    }
-    f64::INFINITY
 }
 
 /// Weight of the landing error in the nearest-point SOCP 1 [per km, against −z[N]]. Assumed: 100,
@@ -438,11 +146,6 @@ pub const T_F_RETRY_S: [f64; 2] = [5.0, 10.0];
 /// 383.4 s at h_s), a plan with room for its horizontal correction and the throttle bounds.
 pub const T_F_EARLIEST_SLACK_S: f64 = 5.0;
 
-/// a + h b.
-pub(crate) fn add(a: &[f64; 3], b: &[f64; 3], h: f64) -> [f64; 3] {
-    [a[0] + h * b[0], a[1] + h * b[1], a[2] + h * b[2]]
-}
-
 /// Taylor linearisation of the drag about a trajectory (spec/descendo.md §3), in velocity and
 /// altitude. The mass dependence (J_z = −d*) is deliberately frozen at the iterate's mass: with it,
 /// burning propellant without thrust (σ > |w|) lowers the mass and so raises the modelled drag
@@ -454,11 +157,11 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
     for k in 0..n {
         // about the air-relative velocity v_a* = v* − w (the wind is a constant of the model)
         let (r, v) = (tr.r[k], tr.v[k]);
-        let va = air_relative(s, &v);
+        let va = s.model.air_relative(&v);
         let speed = norm(&va).max(1e-3);
-        let c = drag_constant(s, s.pad_alt + r[2], speed, tr.mass[k]);
+        let c = s.model.drag_constant(s.model.pad_alt + r[2], speed, tr.mass[k]);
         let dstar = [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]];
-        let big_h = onboard::scale_height(s.pad_alt + r[2].max(0.0));
+        let big_h = onboard::scale_height(s.model.pad_alt + r[2].max(0.0));
         for i in 0..3 {
             for j in 0..3 {
                 d.jv[k][i][j] = -c * (if i == j { speed } else { 0.0 } + va[i] * va[j] / speed);
@@ -479,10 +182,10 @@ pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
 pub fn steering_bounds(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec<([f64; 3], f64)> {
     (0..tr.t.len())
         .map(|k| {
-            let v = air_relative(s, &v_ref[k]);
+            let v = s.model.air_relative(&v_ref[k]);
             let speed = norm(&v);
-            let h = s.pad_alt + tr.r[k][2].max(0.0);
-            let q = dynamic_pressure(s, &tr.r[k], &v_ref[k]);
+            let h = s.model.pad_alt + tr.r[k][2].max(0.0);
+            let q = s.model.dynamic_pressure(&tr.r[k], &v_ref[k]);
             if speed < 5.0 || q <= s.incidence_min_q {
                 return ([0.0, 0.0, 1.0], 0.0);
             }
@@ -499,8 +202,8 @@ fn kappa_from_plan(s: &Settings, plan: &Plan, times: &[f64]) -> Vec<f64> {
         .iter()
         .map(|&t| {
             let (r, v, m) = plan.state_at(t);
-            let speed = norm(&air_relative(s, &v));
-            drag_constant(s, s.pad_alt + r[2].max(0.0), speed, m) * speed
+            let speed = norm(&s.model.air_relative(&v));
+            s.model.drag_constant(s.model.pad_alt + r[2].max(0.0), speed, m) * speed
         })
         .collect()
 }
@@ -532,7 +235,7 @@ pub fn seed_problem(s: &Settings, nav: &Nav) -> Problem {
         tf: s.t_f,
         nodes: s.nodes,
         vehicle: Vehicle { tilt_max: s.tilt_max.max(SEED_TILT_MAX), ..veh },
-        drag: frozen_drag(s, &ballistic(s, nav, &times).0),
+        drag: s.model.frozen_drag(&s.model.ballistic(nav, &times).0),
         z_expansion: max_thrust_mass_profile(&veh, s.nodes, dt),
         v_td: s.v_td,
         incidence: None,
@@ -599,7 +302,7 @@ pub fn flight_path_cone_angle(s: &Settings, nav: &Nav) -> f64 {
 pub fn lift_linearisation(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> Vec<([f64; 3], [f64; 3])> {
     (0..tr.t.len())
         .map(|k| {
-            let speed = norm(&air_relative(s, &v_ref[k])).max(5.0);
+            let speed = norm(&s.model.air_relative(&v_ref[k])).max(5.0);
             (tr.lift[k].map(|x| x / speed), v_ref[k])
         })
         .collect()
@@ -622,23 +325,15 @@ pub fn discretisation_defects(s: &Settings, tr: &Trajectory) -> Vec<Defect> {
             let dt = tr.t[k + 1] - tr.t[k];
             let accel = |f: f64, r: &[f64; 3], v: &[f64; 3]| {
                 let (w, l) = (lerp3(&tr.w[k], &tr.w[k + 1], f), lerp3(&tr.lift[k], &tr.lift[k + 1], f));
-                let d = drag_acceleration(s, r, v, tr.mass[k] + f * (tr.mass[k + 1] - tr.mass[k]));
+                let d = s.model.drag_acceleration(r, v, tr.mass[k] + f * (tr.mass[k + 1] - tr.mass[k]));
                 [w[0] + l[0] + d[0], w[1] + l[1] + d[1], w[2] + l[2] + d[2] - G0]
             };
-            let (mut r, mut v) = (tr.r[k], tr.v[k]);
+            let mut x = PointMass { r: tr.r[k], v: tr.v[k], m: tr.mass[k] };
             let h = dt / DEFECT_SUBSTEPS as f64;
             for j in 0..DEFECT_SUBSTEPS {
-                let f = |x: f64| (j as f64 + x) / DEFECT_SUBSTEPS as f64;
-                let a1 = accel(f(0.0), &r, &v);
-                let (r2, v2) = (add(&r, &v, 0.5 * h), add(&v, &a1, 0.5 * h));
-                let a2 = accel(f(0.5), &r2, &v2);
-                let (r3, v3) = (add(&r, &v2, 0.5 * h), add(&v, &a2, 0.5 * h));
-                let a3 = accel(f(0.5), &r3, &v3);
-                let (r4, v4) = (add(&r, &v3, h), add(&v, &a3, h));
-                let a4 = accel(f(1.0), &r4, &v4);
-                r = std::array::from_fn(|i| r[i] + h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]));
-                v = std::array::from_fn(|i| v[i] + h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]));
+                x = rk4_step(&x, h, |theta, x| (accel((j as f64 + theta) / DEFECT_SUBSTEPS as f64, &x.r, &x.v), 0.0));
             }
+            let (r, v) = (x.r, x.v);
             let (a0, a1) = (accel(0.0, &tr.r[k], &tr.v[k]), accel(1.0, &tr.r[k + 1], &tr.v[k + 1]));
             Defect {
                 r: std::array::from_fn(|i| r[i] - (tr.r[k][i] + 0.5 * dt * (tr.v[k][i] + tr.v[k + 1][i]) - dt * dt / 12.0 * (a1[i] - a0[i]))),
@@ -936,7 +631,7 @@ impl Descendo {
                 times.iter().map(|&t| (p.state_at(t).2 / nav.mass).ln().min(0.0)).collect(),
                 Some(p.w_at(nav.t)),
             ),
-            None => (ballistic(s, nav, &times).0, max_thrust_mass_profile(&veh, nodes, dt), None),
+            None => (s.model.ballistic(nav, &times).0, max_thrust_mass_profile(&veh, nodes, dt), None),
         };
         // Above h_P, SOCP 1 only seeds the successive convexification, and its frozen drag (from a
         // drag-only ballistic prediction, or from the last plan, which the real flight has left)
@@ -952,7 +647,7 @@ impl Descendo {
             tf,
             nodes,
             vehicle: if seeding { seed_vehicle } else { veh },
-            drag: frozen_drag(s, &kappa),
+            drag: s.model.frozen_drag(&kappa),
             z_expansion: z_e,
             v_td: s.v_td,
             // The incidence limit needs the reference velocity of the landing trajectory itself;
@@ -1052,7 +747,7 @@ impl Descendo {
         // point: a plan that lands nearer (in its replay) is taken, and the later steps, from a
         // state nearer the pad, may reach it (seen: a first plan needing 19 m/s of virtual control
         // rejected, every later one too, and a soft landing 3.7 km off).
-        let coast_miss = if held.is_none() { ballistic_miss(s, nav) } else { f64::INFINITY };
+        let coast_miss = if held.is_none() { s.model.ballistic_miss(nav) } else { f64::INFINITY };
         let better_than_held = match held {
             Some((m0, v0)) => miss + 10.0 * verr < m0 + 10.0 * v0,
             None => miss + 10.0 * verr < coast_miss,
@@ -1088,26 +783,6 @@ impl Descendo {
     }
 }
 
-/// Fly the guidance's onboard point mass (onboard drag, constant gravity) under a plan's thrust
-/// commands and planned steering for `duration` seconds: steps of 0.1 s, commands held over each
-/// step at its middle, second-order position update. The model of the closed-loop unit tests
-/// and of `cargo bench`.
-pub fn fly_onboard(s: &Settings, plan: &Plan, nav: &mut Nav, duration: f64) {
-    let h = 0.1;
-    for _ in 0..(duration / h).round() as usize {
-        let (thrust, dir) = plan.thrust_command(nav.t + 0.5 * h, nav.mass, s.thrust_min, s.thrust_max);
-        let d = drag_acceleration(s, &nav.r, &nav.v, nav.mass);
-        let l = plan.lift_at(nav.t + 0.5 * h); // steering realised as planned
-        let a: [f64; 3] = std::array::from_fn(|i| thrust / nav.mass * dir[i] + d[i] + l[i] - if i == 2 { G0 } else { 0.0 });
-        for i in 0..3 {
-            nav.r[i] += h * nav.v[i] + 0.5 * h * h * a[i];
-            nav.v[i] += h * a[i];
-        }
-        nav.mass -= thrust / (s.isp * G0) * h;
-        nav.t += h;
-    }
-}
-
 /// A held plan at new node times, starting from the navigated state (a seed for SOCP 2).
 fn resample(plan: &Plan, nav: &Nav, times: &[f64]) -> Trajectory {
     let mut tr = Trajectory { t: vec![], r: vec![], v: vec![], mass: vec![], w: vec![], sigma: vec![], lift: vec![], virtual_control: 0.0 };
@@ -1126,77 +801,10 @@ fn resample(plan: &Plan, nav: &Nav, times: &[f64]) -> Trajectory {
     tr
 }
 
-/// The replay of a held plan from the current navigated state.
-pub fn replay_plan(s: &Settings, nav: &Nav, plan: &Plan) -> (f64, f64) {
-    let n = plan.t.len();
-    let k0 = plan.t.partition_point(|t| *t <= nav.t).saturating_sub(1).min(n - 2);
-    let mut tr = Trajectory { t: vec![nav.t], r: vec![nav.r], v: vec![nav.v], mass: vec![plan.state_at(nav.t).2], w: vec![plan.w_at(nav.t)], sigma: vec![0.0], lift: vec![plan.lift_at(nav.t)], virtual_control: 0.0 };
-    for k in k0 + 1..n {
-        tr.t.push(plan.t[k]);
-        tr.r.push(plan.r[k]);
-        tr.v.push(plan.v[k]);
-        tr.mass.push(plan.mass[k]);
-        tr.w.push(plan.w[k]);
-        tr.sigma.push(plan.sigma[k]);
-        tr.lift.push(plan.lift[k]);
-    }
-    if tr.t.len() < 2 {
-        return (f64::INFINITY, f64::INFINITY);
-    }
-    replay(s, nav, &tr)
-}
-
-/// The part of a planned steering acceleration `l` across the air-relative flow of the velocity
-/// `v`: what an aerodynamic force, normal to the flow, can give of it.
-pub fn across_flow(s: &Settings, l: &[f64; 3], v: &[f64; 3]) -> [f64; 3] {
-    let va = air_relative(s, v);
-    let speed = norm(&va);
-    if speed < 1e-6 {
-        return *l;
-    }
-    let along = (l[0] * va[0] + l[1] * va[1] + l[2] * va[2]) / (speed * speed);
-    [l[0] - along * va[0], l[1] - along * va[1], l[2] - along * va[2]]
-}
-
-/// Open-loop replay (spec/descendo.md §14.4): RK4 of the nonlinear onboard point mass under the
-/// planned thrust T(t) = m_plan(t) w_plan(t); returns (|r(t_f)|, |v(t_f) − (0, 0, −v_td)|).
-pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
-    let plan = Plan::from_trajectory(tr);
-    let (mut r, mut v, mut m) = (nav.r, nav.v, nav.mass);
-    let alpha = 1.0 / (s.isp * G0);
-    let f = |t: f64, r: &[f64; 3], v: &[f64; 3], m: f64| {
-        let w = plan.w_at(t);
-        let l = plan.lift_at(t);
-        let l = across_flow(s, &l, v);
-        let thrust = plan.state_at(t).2 * norm(&w);
-        let d = drag_acceleration(s, r, v, m);
-        let tm = plan.state_at(t).2 / m;
-        ([w[0] * tm + l[0] + d[0], w[1] * tm + l[1] + d[1], w[2] * tm + l[2] + d[2] - G0], -alpha * thrust)
-    };
-    let steps = (tr.t.len() - 1) * 8;
-    let h = (tr.t[tr.t.len() - 1] - tr.t[0]) / steps as f64;
-    let mut t = tr.t[0];
-    for _ in 0..steps {
-        let (a1, m1) = f(t, &r, &v, m);
-        let (r2, v2, mm2) = (add(&r, &v, 0.5 * h), add(&v, &a1, 0.5 * h), m + 0.5 * h * m1);
-        let (a2, m2) = f(t + 0.5 * h, &r2, &v2, mm2);
-        let (r3, v3, mm3) = (add(&r, &v2, 0.5 * h), add(&v, &a2, 0.5 * h), m + 0.5 * h * m2);
-        let (a3, m3) = f(t + 0.5 * h, &r3, &v3, mm3);
-        let (r4, v4, mm4) = (add(&r, &v3, h), add(&v, &a3, h), m + h * m3);
-        let (a4, m4) = f(t + h, &r4, &v4, mm4);
-        for i in 0..3 {
-            r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-            v[i] += h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
-        }
-        m += h / 6.0 * (m1 + 2.0 * m2 + 2.0 * m3 + m4);
-        t += h;
-    }
-    (norm(&r), norm(&[v[0], v[1], v[2] + s.v_td]))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::descendo::model::OnboardModel;
 
     pub fn rtls_at_h_s() -> Nav {
         RTLS_AT_H_S
@@ -1222,7 +830,7 @@ mod tests {
             for j in 0..sub {
                 let h = dt / sub as f64;
                 let (w, l) = ctl(t + (j as f64 + 0.5) * h);
-                let d = drag_acceleration(s, &r, &v, 5000.0);
+                let d = s.model.drag_acceleration(&r, &v, 5000.0);
                 let a: [f64; 3] = std::array::from_fn(|i| w[i] + l[i] + d[i] - if i == 2 { G0 } else { 0.0 });
                 for i in 0..3 {
                     r[i] += h * v[i] + 0.5 * h * h * a[i];
@@ -1259,7 +867,7 @@ mod tests {
 
     #[test]
     fn discretisation_defects_are_the_rules_error_against_the_nonlinear_dynamics() {
-        let no_drag = Settings { drag_scale: 0.0, ..Settings::default() };
+        let no_drag = Settings { model: OnboardModel { drag_scale: 0.0, ..OnboardModel::default() }, ..Settings::default() };
         let tr = integrated(&no_drag, 2.25, 12);
         let max = |d: &[Defect]| d.iter().map(|d| norm(&d.v).max(norm(&d.r))).fold(0.0, f64::max);
         assert!(max(&discretisation_defects(&no_drag, &tr)) < 1e-6, "{:?}", discretisation_defects(&no_drag, &tr));
@@ -1278,13 +886,13 @@ mod tests {
     /// flow (here with a 10 m/s wind along x).
     #[test]
     fn across_flow_keeps_only_the_steering_normal_to_the_air_relative_velocity() {
-        let s = Settings { wind: [10.0, 0.0, 0.0], ..Settings::default() };
+        let s = Settings { model: OnboardModel { wind: [10.0, 0.0, 0.0], ..OnboardModel::default() }, ..Settings::default() };
         let v = [10.0, 0.0, -100.0]; // air-relative: straight down
-        let l = across_flow(&s, &[3.0, -2.0, 1.5], &v);
+        let l = s.model.across_flow(&[3.0, -2.0, 1.5], &v);
         assert!((l[0] - 3.0).abs() < 1e-12 && (l[1] + 2.0).abs() < 1e-12 && l[2].abs() < 1e-12, "{l:?}");
         let v = [-60.0, 0.0, -80.0];
-        let va = air_relative(&s, &v);
-        let l = across_flow(&s, &[1.0, 2.0, 3.0], &v);
+        let va = s.model.air_relative(&v);
+        let l = s.model.across_flow(&[1.0, 2.0, 3.0], &v);
         assert!((l[0] * va[0] + l[1] * va[1] + l[2] * va[2]).abs() < 1e-9 && (l[1] - 2.0).abs() < 1e-12, "{l:?}");
     }
 
@@ -1309,13 +917,13 @@ mod tests {
     #[test]
     fn the_ballistic_miss_in_vacuum_is_the_parabola_s() {
         // no drag (scale 0): the fall from z0 at v_z meets the ground after (v_z + √(v_z² + 2 g z0))/g
-        let s = Settings { drag_scale: 0.0, ..Settings::default() };
+        let s = Settings { model: OnboardModel { drag_scale: 0.0, ..OnboardModel::default() }, ..Settings::default() };
         let nav = Nav { t: 0.0, r: [1000.0, -200.0, 5000.0], v: [-30.0, 4.0, -100.0], mass: 4000.0 };
         let t = (-100.0 + (100.0f64 * 100.0 + 2.0 * G0 * 5000.0).sqrt()) / G0;
         let want = (1000.0 - 30.0 * t).hypot(-200.0 + 4.0 * t);
         // (RK4 is exact for the parabola; the impact is interpolated linearly within its 0.5 s
         // step, ≈ g h²/8 = 0.3 m of height there, a few centimetres along the ground)
-        assert!((ballistic_miss(&s, &nav) - want).abs() < 0.1, "{} against {want}", ballistic_miss(&s, &nav));
+        assert!((s.model.ballistic_miss(&nav) - want).abs() < 0.1, "{} against {want}", s.model.ballistic_miss(&nav));
     }
 
     /// In vacuum, without idle thrust, the earliest touchdown is the free fall to the height
@@ -1324,7 +932,7 @@ mod tests {
     /// 0.25 s step). More drag, later.
     #[test]
     fn the_earliest_touchdown_in_vacuum_is_the_last_moment_full_thrust_stop() {
-        let s = Settings { drag_scale: 0.0, thrust_min: 0.0, ..Settings::default() };
+        let s = Settings { model: OnboardModel { drag_scale: 0.0, ..OnboardModel::default() }, thrust_min: 0.0, ..Settings::default() };
         let nav = Nav { t: 10.0, r: [300.0, 0.0, 5000.0], v: [-20.0, 0.0, -100.0], mass: 4000.0 };
         let a = s.thrust_max / nav.mass - G0;
         let z = (100.0f64 * 100.0 + 2.0 * G0 * 5000.0) / (2.0 * (a + G0));
@@ -1332,7 +940,7 @@ mod tests {
         let want = 10.0 + (v - 100.0) / G0 + v / a;
         let got = earliest_touchdown(&s, &nav);
         assert!((got - want).abs() < 0.3, "{got} against {want}");
-        let times: Vec<f64> = [0.8, 1.0, 1.3].iter().map(|&k| earliest_touchdown(&Settings { drag_scale: k, ..Settings::default() }, &RTLS_AT_H_S)).collect();
+        let times: Vec<f64> = [0.8, 1.0, 1.3].iter().map(|&k| earliest_touchdown(&Settings { model: OnboardModel { drag_scale: k, ..OnboardModel::default() }, ..Settings::default() }, &RTLS_AT_H_S)).collect();
         assert!(times[0] < times[1] && times[1] < times[2], "{times:?}");
     }
 
@@ -1443,9 +1051,10 @@ mod tests {
 #[cfg(test)]
 mod closed_loop_tests {
     use super::*;
+    use crate::descendo::model::fly_onboard;
 
     /// Fly the onboard point mass from h_s under DESCENDO at 1 Hz (commands and planned
-    /// steering held 0.1 s, second-order integration): on its own model the guidance never fails
+    /// steering held 0.1 s, RK4): on its own model the guidance never fails
     /// to solve, and the plan it holds at every step still lands from the flown state.
     #[test]
     fn repeated_guidance_steps_keep_a_landing_plan() {

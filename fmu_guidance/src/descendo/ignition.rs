@@ -3,7 +3,8 @@
 //! burn windows the lossless stage may fly, and which of its burns the engine is in. DRL's
 //! re-entry burn, cut-off and landing burn (DESIGN.md §5) are two windows; RTLS flies one.
 
-use super::socp::{BurnSchedule, Trajectory, norm};
+use super::socp::{BurnSchedule, Trajectory};
+use crate::vec3::norm;
 
 /// At or above this planned minimum thrust [N] the engine cannot idle through the coast (DESIGN.md
 /// §6: the default 3 kN acts as a coast; a realistic ≥ 60 kN does not), and DESCENDO plans coast

@@ -2,7 +2,8 @@
 //! acceleration w (RP frame), planned mass and state, interpolated linearly (consistent with the
 //! first-order-hold controls of the SOCPs). Commands are T = m_nav · |w(t)| and the direction of w.
 
-use super::socp::{Trajectory, norm};
+use super::socp::Trajectory;
+use crate::vec3::{lerp3, norm};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Plan {
@@ -15,10 +16,6 @@ pub struct Plan {
     pub sigma: Vec<f64>,
     /// ℓ[k], the planned lateral aerodynamic acceleration (RP frame) [m/s²].
     pub lift: Vec<[f64; 3]>,
-}
-
-pub(crate) fn lerp3(a: &[f64; 3], b: &[f64; 3], f: f64) -> [f64; 3] {
-    [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2])]
 }
 
 impl Plan {

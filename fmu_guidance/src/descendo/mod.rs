@@ -4,5 +4,7 @@ pub mod command;
 pub mod guidance;
 pub mod ignition;
 pub mod lut;
+pub mod model;
 pub mod modes;
+pub mod settings;
 pub mod socp;

@@ -7,6 +7,7 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use crate::vec3::norm;
 
 /// Scaling units [spec/descendo.md §2].
 pub const L: f64 = 1000.0;
@@ -726,10 +727,6 @@ impl Trajectory {
     pub fn propellant(&self) -> f64 {
         self.mass[0] - self.mass[self.mass.len() - 1]
     }
-}
-
-pub fn norm(v: &[f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
 impl ConeProgram {

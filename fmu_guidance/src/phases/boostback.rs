@@ -12,8 +12,7 @@
 //! tens of kilometres, where the flat-Earth constant-gravity model of DESCENDO would be
 //! kilometres off (Coriolis alone ≈ 0.1 m/s², gravity 3 % weaker at 100 km).
 
-use crate::descendo::guidance::add;
-use crate::descendo::socp::norm;
+use crate::vec3::{PointMass, cross, norm, rk4_step};
 use crate::onboard;
 
 /// Earth model of the prediction. Assumed: a sphere of the WGS84 equatorial radius [m], the
@@ -85,17 +84,8 @@ pub fn predict_impact(r: [f64; 3], v: [f64; 3], mass: f64, omega: [f64; 3], pad_
     while t < PREDICTION_MAX_S {
         let z0 = height(&r);
         let r0 = r;
-        let k1 = acc(&r, &v);
-        let (r2, v2) = (add(&r, &v, 0.5 * h), add(&v, &k1, 0.5 * h));
-        let k2 = acc(&r2, &v2);
-        let (r3, v3) = (add(&r, &v2, 0.5 * h), add(&v, &k2, 0.5 * h));
-        let k3 = acc(&r3, &v3);
-        let (r4, v4) = (add(&r, &v3, h), add(&v, &k3, h));
-        let k4 = acc(&r4, &v4);
-        for i in 0..3 {
-            r[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-            v[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        let x = rk4_step(&PointMass { r, v, m: mass }, h, |_, x| (acc(&x.r, &x.v), 0.0));
+        (r, v) = (x.r, x.v);
         t += h;
         let z1 = height(&r);
         if z1 <= 0.0 && z0 > 0.0 {
@@ -130,9 +120,6 @@ pub fn yaw_along(d_lp: &[f64; 3], pitch: f64) -> f64 {
     if pitch.cos() < 0.0 { (-d_lp[1]).atan2(-d_lp[0]) } else { d_lp[1].atan2(d_lp[0]) }
 }
 
-fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
 
 #[cfg(test)]
 mod tests {

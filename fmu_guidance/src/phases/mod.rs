@@ -6,6 +6,7 @@
 pub mod ascent;
 pub mod boostback;
 
+use crate::command::{Command, retrograde_pitch};
 use std::f64::consts::PI;
 
 /// DESIGN.md §4 phase numbers.
@@ -89,16 +90,6 @@ impl Profile {
     }
 }
 
-/// An attitude-and-thrust command, angles relative to the LP frame (eq. 3).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Command {
-    pub thrust: f64,
-    pub roll: f64,
-    pub pitch: f64,
-    pub yaw: f64,
-    pub separation: bool,
-}
-
 /// The sequencer's memory.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sequencer {
@@ -115,18 +106,6 @@ pub struct Sequencer {
     pub correction: Option<f64>,
 }
 
-/// The retrograde pitch θ_retro = atan2(−v_z, −v_x) of the LP-frame velocity (α_eff = 180°),
-/// unwrapped towards `near` (so a flip passing through 180° stays continuous).
-pub fn retrograde_pitch(v_lp: [f64; 3], near: f64) -> f64 {
-    let mut r = (-v_lp[2]).atan2(-v_lp[0].hypot(v_lp[1]) * v_lp[0].signum());
-    while r - near > PI {
-        r -= 2.0 * PI;
-    }
-    while near - r > PI {
-        r += 2.0 * PI;
-    }
-    r
-}
 
 impl Sequencer {
     pub fn new(phase: Phase, t: f64) -> Sequencer {

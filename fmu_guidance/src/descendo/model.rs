@@ -1,0 +1,262 @@
+//! The onboard model DESCENDO plans with and its commands fly (spec/descendo.md §3, §14.4): the
+//! navigated state, the point mass in the flat recovery-pad (RP) frame under constant gravity,
+//! the tabulated atmosphere and drag of `crate::onboard` scaled by the in-flight estimates, the
+//! assumed wind; and every propagation of that point mass (ballistic prediction, the acceptance
+//! replay), each one RK4 of `crate::vec3::rk4_step`.
+
+use super::ignition::IGNITION_LOGIC_THRUST_MIN;
+use super::lut::Plan;
+use super::settings::Settings;
+use super::socp::{AffineDrag, Trajectory};
+use crate::onboard::{self, G0};
+use crate::scenario as sc;
+use crate::vec3::{PointMass, norm, rk4_step};
+
+/// Navigated state in the recovery-pad frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Nav {
+    pub t: f64,
+    pub r: [f64; 3],
+    pub v: [f64; 3],
+    pub mass: f64,
+}
+
+/// The onboard model as one value: what the plans and the commands assume of the air and the
+/// aerodynamics, beyond `crate::onboard`'s tables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnboardModel {
+    /// Altitude of the recovery pad [m] (density is evaluated at pad_alt + r_z).
+    pub pad_alt: f64,
+    /// The wind the onboard drag model assumes, RP frame [m/s] (the velocity of the air): the
+    /// drag acts on the air-relative velocity v − w. Zero unless estimated (crate::air_data).
+    pub wind: [f64; 3],
+    /// Factor on the onboard drag model: 1 unless estimated from the sensed specific force
+    /// (crate::drag_estimate).
+    pub drag_scale: f64,
+    /// Factor on the onboard lateral aerodynamic force of the tilted stage (`lateral_force`): 1
+    /// unless estimated from the sensed specific force (crate::drag_estimate).
+    pub lift_scale: f64,
+}
+
+impl Default for OnboardModel {
+    fn default() -> Self {
+        // RTLS: the recovery pad is the launch pad
+        OnboardModel { pad_alt: sc::LP_ALT_M, wind: [0.0; 3], drag_scale: 1.0, lift_scale: 1.0 }
+    }
+}
+
+impl OnboardModel {
+    /// The onboard drag constant c = ½ρ S C_D / m (crate::onboard) times the estimated drag
+    /// scale, at the height `h` [m] for the air-relative speed [m/s].
+    pub fn drag_constant(&self, h: f64, speed: f64, mass: f64) -> f64 {
+        self.drag_scale * onboard::drag_constant(h, speed, mass)
+    }
+
+    /// The onboard aerodynamic force across the flow of the base-first stage tilted by `phi`
+    /// [rad] from retrograde, against the tilt [N]: Q S `onboard::lateral_force_coefficient`
+    /// times the estimated lateral-force scale, at the height `h` [m] for the air-relative speed
+    /// [m/s].
+    pub fn lateral_force(&self, h: f64, air_speed: f64, phi: f64) -> f64 {
+        self.lift_scale * nominal_lateral_force(h, air_speed, phi)
+    }
+
+    /// The air-relative velocity v − w of an Earth-relative velocity in the assumed wind.
+    pub fn air_relative(&self, v: &[f64; 3]) -> [f64; 3] {
+        [v[0] - self.wind[0], v[1] - self.wind[1], v[2] - self.wind[2]]
+    }
+
+    /// The drag deceleration of the onboard point mass: d = −½ρ S C_D |v_a| v_a / m in the flat
+    /// RP frame, with the air-relative velocity v_a = v − w.
+    pub fn drag_acceleration(&self, r: &[f64; 3], v: &[f64; 3], mass: f64) -> [f64; 3] {
+        let va = self.air_relative(v);
+        let speed = norm(&va);
+        let c = self.drag_constant(self.pad_alt + r[2], speed, mass);
+        [-c * speed * va[0], -c * speed * va[1], -c * speed * va[2]]
+    }
+
+    /// Frozen drag d[k] = −κ[k] (v[k] − w) as an affine form (SOCP 1).
+    pub fn frozen_drag(&self, kappa: &[f64]) -> AffineDrag {
+        let mut d = AffineDrag::frozen(kappa);
+        for (k, kp) in kappa.iter().enumerate() {
+            for i in 0..3 {
+                d.c0[k][i] = kp * self.wind[i];
+            }
+        }
+        d
+    }
+
+    /// The onboard dynamic pressure ½ρ|v − w|² [Pa] at the RP-frame position `r` (density at
+    /// the pad's altitude plus r_z) for the Earth-relative velocity `v` in the assumed wind.
+    pub fn dynamic_pressure(&self, r: &[f64; 3], v: &[f64; 3]) -> f64 {
+        let n = norm(&self.air_relative(v));
+        0.5 * onboard::density(self.pad_alt + r[2].max(0.0)) * n * n
+    }
+
+    /// The part of a planned steering acceleration `l` across the air-relative flow of the
+    /// velocity `v`: what an aerodynamic force, normal to the flow, can give of it.
+    pub fn across_flow(&self, l: &[f64; 3], v: &[f64; 3]) -> [f64; 3] {
+        let va = self.air_relative(v);
+        let speed = norm(&va);
+        if speed < 1e-6 {
+            return *l;
+        }
+        let along = (l[0] * va[0] + l[1] * va[1] + l[2] * va[2]) / (speed * speed);
+        [l[0] - along * va[0], l[1] - along * va[1], l[2] - along * va[2]]
+    }
+
+    /// One RK4 step of length h of the drag-only ballistic point mass (flat gravity).
+    fn ballistic_step(&self, r: &mut [f64; 3], v: &mut [f64; 3], mass: f64, h: f64) {
+        let x = rk4_step(&PointMass { r: *r, v: *v, m: mass }, h, |_, x| {
+            let d = self.drag_acceleration(&x.r, &x.v, mass);
+            ([d[0], d[1], d[2] - G0], 0.0)
+        });
+        (*r, *v) = (x.r, x.v);
+    }
+
+    /// Drag-only ballistic prediction at the node times: κ = c|v| (held after the predicted
+    /// impact) and the predicted velocities.
+    pub fn ballistic(&self, nav: &Nav, times: &[f64]) -> (Vec<f64>, Vec<[f64; 3]>) {
+        let (mut r, mut v) = (nav.r, nav.v);
+        let mut t = nav.t;
+        let mut kappa = Vec::with_capacity(times.len());
+        let mut vel = Vec::with_capacity(times.len());
+        let mut last = 0.0;
+        for &tk in times {
+            while t < tk - 1e-9 {
+                let h = (tk - t).min(0.5);
+                self.ballistic_step(&mut r, &mut v, nav.mass, h);
+                t += h;
+            }
+            if r[2] > 0.0 {
+                let speed = norm(&self.air_relative(&v));
+                last = self.drag_constant(self.pad_alt + r[2], speed, nav.mass) * speed;
+            }
+            kappa.push(last);
+            vel.push(v);
+        }
+        (kappa, vel)
+    }
+
+    /// Horizontal distance from the pad of the drag-only ballistic impact (r_z = 0) from `nav`
+    /// [m]: where the stage lands without a plan (it coasts until the terminal law brakes it,
+    /// `command::must_brake`, and that law can move it only a little). Infinite when it does not
+    /// come down within 600 s.
+    pub fn ballistic_miss(&self, nav: &Nav) -> f64 {
+        let (mut r, mut v) = (nav.r, nav.v);
+        let h = 0.5;
+        for _ in 0..1200 {
+            let (r0, z0) = (r, r[2]);
+            if z0 <= 0.0 {
+                return r[0].hypot(r[1]);
+            }
+            self.ballistic_step(&mut r, &mut v, nav.mass, h);
+            if r[2] <= 0.0 {
+                let f = z0 / (z0 - r[2]);
+                return (r0[0] + f * (r[0] - r0[0])).hypot(r0[1] + f * (r[1] - r0[1]));
+            }
+        }
+        f64::INFINITY
+    }
+}
+
+/// `OnboardModel::lateral_force` of the nominal model (scale 1).
+pub fn nominal_lateral_force(h: f64, air_speed: f64, phi: f64) -> f64 {
+    let q = 0.5 * onboard::density(h) * air_speed * air_speed;
+    q * onboard::S_REF * onboard::lateral_force_coefficient(phi, air_speed / onboard::speed_of_sound(h))
+}
+
+/// The earliest touchdown the onboard model allows from `nav` [s, absolute]: the stage coasts
+/// (at the minimum thrust, retrograde, for an engine that idles; engine off with the ignition
+/// logic) on the drag model with its estimated scale and wind — the thrust points up, nothing
+/// brings it down faster than its fall — until a braking at the plan's full thrust begun at the
+/// last moment stops it at the pad: v_z² / (2 a) = h with a = T_max/m − g plus the drag's
+/// vertical deceleration at that moment, then t + |v_z|/a. The drag falls off as the braking
+/// slows the stage, so a is a little high and the time a little early: a touchdown before it is
+/// out of the stage's reach. INFINITY when the stage does not come down within 20 minutes.
+/// (A bound, not a propagation to fly: semi-implicit Euler at 0.25 s, the drag's time constant
+/// v/g ≥ 10 s here being long.)
+pub fn earliest_touchdown(s: &Settings, nav: &Nav) -> f64 {
+    let m = &s.model;
+    let idle = if s.thrust_min < IGNITION_LOGIC_THRUST_MIN { s.thrust_min / nav.mass } else { 0.0 };
+    let (mut r, mut v, mut t) = (nav.r, nav.v, nav.t);
+    let h = 0.25;
+    for _ in 0..4800 {
+        let d = m.drag_acceleration(&r, &v, nav.mass);
+        let a_brake = s.thrust_max / nav.mass - G0 + d[2].max(0.0);
+        let sink = (-v[2]).max(0.0);
+        if a_brake > 0.0 && sink * sink / (2.0 * a_brake) >= r[2].max(0.0) {
+            return t + sink / a_brake;
+        }
+        let va = m.air_relative(&v);
+        let n = norm(&va).max(1e-9);
+        for i in 0..3 {
+            v[i] += h * (d[i] - idle * va[i] / n - if i == 2 { G0 } else { 0.0 });
+            r[i] += h * v[i];
+        }
+        t += h;
+    }
+    f64::INFINITY
+}
+
+/// Fly the guidance's onboard point mass under a plan's thrust commands and planned steering for
+/// `duration` seconds: steps of 0.1 s, the commands held over each step at its middle. The model
+/// of the closed-loop unit tests and of `cargo bench`.
+pub fn fly_onboard(s: &Settings, plan: &Plan, nav: &mut Nav, duration: f64) {
+    let h = 0.1;
+    for _ in 0..(duration / h).round() as usize {
+        let (thrust, dir) = plan.thrust_command(nav.t + 0.5 * h, nav.mass, s.thrust_min, s.thrust_max);
+        let l = plan.lift_at(nav.t + 0.5 * h); // steering realised as planned
+        let flow = -thrust / (s.isp * G0);
+        let x = rk4_step(&PointMass { r: nav.r, v: nav.v, m: nav.mass }, h, |_, x| {
+            let d = s.model.drag_acceleration(&x.r, &x.v, x.m);
+            (std::array::from_fn(|i| thrust / x.m * dir[i] + d[i] + l[i] - if i == 2 { G0 } else { 0.0 }), flow)
+        });
+        (nav.r, nav.v, nav.mass) = (x.r, x.v, x.m);
+        nav.t += h;
+    }
+}
+
+/// The replay of a held plan from the current navigated state.
+pub fn replay_plan(s: &Settings, nav: &Nav, plan: &Plan) -> (f64, f64) {
+    let n = plan.t.len();
+    let k0 = plan.t.partition_point(|t| *t <= nav.t).saturating_sub(1).min(n - 2);
+    let mut tr = Trajectory { t: vec![nav.t], r: vec![nav.r], v: vec![nav.v], mass: vec![plan.state_at(nav.t).2], w: vec![plan.w_at(nav.t)], sigma: vec![0.0], lift: vec![plan.lift_at(nav.t)], virtual_control: 0.0 };
+    for k in k0 + 1..n {
+        tr.t.push(plan.t[k]);
+        tr.r.push(plan.r[k]);
+        tr.v.push(plan.v[k]);
+        tr.mass.push(plan.mass[k]);
+        tr.w.push(plan.w[k]);
+        tr.sigma.push(plan.sigma[k]);
+        tr.lift.push(plan.lift[k]);
+    }
+    if tr.t.len() < 2 {
+        return (f64::INFINITY, f64::INFINITY);
+    }
+    replay(s, nav, &tr)
+}
+
+/// Open-loop replay (spec/descendo.md §14.4): RK4 of the nonlinear onboard point mass under the
+/// planned thrust T(t) = m_plan(t) w_plan(t) and the planned steering across the real flow,
+/// 8 steps per interval; returns (|r(t_f)|, |v(t_f) − (0, 0, −v_td)|).
+pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
+    let plan = Plan::from_trajectory(tr);
+    let alpha = 1.0 / (s.isp * G0);
+    let f = |t: f64, x: &PointMass| {
+        let w = plan.w_at(t);
+        let l = s.model.across_flow(&plan.lift_at(t), &x.v);
+        let thrust = plan.state_at(t).2 * norm(&w);
+        let d = s.model.drag_acceleration(&x.r, &x.v, x.m);
+        let tm = plan.state_at(t).2 / x.m;
+        ([w[0] * tm + l[0] + d[0], w[1] * tm + l[1] + d[1], w[2] * tm + l[2] + d[2] - G0], -alpha * thrust)
+    };
+    let steps = (tr.t.len() - 1) * 8;
+    let h = (tr.t[tr.t.len() - 1] - tr.t[0]) / steps as f64;
+    let mut x = PointMass { r: nav.r, v: nav.v, m: nav.mass };
+    let mut t = tr.t[0];
+    for _ in 0..steps {
+        x = rk4_step(&x, h, |theta, x| f(t + theta * h, x));
+        t += h;
+    }
+    (norm(&x.r), norm(&[x.v[0], x.v[1], x.v[2] + s.v_td]))
+}
