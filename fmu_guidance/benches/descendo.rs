@@ -3,7 +3,8 @@
 //! guidance step (SOCP 1 + NP × SOCP 2, acceptance included), median and max over the guidance
 //! steps of a recovery flown from h_s on the guidance's onboard point mass.
 
-use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S};
+use fmu_guidance::descendo::scvx::{seed_problem, socp2_about};
 use fmu_guidance::descendo::model::fly_onboard;
 use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::socp::{Trajectory, solve};

@@ -7,7 +7,8 @@
 //! vehicle, frozen drag, mass expansion, weights) for a model written independently of ours; SOCP 2 its
 //! linearised drag, trust-region reference, steering, incidence and cone data.
 
-use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::{DRL_AT_H_S, DRL_T_F_S, DRL_THRUST_MAX_N, RTLS_AT_H_S};
+use fmu_guidance::descendo::scvx::{seed_problem, socp2_about};
 use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::ignition::{MAX_RECOVERY_BURNS, burn_schedule};
 use fmu_guidance::descendo::socp::{Problem, Stage, Trajectory, Vehicle, solve};

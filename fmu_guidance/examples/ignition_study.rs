@@ -5,7 +5,7 @@
 //! model. The evidence for `descendo::ignition::burn_schedule` (spec §7's single ignition at the
 //! last window needs > 100 m/s of virtual control here; the two windows need none).
 
-use fmu_guidance::descendo::guidance::{seed_problem, socp2_about};
+use fmu_guidance::descendo::scvx::{seed_problem, socp2_about};
 use fmu_guidance::descendo::model::{Nav, OnboardModel, replay};
 use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::ignition::{burn_schedule, relaxed_burn_windows};

@@ -4,7 +4,8 @@
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::*;
-use fmu_guidance::descendo::guidance::{RTLS_AT_H_S, seed_problem, socp2_about};
+use fmu_guidance::descendo::guidance::RTLS_AT_H_S;
+use fmu_guidance::descendo::scvx::{seed_problem, socp2_about};
 use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::socp::{ConeProgram, Trajectory, solve};
 use std::time::Instant;

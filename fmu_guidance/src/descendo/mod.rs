@@ -3,8 +3,11 @@
 pub mod command;
 pub mod guidance;
 pub mod ignition;
+pub mod judge;
+pub mod ladder;
 pub mod lut;
 pub mod model;
 pub mod modes;
+pub mod scvx;
 pub mod settings;
 pub mod socp;

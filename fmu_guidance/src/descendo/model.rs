@@ -260,3 +260,53 @@ pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
     }
     (norm(&x.r), norm(&[x.v[0], x.v[1], x.v[2] + s.v_td]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::descendo::guidance::RTLS_AT_H_S;
+
+    /// What an aerodynamic force can give of a planned steering: its part across the air-relative
+    /// flow (here with a 10 m/s wind along x).
+    #[test]
+    fn across_flow_keeps_only_the_steering_normal_to_the_air_relative_velocity() {
+        let s = Settings { model: OnboardModel { wind: [10.0, 0.0, 0.0], ..OnboardModel::default() }, ..Settings::default() };
+        let v = [10.0, 0.0, -100.0]; // air-relative: straight down
+        let l = s.model.across_flow(&[3.0, -2.0, 1.5], &v);
+        assert!((l[0] - 3.0).abs() < 1e-12 && (l[1] + 2.0).abs() < 1e-12 && l[2].abs() < 1e-12, "{l:?}");
+        let v = [-60.0, 0.0, -80.0];
+        let va = s.model.air_relative(&v);
+        let l = s.model.across_flow(&[1.0, 2.0, 3.0], &v);
+        assert!((l[0] * va[0] + l[1] * va[1] + l[2] * va[2]).abs() < 1e-9 && (l[1] - 2.0).abs() < 1e-12, "{l:?}");
+    }
+
+    #[test]
+    fn the_ballistic_miss_in_vacuum_is_the_parabola_s() {
+        // no drag (scale 0): the fall from z0 at v_z meets the ground after (v_z + √(v_z² + 2 g z0))/g
+        let s = Settings { model: OnboardModel { drag_scale: 0.0, ..OnboardModel::default() }, ..Settings::default() };
+        let nav = Nav { t: 0.0, r: [1000.0, -200.0, 5000.0], v: [-30.0, 4.0, -100.0], mass: 4000.0 };
+        let t = (-100.0 + (100.0f64 * 100.0 + 2.0 * G0 * 5000.0).sqrt()) / G0;
+        let want = (1000.0 - 30.0 * t).hypot(-200.0 + 4.0 * t);
+        // (RK4 is exact for the parabola; the impact is interpolated linearly within its 0.5 s
+        // step, ≈ g h²/8 = 0.3 m of height there, a few centimetres along the ground)
+        assert!((s.model.ballistic_miss(&nav) - want).abs() < 0.1, "{} against {want}", s.model.ballistic_miss(&nav));
+    }
+
+    /// In vacuum, without idle thrust, the earliest touchdown is the free fall to the height
+    /// where full thrust stops the stage at the pad: z* = (v₀² + 2 g z₀) / (2 (a + g)) with
+    /// a = T_max/m − g, reached at (√(2 a z*) − |v₀|)/g, then √(2 a z*)/a of braking (within the
+    /// 0.25 s step). More drag, later.
+    #[test]
+    fn the_earliest_touchdown_in_vacuum_is_the_last_moment_full_thrust_stop() {
+        let s = Settings { model: OnboardModel { drag_scale: 0.0, ..OnboardModel::default() }, thrust_min: 0.0, ..Settings::default() };
+        let nav = Nav { t: 10.0, r: [300.0, 0.0, 5000.0], v: [-20.0, 0.0, -100.0], mass: 4000.0 };
+        let a = s.thrust_max / nav.mass - G0;
+        let z = (100.0f64 * 100.0 + 2.0 * G0 * 5000.0) / (2.0 * (a + G0));
+        let v = (2.0 * a * z).sqrt();
+        let want = 10.0 + (v - 100.0) / G0 + v / a;
+        let got = earliest_touchdown(&s, &nav);
+        assert!((got - want).abs() < 0.3, "{got} against {want}");
+        let times: Vec<f64> = [0.8, 1.0, 1.3].iter().map(|&k| earliest_touchdown(&Settings { model: OnboardModel { drag_scale: k, ..OnboardModel::default() }, ..Settings::default() }, &RTLS_AT_H_S)).collect();
+        assert!(times[0] < times[1] && times[1] < times[2], "{times:?}");
+    }
+}
