@@ -1,7 +1,8 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
-use crate::air_data::{self, AirData, WindEstimate, wind_sample};
+use crate::air_data::{self, AirData, WindEstimate};
+use crate::estimation::{self, Estimates};
 use crate::attitude_loop::AttitudeLoop;
 use crate::descendo::command::recovery_command_in_mode;
 use crate::descendo::modes::{Mode, ModeLatch};
@@ -10,12 +11,11 @@ use crate::descendo::ladder::SOCP1_FIRST_STEPS;
 use crate::descendo::scvx::Report;
 use crate::descendo::model::{Nav, OnboardModel};
 use crate::descendo::settings::Settings;
-use crate::vec3::norm;
-use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN, drag_scale_sample, lateral_scale_sample, model_drag};
+use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
 use crate::onboard;
-use crate::phases::boostback::{CORRECTION_BURN_DEADBAND_M, Impact, boostback_thrust, earth_rate_in, predict_impact, yaw_along};
+use crate::phases::boostback::{Impact, Steering, correction_burn, correction_burn_due, earth_rate_in, predict_impact, steer, steered};
 use crate::command::Command;
 use crate::phases::{Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
@@ -262,15 +262,6 @@ fn declare_air_data(d: &mut Declarations) -> Result<AirDataInputs, DeclError> {
     })
 }
 
-/// What the closed-loop boostback did at a communication point.
-enum Boostback {
-    /// Not a closed-loop boostback: the sequencer's command stands.
-    NotSteered,
-    Steered(Command),
-    /// Cut off at this point: the second flip begins.
-    CutOff,
-}
-
 /// The RlvGuidance FMU model: the FMI adapter's view of the sequencer and DESCENDO.
 pub struct RlvGuidance {
     vars: Vars,
@@ -290,15 +281,8 @@ pub struct RlvGuidance {
     /// `settings`, `profile` and `c_lr` match the parameters in the store. False after a restored
     /// FMU state (they are rebuilt from the restored parameters at the next step, as the plant does).
     configured: bool,
-    /// The wind estimated from the air data from the ballistic coast on (gui.wind_estimation).
-    wind: WindEstimate,
-    wind_estimation: bool,
-    /// The drag scale estimated from the specific force from the ballistic coast on (gui.drag_estimation).
-    drag: AeroScale,
-    /// The lateral-force scale estimate (`gui.lift_estimation`).
-    lift: AeroScale,
-    lift_estimation: bool,
-    drag_estimation: bool,
+    /// The wind, drag-scale and lateral-force-scale estimates (crate::estimation).
+    estimates: Estimates,
     /// Perfect or closed attitude, seen from the inputs (crate::attitude_loop).
     attitude_loop: AttitudeLoop,
     /// `gui.attitude_tau` as set (negative: automatic) and `flip1.direction` = 2 (automatic).
@@ -344,7 +328,7 @@ impl RlvGuidance {
             tilt_max: deg(p.gui_tilt_max),
             thrust_rate_max: io.real(p.gui_thrust_rate_max),
             t_f: io.real(p.t_f),
-            model: OnboardModel { pad_alt: io.real(p.rp.alt), wind: self.wind.wind, ..OnboardModel::default() },
+            model: OnboardModel { pad_alt: io.real(p.rp.alt), ..OnboardModel::default() },
             guidance_period: 1.0 / io.real(p.gui_rate),
             warm_start: io.boolean(p.gui_warm_start),
             adapt_t_f: io.boolean(self.vars.robustness.gui_adapt_t_f),
@@ -355,11 +339,10 @@ impl RlvGuidance {
         };
         self.attitude_tau_setting = io.real(self.vars.robustness.gui_attitude_tau);
         self.flip1_auto = io.integer(self.vars.robustness.flip1_direction) == 2;
-        self.wind_estimation = io.boolean(p.gui_wind_estimation);
-        self.drag_estimation = io.boolean(self.vars.robustness.gui_drag_estimation);
-        self.settings.model.drag_scale = self.drag.scale;
-        self.lift_estimation = io.boolean(self.vars.robustness.gui_lift_estimation);
-        self.settings.model.lift_scale = self.lift.scale;
+        self.estimates.wind_on = io.boolean(p.gui_wind_estimation);
+        self.estimates.drag_on = io.boolean(self.vars.robustness.gui_drag_estimation);
+        self.estimates.lift_on = io.boolean(self.vars.robustness.gui_lift_estimation);
+        self.estimates.apply(&mut self.settings.model);
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
@@ -406,7 +389,9 @@ impl RlvGuidance {
     /// burn's command mode it flies (Inactive for the open-loop phases).
     fn decide_command(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) -> Mode {
         let mut events = Vec::new();
-        self.plan_correction_burn(io, t, t_cmd, &mut events);
+        if correction_burn_due(&self.profile, &self.seq, t_cmd) {
+            self.plan_correction_burn(io, t, &mut events);
+        }
         let i = &self.vars.inputs;
         let v_lp = Self::vec3(io, &i.lp, 3);
         let altitude = io.real(i.altitude);
@@ -417,22 +402,27 @@ impl RlvGuidance {
         let a = &self.vars.air_data;
         let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
         let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
+        if estimation::scheduled(self.seq.phase) {
+            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
+            self.estimates.update(&mut self.settings.model, &nav, &air, &f, self.command.thrust, &self.c_lr, self.h_last);
+        }
         if let Some(c) = open_loop {
-            // The ballistic coast's descent into the atmosphere is where the accelerometer senses
-            // the drag alone (engine off): the estimates start there, so that the recovery burn's
-            // first plans at h_s fly the drag the stage meets, not the model's (seen: drl_full
-            // run 18, C_A 1.28 times the model's, the scale 1.0 at DESCENDO's first step and held
-            // at 1.12 through the first plans' braking thrust, which masks the drag; those plans
-            // braked for less drag than the stage met and left it 2 km short of the pad once the
-            // estimate, with the thrust off, reached 1.3).
-            if self.seq.phase == Phase::BallisticCoast {
-                self.estimate_air(io, &nav, &air);
-            }
-            self.command = match self.closed_loop_boostback(io, t, log) {
-                Boostback::NotSteered => c,
-                Boostback::Steered(steered) => steered,
+            let steering = if steered(&self.profile, &self.seq) {
+                let (impact, mass) = self.predicted_impact(io, 0.0);
+                steer(&self.profile, &self.seq, impact, mass, &self.c_lr)
+            } else {
+                Steering::NotSteered
+            };
+            self.command = match steering {
+                Steering::NotSteered => c,
+                Steering::Steered(steered) => steered,
                 // cut off just now: the second flip's command
-                Boostback::CutOff => {
+                Steering::CutOff(why) => {
+                    let mut events = Vec::new();
+                    self.seq.cut_boostback(&self.profile, t, v_lp, &mut events, why);
+                    for e in &events {
+                        log.category("logGuidance", Status::Ok, e);
+                    }
                     let touchdown = io.boolean(self.vars.inputs.touchdown);
                     self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, touchdown, self.command.pitch, &mut Vec::new()).unwrap_or(c)
                 }
@@ -440,7 +430,6 @@ impl RlvGuidance {
             return Mode::Inactive;
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
-        self.estimate_air(io, &nav, &air);
         if self.settings.attitude_tau > 0.0 {
             // the measured body axis (eq. 3's i_B in LP, C_BL's first row), in RP axes
             let b_lp = air_data::c_bl(air.roll, air.pitch, air.yaw)[0];
@@ -451,14 +440,7 @@ impl RlvGuidance {
             self.next_solve = t + 1.0 / rate;
             self.report = self.descendo.step(&self.settings, &nav);
             let status = if self.report.accepted { Status::Ok } else { Status::Warning };
-            let mut wind = if self.wind_estimation && self.wind.initialised { format!(" [wind estimate ({:.1}, {:.1}) m/s]", self.wind.wind[0], self.wind.wind[1]) } else { String::new() };
-            if self.drag_estimation && self.drag.initialised {
-                wind.push_str(&format!(" [drag scale {:.3}]", self.drag.scale));
-            }
-            if self.lift_estimation && self.lift.initialised {
-                wind.push_str(&format!(" [lift scale {:.3}]", self.lift.scale));
-            }
-            log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){wind}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3));
+            log.category("logSolver", status, &format!("t = {t:.2} s: {} ({} solves, {} iterations, {:.1} ms){}", self.report.message, self.report.solves, self.report.iterations, self.report.solve_time * 1e3, self.estimates.summary()));
         }
         // The commands act on the height above the ground (the plant's: altitude over the recovery
         // pad's), not on the flat RP frame's z, which the Earth's curvature puts 75 m above the
@@ -481,104 +463,21 @@ impl RlvGuidance {
         (predict_impact(r, v, mass, self.omega_rp, self.settings.model.pad_alt, self.profile.aim_drag_scale), mass)
     }
 
-    /// The wind, drag-scale and lateral-force-scale estimates' update from this communication
-    /// point's air data and sensed specific force (that of the interval ending here, flown with
-    /// `self.command`), each where its flag asks for it.
-    fn estimate_air(&mut self, io: &Store, nav: &Nav, air: &AirData) {
-        if self.wind_estimation {
-            self.wind.update(wind_sample(&nav.v, air, &self.c_lr, self.settings.model.pad_alt + nav.r[2].max(0.0)), self.h_last);
-            self.settings.model.wind = self.wind.wind;
-        }
-        // the drag and lateral-force scales are measured against the wind-corrected model, so they
-        // need the wind estimate
-        if (self.drag_estimation || self.lift_estimation) && self.wind_estimation {
-            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
-            let v_air = self.settings.model.air_relative(&nav.v);
-            let (h, speed) = (self.settings.model.pad_alt + nav.r[2].max(0.0), norm(&v_air));
-            if self.drag_estimation {
-                self.drag.update(drag_scale_sample(&f, self.command.thrust, nav.mass, air, &self.c_lr, &v_air, model_drag(h, speed, nav.mass)), self.h_last);
-                self.settings.model.drag_scale = self.drag.scale;
-            }
-            if self.lift_estimation {
-                let model = |phi: f64| crate::descendo::model::nominal_lateral_force(h, speed, phi) / nav.mass;
-                self.lift.update(lateral_scale_sample(&f, self.command.thrust, nav.mass, air, &self.c_lr, &v_air, model), self.h_last);
-                self.settings.model.lift_scale = self.lift.scale;
-            }
-        }
-    }
-
-    /// DRL with `drl.correction_burn`, at separation: decide the correction burn's pitch from the
-    /// predicted impact (0: forward, the impact falls short of the pad; π: back), or none when
-    /// there is no velocity to gain (logged).
-    fn plan_correction_burn(&mut self, io: &Store, t: f64, t_cmd: f64, log: &mut Vec<String>) {
-        let p = &self.profile;
-        if p.mission != Mission::Drl || !p.drl_correction || self.seq.phase != Phase::CoastToSeparation || t_cmd < p.separation {
-            return;
-        }
+    /// DRL with `drl.correction_burn`, at separation: decide the correction burn (phases::
+    /// boostback::correction_burn) from the predicted impact (logged). Not in closed attitude:
+    /// the burn is steered from the flip's end on as if the thrust pointed where commanded, and
+    /// there the stage is still turning from the flip after separation then; until the burn
+    /// waits for the attitude it needs (issue #28) the recovery burn flies the error out.
+    fn plan_correction_burn(&mut self, io: &Store, t: f64, log: &mut Vec<String>) {
         if self.attitude_loop.closed {
-            // The burn is steered from the flip's end on as if the thrust pointed where commanded;
-            // in closed attitude the stage is still turning from the flip after separation then
-            // (measured, the nominal DRL: a 0.65 km impact error became a 36 s burn and a landing
-            // 55 km away). Until the burn waits for the attitude it needs (issue #28) it is not
-            // flown there; the recovery burn flies the error out.
             log.push("no correction burn: the attitude loop is closed (crate::attitude_loop), where the burn is not flyable right after the flip".to_string());
             return;
         }
         // the navigation reports the stack's mass until the plant has released the upper stages
-        let (impact, mass) = self.predicted_impact(io, if t < p.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 });
-        let p = &self.profile;
-        let beyond_deadband = |imp: &Impact| imp.point[0].hypot(imp.point[1]) > CORRECTION_BURN_DEADBAND_M;
-        self.seq.correction = impact.filter(beyond_deadband).and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
-            let d_lp = onboard::apply(&self.c_lr, &dir_rp);
-            let v_lp = Self::vec3(io, &self.vars.inputs.lp, 3);
-            let forward = d_lp[0] * v_lp[0] + d_lp[1] * v_lp[1] > 0.0;
-            log.push(format!(
-                "correction burn planned: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall; the burn {}",
-                imp.point[0],
-                imp.point[1],
-                imp.fall_time,
-                if forward { "forward (θ = 0°)" } else { "back (θ = 180°)" }
-            ));
-            if forward { 0.0 } else { PI }
-        });
-        if self.seq.correction.is_none() {
-            let why = match impact {
-                Some(imp) => format!("the drag-only impact point is ({:.0}, {:.0}) m from the pad, within the {CORRECTION_BURN_DEADBAND_M} m the recovery burn flies out", imp.point[0], imp.point[1]),
-                None => "no impact predicted".to_string(),
-            };
-            log.push(format!("no correction burn: {why}"));
-        }
-    }
-
-    /// In the boostback with `boostback.closed_loop`, or the DRL's correction burn: the steered
-    /// command, or the cut-off (logged).
-    fn closed_loop_boostback(&mut self, io: &Store, t: f64, log: &Logger) -> Boostback {
-        let steered = self.profile.boostback_closed_loop || (self.profile.mission == Mission::Drl && self.seq.correction.is_some());
-        if self.seq.phase != Phase::Boostback || !steered {
-            return Boostback::NotSteered;
-        }
-        let (impact, mass) = self.predicted_impact(io, 0.0);
-        let pitch = self.seq.burn_pitch(&self.profile);
-        let burn = if self.profile.mission == Mission::Drl { "correction burn" } else { "boostback" };
-        match impact.and_then(|imp| boostback_thrust(&imp, self.profile.boostback_thrust, mass).map(|c| (imp, c))) {
-            Some((_, (thrust, dir_rp))) => {
-                let d_lp = onboard::apply(&self.c_lr, &dir_rp);
-                Boostback::Steered(Command { thrust, roll: PI, pitch, yaw: yaw_along(&d_lp, pitch), separation: true })
-            }
-            None => {
-                let why = match impact {
-                    Some(imp) => format!("{burn} cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
-                    None => format!("{burn} cut-off: no impact predicted"),
-                };
-                let mut events = Vec::new();
-                let v_lp = Self::vec3(io, &self.vars.inputs.lp, 3);
-                self.seq.cut_boostback(&self.profile, t, v_lp, &mut events, why);
-                for e in &events {
-                    log.category("logGuidance", Status::Ok, e);
-                }
-                Boostback::CutOff
-            }
-        }
+        let (impact, mass) = self.predicted_impact(io, if t < self.profile.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 });
+        let line;
+        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, Self::vec3(io, &self.vars.inputs.lp, 3));
+        log.push(line);
     }
 
     fn write_outputs(&self, io: &mut Store) {
@@ -644,13 +543,8 @@ impl Model for RlvGuidance {
             next_solve: f64::NEG_INFINITY,
             h_last: 0.01,
             configured: false,
-            wind: WindEstimate::default(),
-            wind_estimation: sc::GUI_WIND_ESTIMATION,
-            drag: AeroScale::default(),
-            lift: AeroScale::default(),
-            lift_estimation: sc::GUI_LIFT_ESTIMATION,
+            estimates: Estimates { wind_on: sc::GUI_WIND_ESTIMATION, drag_on: sc::GUI_DRAG_ESTIMATION, lift_on: sc::GUI_LIFT_ESTIMATION, ..Estimates::default() },
             omega_rp: [0.0; 3],
-            drag_estimation: sc::GUI_DRAG_ESTIMATION,
             attitude_loop: AttitudeLoop::default(),
             attitude_tau_setting: sc::GUI_ATTITUDE_TAU_S,
             flip1_auto: sc::FLIP1_DIRECTION == 2,
@@ -666,8 +560,8 @@ impl Model for RlvGuidance {
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
         self.descendo = Descendo::default();
-        self.wind = WindEstimate::default();
-        self.settings.model.wind = self.wind.wind;
+        self.estimates.wind = WindEstimate::default();
+        self.settings.model.wind = self.estimates.wind.wind;
         self.report = idle_report();
         self.next_solve = f64::NEG_INFINITY;
         self.command = Command { thrust: 0.0, roll: PI, pitch: if phase == Phase::Ascent { PI / 2.0 } else { self.seq.flip_from }, yaw: 0.0, separation: phase > Phase::CoastToSeparation };
@@ -713,16 +607,16 @@ impl Model for RlvGuidance {
                 w.f64s(&v.iter().flatten().copied().collect::<Vec<_>>());
             }
         }
-        w.f64s(&self.wind.wind);
-        w.bool(self.wind.initialised);
+        w.f64s(&self.estimates.wind.wind);
+        w.bool(self.estimates.wind.initialised);
         w.f64(self.descendo.t_f_shift);
-        w.f64(self.drag.scale);
-        w.bool(self.drag.initialised);
+        w.f64(self.estimates.drag.scale);
+        w.bool(self.estimates.drag.initialised);
         w.f64(self.seq.flip_sign);
         w.bool(self.seq.correction.is_some());
         w.f64(self.seq.correction.unwrap_or(0.0));
-        w.f64(self.lift.scale);
-        w.bool(self.lift.initialised);
+        w.f64(self.estimates.lift.scale);
+        w.bool(self.estimates.lift.initialised);
         w.u32(self.descendo.socp1_first_steps);
         w.bool(self.attitude_loop.closed);
         w.u32(self.attitude_loop.points);
@@ -805,15 +699,15 @@ impl Model for RlvGuidance {
         if !f[..6].iter().chain([f[7], solve_time].iter()).chain(wind.iter()).all(|x| x.is_finite()) {
             return Err(StateError("non-finite guidance state".into()));
         }
-        self.wind = WindEstimate { wind: [wind[0], wind[1], wind[2]], initialised: wind_initialised };
+        self.estimates.wind = WindEstimate { wind: [wind[0], wind[1], wind[2]], initialised: wind_initialised };
         self.seq = Sequencer { phase, phase_start: f[0], flip_from: f[1], flip_sign, correction: has_correction.then_some(correction_pitch) };
         self.command = Command { thrust: f[2], roll: f[3], pitch: f[4], yaw: f[5], separation };
         self.next_solve = f[6];
         self.h_last = f[7];
         self.report = Report { status, iterations, solve_time, solves: 0, accepted: status <= 1, message: String::new(), virtual_control: 0.0 };
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift, socp1_first_steps };
-        self.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
-        self.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
+        self.estimates.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
+        self.estimates.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
         self.mode = ModeLatch { mode, since: mode_since };
         self.attitude_loop = AttitudeLoop { recent: recent.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(), points: loop_points, closed: loop_closed };
         self.configured = false;

@@ -13,6 +13,7 @@ pub mod attitude_loop;
 pub mod command;
 pub mod descendo;
 pub mod drag_estimate;
+pub mod estimation;
 pub mod fmi;
 pub mod onboard;
 pub mod phases;

@@ -12,8 +12,11 @@
 //! tens of kilometres, where the flat-Earth constant-gravity model of DESCENDO would be
 //! kilometres off (Coriolis alone ≈ 0.1 m/s², gravity 3 % weaker at 100 km).
 
-use crate::vec3::{PointMass, cross, norm, rk4_step};
+use super::{Mission, Phase, Profile, Sequencer};
+use crate::command::Command;
 use crate::onboard;
+use crate::vec3::{PointMass, cross, norm, rk4_step};
+use std::f64::consts::PI;
 
 /// Earth model of the prediction. Assumed: a sphere of the WGS84 equatorial radius [m], the
 /// WGS84 gravitational parameter [m³/s²] and rotation rate [rad/s] (the plant uses J2–J4 or
@@ -120,6 +123,79 @@ pub fn yaw_along(d_lp: &[f64; 3], pitch: f64) -> f64 {
     if pitch.cos() < 0.0 { (-d_lp[1]).atan2(-d_lp[0]) } else { d_lp[1].atan2(d_lp[0]) }
 }
 
+
+/// What the closed-loop boostback (or the DRL correction burn) commands at a communication point.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Steering {
+    /// Not a closed-loop burn: the sequencer's command stands.
+    NotSteered,
+    Steered(Command),
+    /// Cut off at this point, and why: the second flip begins.
+    CutOff(String),
+}
+
+/// Whether this is a closed-loop burn: the boostback with `boostback.closed_loop`, or the DRL's
+/// correction burn (the impact prediction `steer` needs is made only then).
+pub fn steered(p: &Profile, seq: &Sequencer) -> bool {
+    seq.phase == Phase::Boostback && (p.boostback_closed_loop || (p.mission == Mission::Drl && seq.correction.is_some()))
+}
+
+/// In the boostback with `boostback.closed_loop`, or the DRL's correction burn: the command
+/// steered along the velocity still to be gained (`boostback_thrust`) for the predicted `impact`
+/// of the stage of `mass` [kg] (`c_lr` RP → LP), or the cut-off.
+pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_lr: &[[f64; 3]; 3]) -> Steering {
+    if !steered(p, seq) {
+        return Steering::NotSteered;
+    }
+    let pitch = seq.burn_pitch(p);
+    let burn = if p.mission == Mission::Drl { "correction burn" } else { "boostback" };
+    match impact.and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass)) {
+        Some((thrust, dir_rp)) => {
+            let d_lp = onboard::apply(c_lr, &dir_rp);
+            Steering::Steered(Command { thrust, roll: PI, pitch, yaw: yaw_along(&d_lp, pitch), separation: true })
+        }
+        None => Steering::CutOff(match impact {
+            Some(imp) => format!("{burn} cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
+            None => format!("{burn} cut-off: no impact predicted"),
+        }),
+    }
+}
+
+/// Whether the DRL correction burn is decided at this communication point: `drl.correction_burn`
+/// on, at separation (`t_cmd`, the command's time), before the flip.
+pub fn correction_burn_due(p: &Profile, seq: &Sequencer, t_cmd: f64) -> bool {
+    p.mission == Mission::Drl && p.drl_correction && seq.phase == Phase::CoastToSeparation && t_cmd >= p.separation
+}
+
+/// The DRL correction burn's pitch from the predicted `impact` of the stage of `mass` [kg]: 0
+/// (thrust forward: the drag-only impact falls short of the pad) or π (back: beyond it), or none
+/// within `CORRECTION_BURN_DEADBAND_M` or with no velocity to gain; `c_lr` RP → LP, `v_lp` the LP
+/// velocity. With the log line that says which and why.
+pub fn correction_burn(impact: Option<Impact>, thrust: f64, mass: f64, c_lr: &[[f64; 3]; 3], v_lp: [f64; 3]) -> (Option<f64>, String) {
+    let beyond_deadband = |imp: &Impact| imp.point[0].hypot(imp.point[1]) > CORRECTION_BURN_DEADBAND_M;
+    let pitch = impact.filter(beyond_deadband).and_then(|imp| boostback_thrust(&imp, thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
+        let d_lp = onboard::apply(c_lr, &dir_rp);
+        let forward = d_lp[0] * v_lp[0] + d_lp[1] * v_lp[1] > 0.0;
+        let line = format!(
+            "correction burn planned: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall; the burn {}",
+            imp.point[0],
+            imp.point[1],
+            imp.fall_time,
+            if forward { "forward (θ = 0°)" } else { "back (θ = 180°)" }
+        );
+        (if forward { 0.0 } else { PI }, line)
+    });
+    match pitch {
+        Some((pitch, line)) => (Some(pitch), line),
+        None => {
+            let why = match impact {
+                Some(imp) => format!("the drag-only impact point is ({:.0}, {:.0}) m from the pad, within the {CORRECTION_BURN_DEADBAND_M} m the recovery burn flies out", imp.point[0], imp.point[1]),
+                None => "no impact predicted".to_string(),
+            };
+            (None, format!("no correction burn: {why}"))
+        }
+    }
+}
 
 #[cfg(test)]
 mod tests {
