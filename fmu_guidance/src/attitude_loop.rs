@@ -28,7 +28,7 @@ pub const DEPARTURE_TOL_RAD: f64 = 1e-6;
 pub const SETTLING_POINTS: u32 = HISTORY as u32;
 
 /// Response time of a closed attitude loop as the terminal descent assumes it [s] (descendo::
-/// command::terminal_acceleration's slowing and thrust sizing, `gui.attitude_tau` < 0 = this once
+/// descendo::terminal::terminal_acceleration's slowing and thrust sizing, `gui.attitude_tau` < 0 = this once
 /// the loop is seen closed). RlvControl's bandwidth at the landing is 2–3 rad/s (its design
 /// table): τ ≈ 1/ω ≈ 0.4 s.
 pub const CLOSED_LOOP_TAU_S: f64 = 0.4;

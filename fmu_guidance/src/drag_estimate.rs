@@ -116,7 +116,7 @@ impl Default for AeroScale {
 impl AeroScale {
     /// Take one sample over a step of `h` seconds (none holds the estimate). The filter starts
     /// from the model's own 1, its prior: a first sample taken as the estimate carries the gust
-    /// of its instant (seen: 1.40 where the filtered value settled at 1.19).
+    /// of its instant.
     pub fn update(&mut self, sample: Option<f64>, h: f64) {
         let Some(k) = sample else { return };
         self.initialised = true;

@@ -444,9 +444,8 @@ impl RlvGuidance {
         }
         // The commands act on the height above the ground (the plant's: altitude over the recovery
         // pad's), not on the flat RP frame's z, which the Earth's curvature puts 75 m above the
-        // ground 31 km from the pad (seen: a stage landing there on the terminal law sank at v_td
-        // from "z = 0" and had not touched down by the end of the run). Near the pad they agree
-        // within centimetres (8 cm at 1 km).
+        // ground 31 km from the pad (a stage landing there on the terminal law would sink at v_td
+        // from "z = 0"). Near the pad they agree within centimetres (8 cm at 1 km).
         let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.model.pad_alt], ..nav };
         let mode;
         (self.command, mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);

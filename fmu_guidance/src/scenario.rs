@@ -38,8 +38,8 @@ pub const GUI_WARM_START: bool = true;
 /// Default on: the recovery is flown in the wind it meets, not in still air (issue #12).
 pub const GUI_WIND_ESTIMATION: bool = true;
 /// Raise t_f to the earliest touchdown the onboard model allows, and retry a guidance step that
-/// fails above h_P with t_f later, keeping the first that succeeds (descendo::guidance,
-/// T_F_RETRY_S, at most T_F_RETRY_SPAN_S past the later of the two). Default on: a
+/// fails above h_P with t_f later, keeping the first that succeeds (descendo::ladder's
+/// TouchdownWindow: steps of T_F_STEP_S, at most T_F_RETRY_SPAN_S past the later of the two). Default on: a
 /// fixed absolute t_f does not survive a drag dispersion of ±30 % (issue #12); off, t_f is the
 /// paper's constant.
 pub const GUI_ADAPT_T_F: bool = true;

@@ -10,240 +10,31 @@ use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
 use super::modes::Mode;
 use super::socp::COAST_THRUST_FACTOR;
+use super::terminal::{LANDING_UPRIGHT_HEIGHT, TERMINAL_THRUST_FACTOR, must_brake, overruns_braking, terminal_acceleration, terminal_hover, terminal_thrust};
 use crate::vec3::norm;
 use crate::onboard;
 use crate::command::{Command, retrograde_pitch};
 use std::f64::consts::PI;
 
-/// Tracking of the frozen plan by an engine that cannot hover (the ignition logic; one that can
-/// flies the terminal descent law instead): position and velocity gains [1/s², 1/s] and the largest position
-/// error it is applied at [m]. Assumed: a critically damped loop with a 0.5 s time constant, well
-/// inside the ≈ 3 s the last plan is flown frozen; 10 m, since the RTLS stage is within about a
-/// metre of its last plan there, while a plan held through rejections can be 100 m away (DRL,
-/// t_f = 370 s), where tracking it crashes the landing (−38 m/s).
-pub const FROZEN_KP: f64 = 4.0;
-pub const FROZEN_KV: f64 = 4.0;
+/// Tracking of the frozen plan (the last seconds, no more solves): a critically damped PD loop
+/// of this time constant [s] (gains 1/τ² and 2/τ), well inside the ≈ 3 s the last plan is flown
+/// frozen; applied within FROZEN_TRACK_MAX_M of the plan [m] (the RTLS stage is within about a
+/// metre of its last plan there, while a plan held through rejections can be 100 m away, where
+/// tracking it crashes the landing), its horizontal part tilting the force by at most
+/// FROZEN_TRACK_TILT_MAX [rad], within the 2° touchdown criterion of DESIGN.md §8 by itself.
+pub const FROZEN_TAU_S: f64 = 0.5;
 pub const FROZEN_TRACK_MAX_M: f64 = 10.0;
-/// Largest tilt the tracking correction adds [rad]. Assumed: within the 2° touchdown criterion
-/// (DESIGN.md §8) by itself; with 60 kN minimum thrust an uncapped correction of a 0.7 m miss
-/// tilted the stage 16° at touchdown.
 pub const FROZEN_TRACK_TILT_MAX: f64 = 2.0 * PI / 180.0;
 
-/// Below this height above the pad [m] the commanded thrust tilt is capped at LANDING_TILT_MAX
-/// [rad], so the stage touches down upright. Assumed, from closed-loop runs: with a 60 kN minimum
-/// thrust the plan's last second tilts 2.1° to null the last 0.4 m/s of horizontal speed (the
-/// 2° criterion of DESIGN.md §8 missed); a 1.5° cap over the last 0.5 m lands it at 1.5°, 0.09 m/s;
-/// capping from 5 m, or at 1°, leaves horizontal speed uncorrected (0.33–0.44 m/s at touchdown).
-pub const LANDING_UPRIGHT_HEIGHT: f64 = 0.5;
+/// Below LANDING_UPRIGHT_HEIGHT (`terminal`) the commanded thrust tilt is capped at this [rad],
+/// so the stage touches down upright: inside the 2° criterion of DESIGN.md §8 with room for the
+/// attitude's own error; higher or lower caps leave the last horizontal speed uncorrected or the
+/// tilt over the criterion (docs/descendo_notes.md).
 pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
 
 /// Free-fall impact speed below which the engine is cut with the ignition logic [m/s]. Assumed:
 /// within the 1 m/s touchdown criterion (DESIGN.md §8) with margin; a fall from 3 cm at rest.
 pub const CUTOFF_IMPACT_SPEED: f64 = 0.8;
-
-/// Terminal descent law (`terminal_acceleration`), flown once the plan is frozen (below 20 m or
-/// within 2 s of t_f) or exhausted: vertical-speed gain [1/s], horizontal velocity gain [1/s] and
-/// position time constant [s] (v_ref = −r_h/τ_p), the horizontal speed allowed per metre of height
-/// [1/s] and the largest tilt [rad]. Assumed, from the ≈ 4.7 s the law flies from the 20 m
-/// hand-over: the vertical loop four times faster than the 1 s envelope (the plant's thrust
-/// follows its command within a communication step); the horizontal position loop τ_p = 1.5 s,
-/// three time constants in that descent, around a velocity loop three times faster (K_v = 2 s⁻¹); horizontal speed towards the pad at most h/5 per second, so the stage arrives with the
-/// horizontal speed nulled (never traded for position near the ground).
-pub const TERMINAL_KVZ: f64 = 4.0;
-pub const TERMINAL_KV: f64 = 2.0;
-pub const TERMINAL_POSITION_TAU_S: f64 = 1.5;
-pub const TERMINAL_VH_PER_M: f64 = 0.2;
-pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
-/// Bounded hover of the terminal descent law: while the stage is more than HOVER_RADIUS from the
-/// pad, the sink envelope ends at HOVER_HEIGHT instead of the pad, so the horizontal error can be
-/// flown out (at up to `hover_speed`, 10 m/s, where the descent's h/5 cap allows 2 m/s); then
-/// the stage descends whatever the error. The hover lasts while the propellant left (onboard dry mass) is over
-/// TERMINAL_HOVER_RESERVE_KG (a pad out of the propellant's reach is still flown towards, so the
-/// stage lands as near it as it can): until TERMINAL_HOVER_MIN_S after
-/// t_f, and on to TERMINAL_HOVER_MAX_S while the stage still closes on the pad at
-/// TERMINAL_HOVER_CLOSING_M_S or more. Assumed: 0.5 m, half the precision radius of DESIGN.md §8;
-/// 10 m, where h/5 allows 2 m/s; a reserve of 300 kg, the descent from the hover height (≈ 10 s at
-/// the hover's m/Isp ≈ 16 kg/s) and 3σ of the dry mass the onboard model does not know (165 kg);
-/// 10 s, the first bound (room for 20 m); 0.5 m/s, a quarter of the speed cap, so a stage the law
-/// holds off the pad (its horizontal loop has no integral action: seen, rtls_full run 58 held
-/// 0.7 m off at rest by a wind-estimate error until the simulation ended, no touchdown) descends
-/// after 10 s, as one whose last metre closes slowly; 60 s, the longest any hover lasts; and
-/// always TERMINAL_HOVER_DESCENT_S before the mission's end. Without a hover the law can fly out only ≈ h₀τ/5 = 4 m from the 20 m hand-over (seen:
-/// 13 m off at the hand-over in the Kourou wind, 10.4 m at touchdown). With a fixed 10 s (its
-/// first bound, room for 20 m), severe turbulence in the last kilometre left stages 30–55 m off
-/// at the hover's start, closing at 1.9 m/s when the 10 s ran out and touching down 13–35 m off
-/// (rtls_full 11, rtls_recovery 216, drl_recovery 85, 147, 255) with 1.3–5.7 t of propellant left.
-/// An engine that cannot hover (the ignition logic) does not.
-/// Nor does a stage already below LANDING_UPRIGHT_HEIGHT: there it is committed to touch down
-/// (its tilt is capped at 1.5° and the h/5 cap allows it no horizontal speed, so a hover could
-/// not fly out the error, only wait while the ground wind pushes it; seen in severe turbulence:
-/// 0.54 m off at 5 cm, a hover at 1–15 cm for 4 s drifting to 3.7 m and 1.02 m/s).
-pub const TERMINAL_HOVER_RADIUS_M: f64 = 0.5;
-pub const TERMINAL_HOVER_HEIGHT_M: f64 = 10.0;
-pub const TERMINAL_HOVER_RESERVE_KG: f64 = 300.0;
-pub const TERMINAL_HOVER_MIN_S: f64 = 10.0;
-pub const TERMINAL_HOVER_CLOSING_M_S: f64 = 0.5;
-pub const TERMINAL_HOVER_MAX_S: f64 = 60.0;
-/// The hover ends this long before the mission's latest touchdown (`Settings::touchdown_latest`,
-/// `gui.touchdown_latest`) whatever the error, so the stage is down by then [s].
-/// Assumed: 10 s, twice the descent from the hover height on the envelope (τ ln(h_hover/(v_td τ))
-/// ≈ 3 s to 0.5 m, then 1 s at v_td). Seen without: rtls_recovery run 216 (C_A × ρ 1.41, t_f
-/// moved to ≈ 412 s), 154 m off at the hover's start with 1.7 t left, hovered on past the
-/// scenario's 450 s end and never touched down.
-pub const TERMINAL_HOVER_DESCENT_S: f64 = 10.0;
-
-/// The horizontal speed towards the pad the bounded hover allows at a distance `r_h` [m/s]: at
-/// most TERMINAL_HOVER_SPEED_M_S, and no more than it can brake from over `r_h` at
-/// TERMINAL_HOVER_BRAKING of the horizontal acceleration the largest tilt gives in a hover,
-/// √(2 a r_h) with a = TERMINAL_HOVER_BRAKING · g tan(TERMINAL_TILT_MAX). Held at the hover
-/// height, the stage need not null its horizontal speed as near the ground (the descent's h/5
-/// per second); with h/5 alone the hover crawled at 2 m/s, and a stage 150–450 m off at its start
-/// (the last kilometre's plans rejected in severe wind) was still 100–320 m off with 1–5 t of
-/// propellant when the mission's time ran out (rtls_recovery 216, drl_full 52).
-pub fn hover_speed(r_h: f64) -> f64 {
-    let a = TERMINAL_HOVER_BRAKING * onboard::G0 * TERMINAL_TILT_MAX.tan();
-    (2.0 * a * r_h.max(0.0)).sqrt().min(TERMINAL_HOVER_SPEED_M_S)
-}
-
-/// The horizontal speed the hover allows at a distance `r_h` and height `h` [m/s]: `hover_speed`
-/// at the hover height and above, the descent's h/5 from TERMINAL_HOVER_SPEED_BAND_M below it
-/// down, blended linearly between, so a stage that has sunk near the ground (climbing back to
-/// the hover height) still nulls its horizontal speed there rather than trading it for position.
-pub fn hover_speed_at(r_h: f64, h: f64) -> f64 {
-    let descent = TERMINAL_VH_PER_M * h;
-    let f = ((h - (TERMINAL_HOVER_HEIGHT_M - TERMINAL_HOVER_SPEED_BAND_M)) / TERMINAL_HOVER_SPEED_BAND_M).clamp(0.0, 1.0);
-    descent + f * (hover_speed(r_h) - descent).max(0.0)
-}
-
-/// See `hover_speed_at`. Assumed: 5 m, half the hover height.
-pub const TERMINAL_HOVER_SPEED_BAND_M: f64 = 5.0;
-
-/// See `hover_speed`. Assumed: 10 m/s, stopped within 28 m and 5.6 s at the braking
-/// acceleration, under the descent's 4 s from the hover height once the hover ends; a half of
-/// the tilt's acceleration for braking, the other half for the velocity loop's corrections.
-pub const TERMINAL_HOVER_SPEED_M_S: f64 = 10.0;
-/// Share of the hover tilt's horizontal acceleration `hover_speed` brakes with [-] (see there).
-pub const TERMINAL_HOVER_BRAKING: f64 = 0.5;
-
-/// Share of the terminal thrust authority (over gravity) the envelope's constant-deceleration part
-/// uses [-]. Assumed: a half, the other half for the feedback and the horizontal correction; it
-/// shapes only descents that arrive faster than √(2 a_b h) (the nominal hand-over, 20 m up at
-/// ≈ 20 m/s, is on the exponential part), and the landing without a plan.
-pub const BRAKING_FRACTION: f64 = 0.5;
-
-/// The terminal descent law may command up to this factor times the plan's thrust bound
-/// (gui.thrust_max), the engine permitting. Assumed: 1.5, so the plans keep a third of the
-/// feedback's authority in reserve: a fuel-optimal plan brakes at its bound in the last seconds,
-/// and a stage that meets a little less deceleration than planned (thrust tilted to correct the
-/// cross-range, a drag or thrust error) arrives at the hand-over faster than the bound can stop
-/// (seen in the Kourou wind: 20 m up at −45 m/s, touchdown at −2.3 m/s with the bound at 300 kN).
-pub const TERMINAL_THRUST_FACTOR: f64 = 1.5;
-
-/// The braking deceleration of the terminal envelope's upper part [m/s²]: BRAKING_FRACTION of
-/// what the terminal thrust bound leaves over gravity at the mass `mass`.
-pub fn braking_deceleration(s: &Settings, mass: f64) -> f64 {
-    (BRAKING_FRACTION * (TERMINAL_THRUST_FACTOR * s.thrust_max / mass - onboard::G0)).max(0.5)
-}
-
-/// Whether a stage at (h, v_z) without a plan must hand over to the terminal law: faster than
-/// BRAKING_ONSET of the law's envelope (its braking and its exponential part). Below 1, so the law, which throttles down while
-/// the stage is slower than its envelope, is already in charge when the envelope is reached (with
-/// the test on the envelope itself the command chattered between coast and full thrust every
-/// step, half the braking, and the stage hit the ground at −5.8 m/s).
-pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
-    let envelope = (nav.r[2].max(0.0) / s.sink_tau).min(braking_envelope(s, nav)).max(s.v_td);
-    -nav.v[2] > BRAKING_ONSET * envelope
-}
-
-/// See `must_brake`. Assumed: 0.8.
-pub const BRAKING_ONSET: f64 = 0.8;
-
-/// Whether a stage flying a plan falls faster than BRAKING_ONSET of the terminal law's braking
-/// envelope √(2 a_b h): the plan, held through rejected steps and flown open loop, would take it
-/// into the ground faster than the law can stop it from the 20 m hand-over, so the law takes
-/// over now (an engine that can hover; spec/descendo.md §16: the terminal phase must always finish
-/// soft). Seen: the Kourou-wind DRL, 99 of 106 steps rejected, the stage 30 m up at −59 m/s on
-/// its stale plan, the law braking from 19 m, touchdown at −3.65 m/s; 51 drl_full runs hit the
-/// ground harder. Only the braking part of the envelope, not h/τ: a plan on its nominal approach
-/// (20 m/s at the 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here) keeps flying.
-pub fn overruns_braking(s: &Settings, nav: &Nav) -> bool {
-    -nav.v[2] > BRAKING_ONSET * braking_envelope(s, nav)
-}
-
-/// The braking part of the terminal law's sink envelope, √(2 a_b h) [m/s] at the stage's height.
-fn braking_envelope(s: &Settings, nav: &Nav) -> f64 {
-    (2.0 * braking_deceleration(s, nav.mass) * nav.r[2].max(0.0)).sqrt()
-}
-
-/// The terminal law's horizontal velocity gain [1/s] and position time constant [s]: K_V and τ_p,
-/// each slowed by the factor 1 + 3 K_V τ_a for an attitude loop of response time τ_a
-/// (`Settings::attitude_tau`), so the velocity loop stays a factor three below the attitude loop
-/// that tilts the thrust for it, and the position loop below the velocity loop (perfect attitude:
-/// unchanged). Seen without: a stage in closed attitude hovering 10 m up with its attitude
-/// swinging ±20° at 0.5 Hz, the commanded tilt reversing every second.
-pub fn terminal_horizontal_gains(s: &Settings) -> (f64, f64) {
-    let slow = 1.0 + 3.0 * TERMINAL_KV * s.attitude_tau.max(0.0);
-    (TERMINAL_KV / slow, TERMINAL_POSITION_TAU_S * slow)
-}
-
-/// The thrust [N] that realises the terminal law's acceleration `a` [m/s², RP frame]: m |a|, or,
-/// where the body axis is measured (closed attitude), the thrust whose vertical part along that
-/// axis is m a_z (the axis lags the command; sized on |a| a tilted stage would sink or climb off
-/// the law's envelope: seen hovering with 20° of tilt error), the axis taken at most 30° from the
-/// vertical for the sizing.
-pub fn terminal_thrust(s: &Settings, nav: &Nav, a: &[f64; 3]) -> f64 {
-    match s.body_axis {
-        Some(b) if s.attitude_tau > 0.0 => nav.mass * a[2] / b[2].max(TERMINAL_SIZING_TILT_MAX.cos()),
-        _ => nav.mass * norm(a),
-    }
-}
-
-/// The largest tilt of the measured axis the terminal thrust is sized on [rad] (assumed: 30°,
-/// beyond which 1/cos grows fast and the stage is tumbling, not tilting).
-pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
-
-/// Whether the terminal descent law hovers at its height (TERMINAL_HOVER_HEIGHT_M) to fly out a
-/// horizontal error: an engine that can hover, more than TERMINAL_HOVER_RADIUS_M off, above the
-/// upright height, with more than TERMINAL_HOVER_RESERVE_KG of propellant, within the hover's time
-/// (to t_f + TERMINAL_HOVER_MIN_S, on to t_f + TERMINAL_HOVER_MAX_S while closing on the pad at
-/// TERMINAL_HOVER_CLOSING_M_S or more, and TERMINAL_HOVER_DESCENT_S before the latest touchdown).
-pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
-    let h = nav.r[2].max(0.0);
-    let r_h = nav.r[0].hypot(nav.r[1]);
-    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
-    let in_time = (nav.t < s.t_f + TERMINAL_HOVER_MIN_S || (nav.t < s.t_f + TERMINAL_HOVER_MAX_S && closing >= TERMINAL_HOVER_CLOSING_M_S)) && nav.t + TERMINAL_HOVER_DESCENT_S < s.touchdown_latest;
-    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > TERMINAL_HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > TERMINAL_HOVER_RESERVE_KG
-}
-
-/// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
-/// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)) (with its own deceleration −v_z/τ fed forward), the horizontal
-/// velocity towards −r_h/τ_p capped at TERMINAL_VH_PER_M · h, gravity and the onboard
-/// drag compensated, the tilt at most TERMINAL_TILT_MAX.
-pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
-    let h = nav.r[2].max(0.0);
-    let r_h = nav.r[0].hypot(nav.r[1]);
-    let hover = terminal_hover(s, nav);
-    // the envelope's floor: the pad, or the hover height while the error is flown out
-    let (floor, v_floor) = if hover { (TERMINAL_HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
-    let above = (h - floor).max(0.0);
-    // the envelope: the exponential approach above/τ near the floor, a constant braking
-    // deceleration √(2 a_b above) higher up (where above/τ would ask for more than the engine has)
-    let a_b = braking_deceleration(s, nav.mass);
-    let (exponential, braking) = (above / s.sink_tau, (2.0 * a_b * above).sqrt());
-    let sink = exponential.min(braking).max(v_floor);
-    let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
-    let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
-    let v_ref_max = if hover { hover_speed_at(r_h, h) } else { TERMINAL_VH_PER_M * h };
-    let (kv, position_tau) = terminal_horizontal_gains(s);
-    let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
-    let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
-    let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
-    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0], kv * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
-    let side = a[0].hypot(a[1]);
-    let side_max = a[2] * TERMINAL_TILT_MAX.tan();
-    let k = if side > side_max { side_max / side } else { 1.0 };
-    [a[0] * k, a[1] * k, a[2]]
-}
 
 /// The command for the interval whose middle is `t_cmd`, from the navigated state `nav` (RP frame,
 /// at the communication point), the accepted plan, whether the landing burn is committed (coast-arc
@@ -281,15 +72,13 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             let mode = if terminal_hover(s, nav) { Mode::TerminalHover } else { Mode::TerminalDescent };
             // A stage slower than the law's envelope (a plan exhausted high up): no thrust wanted,
             // so it coasts retrograde, base first, until the envelope reaches it (without an
-            // attitude to realise, the thrust direction would be undefined; seen: pitch 0, the
-            // stage falling broadside from 1.7 km).
+            // attitude to realise, the thrust direction would be undefined).
             if a[2] <= 0.0 && !ignition_logic {
                 return (coast_command(s, c_lr, previous, s.thrust_min, v_lp, s.model.dynamic_pressure(&nav.r, &nav.v)), mode);
             }
             let wanted = terminal_thrust(s, nav, &a);
             // An engine that cannot throttle below the law's thrust would climb away: it is cut
-            // (the plan is exhausted at the pad; seen: a 60 kN stage stopped 4 cm above the pad,
-            // at t_f, and climbed back on its minimum thrust).
+            // (the plan is exhausted at the pad).
             if ignition_logic && wanted < s.thrust_min {
                 return (Command { thrust: 0.0, ..*previous }, Mode::EngineCut);
             }
@@ -320,7 +109,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             // The body stays within steering_tilt_max of retrograde only where the dynamic
             // pressure makes that an aerodynamic-load limit (above incidence_min_q, as the plans'
             // steering bounds): a slow stage whose air-relative velocity a gust tilts must not be
-            // tilted with it (seen: 9° of tilt at 14 m/s in severe turbulence, 2 m/s at touchdown).
+            // tilted with it.
             let tilt_limit = if q > s.incidence_min_q { s.steering_tilt_max } else { std::f64::consts::FRAC_PI_2 };
             // F = m (w + ℓ): the planned thrust plus the planned aerodynamic steering; in the
             // frozen last seconds, plus a PD correction towards the plan's state (no replan
@@ -333,7 +122,8 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
                 let (r_p, v_p, _) = plan.state_at(nav.t);
                 let dr: [f64; 3] = std::array::from_fn(|i| r_p[i] - nav.r[i]);
                 if norm(&dr) <= FROZEN_TRACK_MAX_M {
-                    track = std::array::from_fn(|i| FROZEN_KP * dr[i] + FROZEN_KV * (v_p[i] - nav.v[i]));
+                    let (kp, kv) = (1.0 / (FROZEN_TAU_S * FROZEN_TAU_S), 2.0 / FROZEN_TAU_S);
+                    track = std::array::from_fn(|i| kp * dr[i] + kv * (v_p[i] - nav.v[i]));
                 }
             }
             // Its horizontal part tilts the force by at most FROZEN_TRACK_TILT_MAX (near the
@@ -367,8 +157,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
 /// velocity `v_lp`) where the dynamic pressure `q` [Pa] makes the attitude an aerodynamic matter
 /// (above `incidence_min_q`, as the plans' incidence limit), upright (base down, along the pad's
 /// vertical) where it does not: the retrograde direction of a slow stage is the wind's or a
-/// gust's, any direction at all while it hovers (seen: 220 m up at 5 m/s, the body commanded
-/// from 82° to −5° of pitch and back within a second, pushing it 8 m/s sideways).
+/// gust's, any direction at all while it hovers.
 fn coast_command(s: &Settings, c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, v_lp: [f64; 3], q: f64) -> Command {
     if q > s.incidence_min_q {
         Command { thrust, roll: PI, pitch: retrograde_pitch(v_lp, previous.pitch), yaw: 0.0, separation: true }
@@ -395,6 +184,7 @@ fn burn_command(c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, dir: [f64
 mod tests {
     use super::*;
     use crate::descendo::socp::Trajectory;
+    use crate::descendo::terminal::TERMINAL_KVZ;
 
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     const PREVIOUS: Command = Command { thrust: 50e3, roll: PI, pitch: PI / 2.0, yaw: 0.0, separation: true };
@@ -508,105 +298,5 @@ mod tests {
         let c = recovery_command(&s, Some(&p), false, &nav, 111.005, [0.0, 0.0, -50.0], &IDENTITY, &PREVIOUS);
         assert_eq!(c.thrust, s.thrust_min);
         assert!((c.pitch - PI / 2.0).abs() < 1e-9, "pitch {}", c.pitch.to_degrees());
-    }
-
-    /// Far from the pad the law holds at the hover height until TERMINAL_HOVER_MIN_S after t_f
-    /// (on to TERMINAL_HOVER_MAX_S while it closes on the pad), or until the propellant would not
-    /// cover the error and the reserve, or TERMINAL_HOVER_DESCENT_S before the mission's end,
-    /// then descends: 10 m up
-    /// and 5 m off, at rest, it asks for the weight (plus the horizontal push) before the deadline
-    /// and for less than the weight after it; on the pad's axis it descends.
-    #[test]
-    fn the_terminal_descent_hovers_a_bounded_time_to_fly_out_the_error() {
-        let s = Settings::default();
-        let at = |x: f64, t: f64| terminal_acceleration(&s, &Nav { t, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
-        let hover = at(5.0, s.t_f + 1.0);
-        assert!((hover[2] - onboard::G0).abs() < 1e-9, "{hover:?}");
-        assert!(hover[0] < 0.0, "{hover:?}");
-        let late = at(5.0, s.t_f + TERMINAL_HOVER_MAX_S + 0.1);
-        assert!(late[2] < onboard::G0 - 1.0, "{late:?}");
-        let centred = at(0.1, s.t_f + 1.0);
-        assert!(centred[2] < onboard::G0 - 1.0, "{centred:?}");
-        // 40 m off, 30 s into the hover and closing at 1.9 m/s: it goes on while the propellant
-        // left is over the reserve (4600 kg: 1850 kg left; and 200 m off with 450 kg, which does
-        // not fly out the error, 100 s at the hover's 16 kg/s: it still flies towards the pad),
-        // not when the stage is nearly dry (3000 kg: 250 kg left), nor when it no longer closes
-        // on the pad
-        let far = |x: f64, mass: f64, vx: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 30.0, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass });
-        assert!((far(40.0, 4600.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(40.0, 4600.0, -1.9));
-        assert!((far(200.0, 3200.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(200.0, 3200.0, -1.9));
-        assert!(far(40.0, 3000.0, -1.9)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 3000.0, -1.9));
-        assert!(far(40.0, 4600.0, -0.2)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 4600.0, -0.2));
-        // closing on the pad at 5 m/s, hovering: 200 m off it speeds up (the hover's 10 m/s, not
-        // the descent's h/5 = 2 m/s), 5 m off it brakes (√(2 a r) = 4.2 m/s)
-        let closing = |x: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [x, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [-5.0, 0.0, 0.0], mass: 4600.0 });
-        assert!(closing(200.0)[0] < -1.0 && closing(5.0)[0] > 0.5, "{:?} {:?}", closing(200.0), closing(5.0));
-        assert!((hover_speed(200.0) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed(5.0) - (2.0 * 0.5 * onboard::G0 * TERMINAL_TILT_MAX.tan() * 5.0).sqrt()).abs() < 1e-12);
-        // the hover's speed at its height, the descent's h/5 near the ground
-        assert!((hover_speed_at(200.0, TERMINAL_HOVER_HEIGHT_M) - TERMINAL_HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed_at(200.0, 2.0) - TERMINAL_VH_PER_M * 2.0).abs() < 1e-12);
-        // the latest touchdown 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
-        // (TERMINAL_HOVER_DESCENT_S before the end), even within the first 10 s
-        let ending = Settings { touchdown_latest: s.t_f + 15.0, ..Settings::default() };
-        let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, TERMINAL_HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
-        assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
-        assert!(at_end(s.t_f + 6.0)[2] < onboard::G0 - 1.0, "{:?}", at_end(s.t_f + 6.0));
-    }
-
-    /// Below the upright height the stage is committed to touch down: 0.6 m off the pad's axis
-    /// and 5 cm up, at rest, before the hover deadline, the law asks for less than the weight (it
-    /// sinks at v_td), where 1 m up it hovers.
-    #[test]
-    fn below_the_upright_height_the_terminal_descent_does_not_hover() {
-        let s = Settings::default();
-        let at = |h: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [0.6, 0.0, h], v: [0.0; 3], mass: 4600.0 });
-        let low = at(0.05);
-        let d = s.model.drag_acceleration(&[0.6, 0.0, 0.05], &[0.0; 3], 4600.0);
-        assert!((low[2] - (onboard::G0 - TERMINAL_KVZ * s.v_td - d[2])).abs() < 1e-9, "{low:?}");
-        let high = at(1.0);
-        assert!((high[2] - onboard::G0).abs() < 1e-6, "{high:?}");
-    }
-
-    /// Near the ground the horizontal speed is nulled, not traded for position: 2 m up and 20 m
-    /// from the pad, the law asks for at most 0.2 h = 0.4 m/s towards the pad (0.8 m/s² with
-    /// K_v = 2/s), where 40 m up and 5 m off it asks for the uncapped r_h/τ_p = 3.3 m/s.
-    #[test]
-    fn the_terminal_descent_does_not_trade_height_for_position() {
-        let s = Settings::default();
-        // on the envelope (v_z = −h/τ), no horizontal speed
-        let at = |x: f64, h: f64| terminal_acceleration(&s, &Nav { t: 0.0, r: [x, 0.0, h], v: [0.0, 0.0, -h / s.sink_tau], mass: 4600.0 });
-        let (low, high) = (at(20.0, 2.0), at(5.0, 40.0));
-        assert!((low[0] + TERMINAL_KV * TERMINAL_VH_PER_M * 2.0).abs() < 1e-9, "{low:?}");
-        assert!((high[0] + TERMINAL_KV * 5.0 / TERMINAL_POSITION_TAU_S).abs() < 1e-9, "{high:?}");
-    }
-
-    /// In closed attitude (τ_a = 0.4 s) the horizontal loops are slowed by 1 + 3 K_V τ_a = 3.4:
-    /// 40 m up and 5 m off at rest the law asks for K_V/3.4 · 5 m/(3.4 τ_p); perfect attitude is
-    /// unchanged.
-    #[test]
-    fn an_attitude_lag_slows_the_terminal_horizontal_loops() {
-        let perfect = Settings::default();
-        assert_eq!(terminal_horizontal_gains(&perfect), (TERMINAL_KV, TERMINAL_POSITION_TAU_S));
-        let s = Settings { attitude_tau: 0.4, ..Settings::default() };
-        let slow = 1.0 + 3.0 * TERMINAL_KV * 0.4;
-        let (kv, tau) = terminal_horizontal_gains(&s);
-        assert!((kv - TERMINAL_KV / slow).abs() < 1e-12 && (tau - TERMINAL_POSITION_TAU_S * slow).abs() < 1e-12);
-        let a = terminal_acceleration(&s, &Nav { t: 0.0, r: [5.0, 0.0, 40.0], v: [0.0, 0.0, -40.0 / s.sink_tau], mass: 4600.0 });
-        assert!((a[0] + kv * 5.0 / tau).abs() < 1e-9, "{a:?}");
-    }
-
-    /// The terminal thrust on a measured axis tilted 20° from the vertical: m a_z / cos 20°, so
-    /// the vertical part is the law's; past 30° it is sized at 30°; without an axis m |a|.
-    #[test]
-    fn the_terminal_thrust_is_sized_on_the_measured_axis() {
-        let nav = Nav { t: 0.0, r: [0.0, 0.0, 10.0], v: [0.0; 3], mass: 4600.0 };
-        let a = [1.0, 0.0, 9.0];
-        let t = 20f64.to_radians();
-        let s = Settings { attitude_tau: 0.4, body_axis: Some([t.sin(), 0.0, t.cos()]), ..Settings::default() };
-        assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / t.cos()).abs() < 1e-6);
-        let t = 50f64.to_radians();
-        let s = Settings { body_axis: Some([t.sin(), 0.0, t.cos()]), ..s };
-        assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / TERMINAL_SIZING_TILT_MAX.cos()).abs() < 1e-6);
-        let perfect = Settings { attitude_tau: 0.0, ..s };
-        assert!((terminal_thrust(&perfect, &nav, &a) - 4600.0 * norm(&a)).abs() < 1e-9);
     }
 }

@@ -11,3 +11,4 @@ pub mod modes;
 pub mod scvx;
 pub mod settings;
 pub mod socp;
+pub mod terminal;

@@ -12,6 +12,12 @@ use crate::onboard::{self, G0};
 use crate::scenario as sc;
 use crate::vec3::{PointMass, norm, rk4_step};
 
+/// RK4 steps per node interval of a plan's propagation on the onboard model (the acceptance
+/// replay and the discretisation defects of the SOCP 2 passes, which must agree): 8, so the RK4
+/// error on the ≤ 2.3 s intervals of a recovery is far below the rules' own (its step then ≤ 0.3 s
+/// against the drag's ≥ 10 s time constant).
+pub const RK4_STEPS_PER_INTERVAL: usize = 8;
+
 /// Navigated state in the recovery-pad frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Nav {
@@ -139,7 +145,7 @@ impl OnboardModel {
 
     /// Horizontal distance from the pad of the drag-only ballistic impact (r_z = 0) from `nav`
     /// [m]: where the stage lands without a plan (it coasts until the terminal law brakes it,
-    /// `command::must_brake`, and that law can move it only a little). Infinite when it does not
+    /// `terminal::must_brake`, and that law can move it only a little). Infinite when it does not
     /// come down within 600 s.
     pub fn ballistic_miss(&self, nav: &Nav) -> f64 {
         let (mut r, mut v) = (nav.r, nav.v);
@@ -238,7 +244,7 @@ pub fn replay_plan(s: &Settings, nav: &Nav, plan: &Plan) -> (f64, f64) {
 
 /// Open-loop replay (spec/descendo.md §14.4): RK4 of the nonlinear onboard point mass under the
 /// planned thrust T(t) = m_plan(t) w_plan(t) and the planned steering across the real flow,
-/// 8 steps per interval; returns (|r(t_f)|, |v(t_f) − (0, 0, −v_td)|).
+/// RK4_STEPS_PER_INTERVAL steps per interval; returns (|r(t_f)|, |v(t_f) − (0, 0, −v_td)|).
 pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
     let plan = Plan::from_trajectory(tr);
     let alpha = 1.0 / (s.isp * G0);
@@ -250,7 +256,7 @@ pub fn replay(s: &Settings, nav: &Nav, tr: &Trajectory) -> (f64, f64) {
         let tm = plan.state_at(t).2 / x.m;
         ([w[0] * tm + l[0] + d[0], w[1] * tm + l[1] + d[1], w[2] * tm + l[2] + d[2] - G0], -alpha * thrust)
     };
-    let steps = (tr.t.len() - 1) * 8;
+    let steps = (tr.t.len() - 1) * RK4_STEPS_PER_INTERVAL;
     let h = (tr.t[tr.t.len() - 1] - tr.t[0]) / steps as f64;
     let mut x = PointMass { r: nav.r, v: nav.v, m: nav.mass };
     let mut t = tr.t[0];

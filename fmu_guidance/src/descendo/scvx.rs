@@ -6,7 +6,7 @@
 //! (`descendo::judge`).
 
 use super::lut::Plan;
-use super::model::Nav;
+use super::model::{Nav, RK4_STEPS_PER_INTERVAL};
 use super::settings::Settings;
 use super::socp::{AffineDrag, BurnSchedule, Defect, Problem, Stage, Trajectory, Vehicle, max_thrust_mass_profile};
 use crate::onboard::{self, G0};
@@ -147,10 +147,8 @@ pub fn socp1_problem(s: &Settings, nav: &Nav, held: Option<&Plan>, burns: BurnSc
 /// 2005); without the warm start the next step starts afresh from SOCP 1, and where coast arcs
 /// and ignitions are planned the windows come from the whole plan: there the rule is §5's. The
 /// acceptance tests still judge the whole plan (its replay with the nonlinear drag must land).
-/// Over all nodes the rule
-/// seldom held in the closed loop: in rtls_recovery run 3 it stopped 39 of 133 warm-started
-/// steps after two passes, the others made all three (NP), the tail of the plan moving by
-/// 0.1–0.8 m/s² from pass to pass while its first nodes had settled.
+/// Over all nodes the rule seldom holds in the closed loop: the tail of the plan moves by
+/// 0.1–0.8 m/s² from pass to pass while its first nodes have settled.
 pub const PASS_STOP_DW_M_S2: f64 = 0.05;
 pub const PASS_STOP_NU_M_S: f64 = 0.01;
 
@@ -189,8 +187,8 @@ pub fn retrograde(s: &Settings, rs: &[[f64; 3]], vs: &[[f64; 3]]) -> Vec<Option<
 /// Taylor linearisation of the drag about a trajectory (spec/descendo.md §3), in velocity and
 /// altitude. The mass dependence (J_z = −d*) is deliberately frozen at the iterate's mass: with it,
 /// burning propellant without thrust (σ > |w|) lowers the mass and so raises the modelled drag
-/// deceleration, which the optimiser exploits and the relaxation stops being lossless (seen on the
-/// RTLS state at h_s: a 1.3 m/s² gap). Frozen, the drag follows the mass as the iterates converge.
+/// deceleration, which the optimiser exploits and the relaxation stops being lossless (a 1.3 m/s²
+/// gap from the RTLS state at h_s). Frozen, the drag follows the mass as the iterates converge.
 pub fn linearised_drag(s: &Settings, tr: &Trajectory) -> AffineDrag {
     let n = tr.t.len();
     let mut d = AffineDrag::none(n);
@@ -305,9 +303,8 @@ const CONE_LOOKAHEAD_SAMPLES: usize = 20;
 /// rate — the thrust is held within 2° of retrograde above 1 kPa and the steering gives a few
 /// m/s² — so a cone through the current position is violated at once whenever the closing rate
 /// lags the cone's shrink rate tan γ_c |v_z|, which a gust does every few seconds in severe
-/// turbulence; SOCP 2 then needs virtual control (30–75 m/s seen) and is rejected step after
-/// step while the held plan goes stale (rtls_recovery runs 130, 145, 173: 29 rejected steps from
-/// 3.5 km down, 16–38 m off).
+/// turbulence; SOCP 2 then needs virtual control and is rejected step after step while the
+/// held plan goes stale (docs/descendo_notes.md).
 pub fn flight_path_cone_angle(s: &Settings, nav: &Nav) -> f64 {
     let h = nav.r[2].max(1.0);
     let through_now = (nav.r[0].hypot(nav.r[1]) / h).atan().max(s.gamma_min);
@@ -335,17 +332,14 @@ pub fn lift_linearisation(s: &Settings, tr: &Trajectory, v_ref: &[[f64; 3]]) -> 
         .collect()
 }
 
-/// RK4 substeps per interval of `discretisation_defects` (as `replay`'s).
-const DEFECT_SUBSTEPS: usize = 8;
-
 /// The discretisation defects of a trajectory's intervals (`socp::Defect`): from each node's state,
 /// RK4 of the nonlinear onboard point mass (`drag_acceleration` at the interpolated planned mass,
 /// constant gravity) under the interval's linearly interpolated w and ℓ, as the acceptance replay
 /// flies them, less the SOCP's rules with the exact accelerations at the two nodes — velocity
 /// v[k+1] = v[k] + Δt/2 (a[k] + a[k+1]), position r[k+1] = r[k] + Δt/2 (v[k] + v[k+1])
 /// − Δt²/12 (a[k+1] − a[k]). The rules are exact for an acceleration linear in time; the drag is
-/// not (seen: on 2.3 s intervals at 15 kPa, converged plans with no virtual control whose replay
-/// missed the pad by 100–400 m).
+/// not (on 2.3 s intervals at 15 kPa a converged plan with no virtual control can replay
+/// 100–400 m off the pad).
 pub fn discretisation_defects(s: &Settings, tr: &Trajectory) -> Vec<Defect> {
     (0..tr.t.len().saturating_sub(1))
         .map(|k| {
@@ -356,9 +350,9 @@ pub fn discretisation_defects(s: &Settings, tr: &Trajectory) -> Vec<Defect> {
                 [w[0] + l[0] + d[0], w[1] + l[1] + d[1], w[2] + l[2] + d[2] - G0]
             };
             let mut x = PointMass { r: tr.r[k], v: tr.v[k], m: tr.mass[k] };
-            let h = dt / DEFECT_SUBSTEPS as f64;
-            for j in 0..DEFECT_SUBSTEPS {
-                x = rk4_step(&x, h, |theta, x| (accel((j as f64 + theta) / DEFECT_SUBSTEPS as f64, &x.r, &x.v), 0.0));
+            let h = dt / RK4_STEPS_PER_INTERVAL as f64;
+            for j in 0..RK4_STEPS_PER_INTERVAL {
+                x = rk4_step(&x, h, |theta, x| (accel((j as f64 + theta) / RK4_STEPS_PER_INTERVAL as f64, &x.r, &x.v), 0.0));
             }
             let (r, v) = (x.r, x.v);
             let (a0, a1) = (accel(0.0, &tr.r[k], &tr.v[k]), accel(1.0, &tr.r[k + 1], &tr.v[k + 1]));

@@ -77,7 +77,7 @@ pub struct Settings {
     /// Retry a failed step with a later t_f (`Descendo::step_to_t_f`).
     pub adapt_t_f: bool,
     /// Time constant of the terminal descent's sink-rate envelope v_td + h/τ [s]
-    /// (`command::terminal_acceleration`).
+    /// (`terminal::terminal_acceleration`).
     pub sink_tau: f64,
     /// Response time of the attitude loop that realises the commands [s] (`gui.attitude_tau`):
     /// 0 for perfect attitude (the paper's), the closed-attitude controller's ≈ 1/ω otherwise.
@@ -90,8 +90,8 @@ pub struct Settings {
     pub defect_correction: bool,
     /// The latest time the stage may touch down [s, absolute] (`gui.touchdown_latest`): a mission
     /// parameter, the pad's window, never the experiment's stop time. The planned touchdown time
-    /// stays T_F_MISSION_END_MARGIN_S before it and the terminal hover ends in time for it
-    /// (`command::terminal_acceleration`).
+    /// stays `ladder::T_F_TERMINAL_S` before it and the terminal hover ends in time for it
+    /// (`terminal::terminal_acceleration`).
     pub touchdown_latest: f64,
 }
 

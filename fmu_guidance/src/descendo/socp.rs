@@ -112,8 +112,7 @@ pub struct Problem {
     /// about, so the row is ℓ·u − c·(v − v*) = 0, the first-order form of ℓ·(v − w) = 0 about
     /// (ℓ*, v*). Without it a plan can fly a velocity far from v* and keep a steering ⊥ v* that
     /// has a large component along its own velocity: a push along the flight path that no
-    /// aerodynamic force gives (seen: plans weaving ±40 m/s sideways to be pushed down to a
-    /// fixed t_f, alternating sides pass by pass, their replays 200–400 m off).
+    /// aerodynamic force gives (docs/descendo_notes.md).
     pub lift_linearisation: Vec<([f64; 3], [f64; 3])>,
     /// The nodes the engine burns at (spec/descendo.md §7): off (w = σ = 0) outside the burn
     /// windows, within the full lossless bounds inside them.

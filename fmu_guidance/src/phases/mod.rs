@@ -69,8 +69,8 @@ pub struct Profile {
     /// down when the body axis is below the flight path at separation, up otherwise. Nose first
     /// the separated stage is statically unstable (CP 10 m above the base, CG at 4.5 m) and at
     /// the separation's 1.5 kPa its fins cannot hold it beyond ≈ 10° of incidence, so in closed
-    /// attitude it turns that way whatever is commanded (seen: a nose-up flip commanded, the
-    /// stage tumbling nose down at 100°/s). false: always nose up (the paper's, perfect attitude).
+    /// attitude it turns that way whatever is commanded. false: always nose up (the paper's,
+    /// perfect attitude).
     pub flip1_with_the_air: bool,
     /// DRL: a closed-loop correction burn after separation (`drl.correction_burn`,
     /// phases::boostback): the flip ends along the velocity still to be gained, the burn is

@@ -1,0 +1,290 @@
+//! The terminal policy of the recovery burn (spec/descendo.md §16: "the terminal phase must always
+//! finish soft"): the terminal descent law the stage flies once its plan is frozen (below 20 m or
+//! within 2 s of t_f), exhausted, or overrun, or without any plan once it must brake; and its
+//! bounded hover, which holds the stage at a height to fly out a horizontal error while time and
+//! propellant allow. Incident histories behind the values: docs/descendo_notes.md.
+
+use super::ignition::IGNITION_LOGIC_THRUST_MIN;
+use super::ladder::T_F_TERMINAL_S;
+use super::model::Nav;
+use super::settings::Settings;
+use crate::onboard;
+use crate::vec3::norm;
+use std::f64::consts::PI;
+
+/// The terminal law's loops, shaped on the ≈ 4.7 s it flies from the 20 m hand-over: the
+/// vertical-speed gain [1/s], four times faster than the 1 s sink envelope (`SINK_TAU_S`; the
+/// plant's thrust follows its command within a communication step).
+pub const TERMINAL_KVZ: f64 = 4.0;
+/// The horizontal position loop's time constant τ_p [s] (v_ref = −r_h/τ_p): three time constants
+/// in the descent from the hand-over.
+pub const TERMINAL_POSITION_TAU_S: f64 = 1.5;
+/// The factor between nested loops [-]: the horizontal velocity loop K_v = 3/τ_p, and below the
+/// attitude loop that tilts the thrust for it by the same factor (`terminal_horizontal_gains`).
+pub const LOOP_SEPARATION: f64 = 3.0;
+/// The horizontal velocity gain K_v = LOOP_SEPARATION / τ_p [1/s].
+pub const TERMINAL_KV: f64 = LOOP_SEPARATION / TERMINAL_POSITION_TAU_S;
+/// The horizontal speed towards the pad allowed per metre of height [1/s]: h/5 per second, so the
+/// stage arrives with its horizontal speed nulled, never traded for position near the ground.
+pub const TERMINAL_VH_PER_M: f64 = 0.2;
+/// The terminal law's largest tilt [rad].
+pub const TERMINAL_TILT_MAX: f64 = 20.0 * PI / 180.0;
+/// The largest tilt of the measured axis the terminal thrust is sized on [rad]: beyond 30°, 1/cos
+/// grows fast and the stage is tumbling, not tilting.
+pub const TERMINAL_SIZING_TILT_MAX: f64 = 30.0 * PI / 180.0;
+/// The terminal law may command up to this factor times the plans' thrust bound (gui.thrust_max),
+/// the engine permitting: the plans keep a third of the feedback's authority in reserve (a
+/// fuel-optimal plan brakes at its bound in the last seconds, and a stage meeting a little less
+/// deceleration than planned arrives at the hand-over faster than the bound can stop).
+pub const TERMINAL_THRUST_FACTOR: f64 = 1.5;
+/// The share of an authority spent on braking, the rest kept for the feedback [-]: of the
+/// terminal thrust over gravity for the sink envelope's constant-deceleration part, and of the
+/// hover tilt's horizontal acceleration for the hover's approach speed. A half each.
+pub const BRAKING_SHARE: f64 = 0.5;
+/// A stage without a plan, or falling on a stale one, hands over to the terminal law once it
+/// sinks faster than this share of the law's envelope [-]: below 1, so the law, which throttles
+/// down while the stage is slower than its envelope, is in charge when the envelope is reached.
+pub const BRAKING_ONSET: f64 = 0.8;
+
+/// The bounded hover: while the stage is more than HOVER_RADIUS_M off the pad [m] (half the
+/// precision radius of DESIGN.md §8), the sink envelope ends HOVER_HEIGHT_M above the pad [m]
+/// (where the descent's h/5 cap allows 2 m/s) instead of at the pad, so the horizontal error can
+/// be flown out at up to HOVER_SPEED_M_S [m/s] (stopped within 28 m and 5.6 s at the braking
+/// share of the hover tilt's acceleration). The policy is bounded in propellant: only while more
+/// than HOVER_RESERVE_KG is left over the onboard dry mass [kg] (the descent from the hover height,
+/// ≈ 10 s at the hover's m/Isp ≈ 16 kg/s, and 3σ of the dry mass the onboard model does not know,
+/// 165 kg: a pad out of the propellant's reach is still flown towards, so the stage lands as near
+/// it as it can); and in time: until HOVER_MIN_S after t_f [s] (room for 20 m at the descent's
+/// 2 m/s), on to HOVER_MAX_S [s] while the stage still closes on the pad at HOVER_CLOSING_M_S
+/// [m/s] or more (a quarter of the speed cap: a stage the law holds off the pad, its horizontal
+/// loop having no integral action, descends after HOVER_MIN_S), and never within the terminal
+/// margin (`ladder::T_F_TERMINAL_S`, twice the ≈ 4 s descent from the hover height) of the
+/// mission's latest touchdown. An engine that cannot hover (the ignition logic) does not; nor does
+/// a stage below LANDING_UPRIGHT_HEIGHT (`command`), committed to touch down there.
+pub const HOVER_RADIUS_M: f64 = 0.5;
+pub const HOVER_HEIGHT_M: f64 = 10.0;
+pub const HOVER_SPEED_M_S: f64 = 10.0;
+pub const HOVER_RESERVE_KG: f64 = 300.0;
+pub const HOVER_MIN_S: f64 = 10.0;
+pub const HOVER_MAX_S: f64 = 60.0;
+pub const HOVER_CLOSING_M_S: f64 = 0.5;
+
+/// Below this height above the pad [m] the stage is committed to touch down upright
+/// (`command::burn_command` caps its tilt; the terminal law does not hover).
+pub const LANDING_UPRIGHT_HEIGHT: f64 = 0.5;
+
+/// The horizontal speed towards the pad the hover allows at a distance `r_h` [m/s]: at most
+/// HOVER_SPEED_M_S, and no more than it can brake from over `r_h` at BRAKING_SHARE of the
+/// horizontal acceleration the largest tilt gives in a hover, √(2 a r_h) with
+/// a = BRAKING_SHARE · g tan(TERMINAL_TILT_MAX). Held at the hover height, the stage need not
+/// null its horizontal speed as near the ground.
+pub fn hover_speed(r_h: f64) -> f64 {
+    let a = BRAKING_SHARE * onboard::G0 * TERMINAL_TILT_MAX.tan();
+    (2.0 * a * r_h.max(0.0)).sqrt().min(HOVER_SPEED_M_S)
+}
+
+/// The horizontal speed the hover allows at a distance `r_h` and height `h` [m/s]: `hover_speed`
+/// at the hover height and above, the descent's h/5 from half the hover height down, blended
+/// linearly between, so a stage that has sunk near the ground (climbing back to the hover height)
+/// still nulls its horizontal speed there rather than trading it for position.
+pub fn hover_speed_at(r_h: f64, h: f64) -> f64 {
+    let band = 0.5 * HOVER_HEIGHT_M;
+    let descent = TERMINAL_VH_PER_M * h;
+    let f = ((h - (HOVER_HEIGHT_M - band)) / band).clamp(0.0, 1.0);
+    descent + f * (hover_speed(r_h) - descent).max(0.0)
+}
+
+/// The braking deceleration of the terminal envelope's upper part [m/s²]: BRAKING_SHARE of what
+/// the terminal thrust bound leaves over gravity at the mass `mass`.
+pub fn braking_deceleration(s: &Settings, mass: f64) -> f64 {
+    (BRAKING_SHARE * (TERMINAL_THRUST_FACTOR * s.thrust_max / mass - onboard::G0)).max(0.5)
+}
+
+/// Whether a stage at (h, v_z) without a plan must hand over to the terminal law: faster than
+/// BRAKING_ONSET of the law's envelope (its braking and its exponential part).
+pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
+    let envelope = (nav.r[2].max(0.0) / s.sink_tau).min(braking_envelope(s, nav)).max(s.v_td);
+    -nav.v[2] > BRAKING_ONSET * envelope
+}
+
+/// Whether a stage flying a plan falls faster than BRAKING_ONSET of the terminal law's braking
+/// envelope √(2 a_b h): the plan, held through rejected steps and flown open loop, would take it
+/// into the ground faster than the law can stop it from the 20 m hand-over, so the law takes over
+/// now (an engine that can hover). Only the braking part of the envelope, not h/τ: a plan on its
+/// nominal approach (20 m/s at the 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here)
+/// keeps flying.
+pub fn overruns_braking(s: &Settings, nav: &Nav) -> bool {
+    -nav.v[2] > BRAKING_ONSET * braking_envelope(s, nav)
+}
+
+/// The braking part of the terminal law's sink envelope, √(2 a_b h) [m/s] at the stage's height.
+fn braking_envelope(s: &Settings, nav: &Nav) -> f64 {
+    (2.0 * braking_deceleration(s, nav.mass) * nav.r[2].max(0.0)).sqrt()
+}
+
+/// The terminal law's horizontal velocity gain [1/s] and position time constant [s]: K_v and τ_p,
+/// each slowed by the factor 1 + LOOP_SEPARATION · K_v τ_a for an attitude loop of response time
+/// τ_a (`Settings::attitude_tau`), so the velocity loop stays LOOP_SEPARATION below the attitude
+/// loop that tilts the thrust for it, and the position loop below the velocity loop (perfect
+/// attitude: unchanged).
+pub fn terminal_horizontal_gains(s: &Settings) -> (f64, f64) {
+    let slow = 1.0 + LOOP_SEPARATION * TERMINAL_KV * s.attitude_tau.max(0.0);
+    (TERMINAL_KV / slow, TERMINAL_POSITION_TAU_S * slow)
+}
+
+/// The thrust [N] that realises the terminal law's acceleration `a` [m/s², RP frame]: m |a|, or,
+/// where the body axis is measured (closed attitude), the thrust whose vertical part along that
+/// axis is m a_z (the axis lags the command; sized on |a| a tilted stage would sink or climb off
+/// the law's envelope), the axis taken at most TERMINAL_SIZING_TILT_MAX from the vertical.
+pub fn terminal_thrust(s: &Settings, nav: &Nav, a: &[f64; 3]) -> f64 {
+    match s.body_axis {
+        Some(b) if s.attitude_tau > 0.0 => nav.mass * a[2] / b[2].max(TERMINAL_SIZING_TILT_MAX.cos()),
+        _ => nav.mass * norm(a),
+    }
+}
+
+/// Whether the terminal law hovers at HOVER_HEIGHT_M to fly out a horizontal error (the bounded
+/// hover's policy, see HOVER_RADIUS_M).
+pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
+    let h = nav.r[2].max(0.0);
+    let r_h = nav.r[0].hypot(nav.r[1]);
+    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
+    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && closing >= HOVER_CLOSING_M_S)) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
+    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
+}
+
+/// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
+/// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)), with its
+/// own deceleration −v_z/τ fed forward; the horizontal velocity towards −r_h/τ_p capped at
+/// TERMINAL_VH_PER_M · h (the hover's speed while it hovers); gravity and the onboard drag
+/// compensated; the tilt at most TERMINAL_TILT_MAX.
+pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
+    let h = nav.r[2].max(0.0);
+    let r_h = nav.r[0].hypot(nav.r[1]);
+    let hover = terminal_hover(s, nav);
+    // the envelope's floor: the pad, or the hover height while the error is flown out
+    let (floor, v_floor) = if hover { (HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
+    let above = (h - floor).max(0.0);
+    // the envelope: the exponential approach above/τ near the floor, a constant braking
+    // deceleration √(2 a_b above) higher up (where above/τ would ask for more than the engine has)
+    let a_b = braking_deceleration(s, nav.mass);
+    let (exponential, braking) = (above / s.sink_tau, (2.0 * a_b * above).sqrt());
+    let sink = exponential.min(braking).max(v_floor);
+    let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
+    let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
+    let v_ref_max = if hover { hover_speed_at(r_h, h) } else { TERMINAL_VH_PER_M * h };
+    let (kv, position_tau) = terminal_horizontal_gains(s);
+    let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
+    let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
+    let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
+    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0], kv * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
+    let side = a[0].hypot(a[1]);
+    let side_max = a[2] * TERMINAL_TILT_MAX.tan();
+    let k = if side > side_max { side_max / side } else { 1.0 };
+    [a[0] * k, a[1] * k, a[2]]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Far from the pad the law holds at the hover height until HOVER_MIN_S after t_f
+    /// (on to HOVER_MAX_S while it closes on the pad), or until the propellant would not
+    /// cover the error and the reserve, or T_F_TERMINAL_S before the mission's end,
+    /// then descends: 10 m up
+    /// and 5 m off, at rest, it asks for the weight (plus the horizontal push) before the deadline
+    /// and for less than the weight after it; on the pad's axis it descends.
+    #[test]
+    fn the_terminal_descent_hovers_a_bounded_time_to_fly_out_the_error() {
+        let s = Settings::default();
+        let at = |x: f64, t: f64| terminal_acceleration(&s, &Nav { t, r: [x, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
+        let hover = at(5.0, s.t_f + 1.0);
+        assert!((hover[2] - onboard::G0).abs() < 1e-9, "{hover:?}");
+        assert!(hover[0] < 0.0, "{hover:?}");
+        let late = at(5.0, s.t_f + HOVER_MAX_S + 0.1);
+        assert!(late[2] < onboard::G0 - 1.0, "{late:?}");
+        let centred = at(0.1, s.t_f + 1.0);
+        assert!(centred[2] < onboard::G0 - 1.0, "{centred:?}");
+        // 40 m off, 30 s into the hover and closing at 1.9 m/s: it goes on while the propellant
+        // left is over the reserve (4600 kg: 1850 kg left; and 200 m off with 450 kg, which does
+        // not fly out the error, 100 s at the hover's 16 kg/s: it still flies towards the pad),
+        // not when the stage is nearly dry (3000 kg: 250 kg left), nor when it no longer closes
+        // on the pad
+        let far = |x: f64, mass: f64, vx: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 30.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass });
+        assert!((far(40.0, 4600.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(40.0, 4600.0, -1.9));
+        assert!((far(200.0, 3200.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(200.0, 3200.0, -1.9));
+        assert!(far(40.0, 3000.0, -1.9)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 3000.0, -1.9));
+        assert!(far(40.0, 4600.0, -0.2)[2] < onboard::G0 - 1.0, "{:?}", far(40.0, 4600.0, -0.2));
+        // closing on the pad at 5 m/s, hovering: 200 m off it speeds up (the hover's 10 m/s, not
+        // the descent's h/5 = 2 m/s), 5 m off it brakes (√(2 a r) = 4.2 m/s)
+        let closing = |x: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [-5.0, 0.0, 0.0], mass: 4600.0 });
+        assert!(closing(200.0)[0] < -1.0 && closing(5.0)[0] > 0.5, "{:?} {:?}", closing(200.0), closing(5.0));
+        assert!((hover_speed(200.0) - HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed(5.0) - (2.0 * 0.5 * onboard::G0 * TERMINAL_TILT_MAX.tan() * 5.0).sqrt()).abs() < 1e-12);
+        // the hover's speed at its height, the descent's h/5 near the ground
+        assert!((hover_speed_at(200.0, HOVER_HEIGHT_M) - HOVER_SPEED_M_S).abs() < 1e-12 && (hover_speed_at(200.0, 2.0) - TERMINAL_VH_PER_M * 2.0).abs() < 1e-12);
+        // the latest touchdown 15 s after t_f: the same stage hovers 1 s after t_f, not 6 s after
+        // (T_F_TERMINAL_S before the end), even within the first 10 s
+        let ending = Settings { touchdown_latest: s.t_f + 15.0, ..Settings::default() };
+        let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
+        assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
+        assert!(at_end(s.t_f + 6.0)[2] < onboard::G0 - 1.0, "{:?}", at_end(s.t_f + 6.0));
+    }
+
+    /// Below the upright height the stage is committed to touch down: 0.6 m off the pad's axis
+    /// and 5 cm up, at rest, before the hover deadline, the law asks for less than the weight (it
+    /// sinks at v_td), where 1 m up it hovers.
+    #[test]
+    fn below_the_upright_height_the_terminal_descent_does_not_hover() {
+        let s = Settings::default();
+        let at = |h: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [0.6, 0.0, h], v: [0.0; 3], mass: 4600.0 });
+        let low = at(0.05);
+        let d = s.model.drag_acceleration(&[0.6, 0.0, 0.05], &[0.0; 3], 4600.0);
+        assert!((low[2] - (onboard::G0 - TERMINAL_KVZ * s.v_td - d[2])).abs() < 1e-9, "{low:?}");
+        let high = at(1.0);
+        assert!((high[2] - onboard::G0).abs() < 1e-6, "{high:?}");
+    }
+
+    /// Near the ground the horizontal speed is nulled, not traded for position: 2 m up and 20 m
+    /// from the pad, the law asks for at most 0.2 h = 0.4 m/s towards the pad (0.8 m/s² with
+    /// K_v = 2/s), where 40 m up and 5 m off it asks for the uncapped r_h/τ_p = 3.3 m/s.
+    #[test]
+    fn the_terminal_descent_does_not_trade_height_for_position() {
+        let s = Settings::default();
+        // on the envelope (v_z = −h/τ), no horizontal speed
+        let at = |x: f64, h: f64| terminal_acceleration(&s, &Nav { t: 0.0, r: [x, 0.0, h], v: [0.0, 0.0, -h / s.sink_tau], mass: 4600.0 });
+        let (low, high) = (at(20.0, 2.0), at(5.0, 40.0));
+        assert!((low[0] + TERMINAL_KV * TERMINAL_VH_PER_M * 2.0).abs() < 1e-9, "{low:?}");
+        assert!((high[0] + TERMINAL_KV * 5.0 / TERMINAL_POSITION_TAU_S).abs() < 1e-9, "{high:?}");
+    }
+
+    /// In closed attitude (τ_a = 0.4 s) the horizontal loops are slowed by 1 + 3 K_V τ_a = 3.4:
+    /// 40 m up and 5 m off at rest the law asks for K_V/3.4 · 5 m/(3.4 τ_p); perfect attitude is
+    /// unchanged.
+    #[test]
+    fn an_attitude_lag_slows_the_terminal_horizontal_loops() {
+        let perfect = Settings::default();
+        assert_eq!(terminal_horizontal_gains(&perfect), (TERMINAL_KV, TERMINAL_POSITION_TAU_S));
+        let s = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let slow = 1.0 + 3.0 * TERMINAL_KV * 0.4;
+        let (kv, tau) = terminal_horizontal_gains(&s);
+        assert!((kv - TERMINAL_KV / slow).abs() < 1e-12 && (tau - TERMINAL_POSITION_TAU_S * slow).abs() < 1e-12);
+        let a = terminal_acceleration(&s, &Nav { t: 0.0, r: [5.0, 0.0, 40.0], v: [0.0, 0.0, -40.0 / s.sink_tau], mass: 4600.0 });
+        assert!((a[0] + kv * 5.0 / tau).abs() < 1e-9, "{a:?}");
+    }
+
+    /// The terminal thrust on a measured axis tilted 20° from the vertical: m a_z / cos 20°, so
+    /// the vertical part is the law's; past 30° it is sized at 30°; without an axis m |a|.
+    #[test]
+    fn the_terminal_thrust_is_sized_on_the_measured_axis() {
+        let nav = Nav { t: 0.0, r: [0.0, 0.0, 10.0], v: [0.0; 3], mass: 4600.0 };
+        let a = [1.0, 0.0, 9.0];
+        let t = 20f64.to_radians();
+        let s = Settings { attitude_tau: 0.4, body_axis: Some([t.sin(), 0.0, t.cos()]), ..Settings::default() };
+        assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / t.cos()).abs() < 1e-6);
+        let t = 50f64.to_radians();
+        let s = Settings { body_axis: Some([t.sin(), 0.0, t.cos()]), ..s };
+        assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / TERMINAL_SIZING_TILT_MAX.cos()).abs() < 1e-6);
+        let perfect = Settings { attitude_tau: 0.0, ..s };
+        assert!((terminal_thrust(&perfect, &nav, &a) - 4600.0 * norm(&a)).abs() < 1e-9);
+    }
+}
