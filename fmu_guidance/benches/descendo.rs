@@ -5,7 +5,7 @@
 
 use fmu_guidance::descendo::guidance::{Descendo, RTLS_AT_H_S};
 use fmu_guidance::descendo::scvx::{seed_problem, socp2_about};
-use fmu_guidance::descendo::model::fly_onboard;
+use fmu_guidance::descendo::flight::fly_onboard;
 use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::socp::{Trajectory, solve};
 use std::time::Instant;

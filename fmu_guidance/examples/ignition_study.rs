@@ -6,7 +6,8 @@
 //! last window needs > 100 m/s of virtual control here; the two windows need none).
 
 use fmu_guidance::descendo::scvx::{seed_problem, socp2_about};
-use fmu_guidance::descendo::model::{Nav, OnboardModel, replay};
+use fmu_guidance::descendo::flight::replay;
+use fmu_guidance::descendo::model::{Nav, OnboardModel};
 use fmu_guidance::descendo::settings::Settings;
 use fmu_guidance::descendo::ignition::{burn_schedule, relaxed_burn_windows};
 use fmu_guidance::descendo::socp::{BurnSchedule, Problem, Trajectory, Vehicle};

@@ -288,7 +288,7 @@ pub const DRL_T_F_S: f64 = 384.0;
 mod tests {
     use super::*;
     use crate::descendo::ladder::{T_F_RETRY_SPAN_S, T_F_TERMINAL_S};
-    use crate::descendo::model::earliest_touchdown;
+    use crate::descendo::flight::earliest_touchdown;
 
     pub fn rtls_at_h_s() -> Nav {
         RTLS_AT_H_S
@@ -380,7 +380,7 @@ mod tests {
 mod closed_loop_tests {
     use super::*;
     use crate::descendo::judge::{REPLAY_POSITION_PER_S, REPLAY_VELOCITY_PER_S};
-    use crate::descendo::model::{fly_onboard, replay_plan};
+    use crate::descendo::flight::{fly_onboard, replay_plan};
 
     /// Fly the onboard point mass from h_s under DESCENDO at 1 Hz (commands and planned
     /// steering held 0.1 s, RK4): on its own model the guidance never fails

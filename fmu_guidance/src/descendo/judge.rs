@@ -4,7 +4,8 @@
 
 use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::Plan;
-use super::model::{Nav, replay, replay_plan};
+use super::flight::{replay, replay_plan};
+use super::model::Nav;
 use super::settings::Settings;
 use super::socp::Trajectory;
 

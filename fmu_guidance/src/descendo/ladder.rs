@@ -6,7 +6,8 @@
 //! latest touchdown. One rule demotes a rung that failed: a held-plan seed that fails is left out
 //! of the next `SOCP1_FIRST_STEPS` steps at their own touchdown time.
 
-use super::model::{Nav, earliest_touchdown};
+use super::flight::earliest_touchdown;
+use super::model::Nav;
 use super::scvx::Report;
 use super::settings::Settings;
 

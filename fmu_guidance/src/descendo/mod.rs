@@ -1,6 +1,7 @@
 //! DESCENDO (the paper's Fig. 4 and §3.3; spec/descendo.md): online two-stage successive
 //! convexification SOCP landing guidance.
 pub mod command;
+pub mod flight;
 pub mod guidance;
 pub mod ignition;
 pub mod judge;
