@@ -65,7 +65,7 @@ def recovery_burns(history: Path) -> tuple[list[tuple[float, float]], list[float
     return burns, [x for x in thrust if x > 0]
 
 
-# The terminal descent (fmu_guidance descendo::command::terminal_acceleration) takes over from the
+# The terminal descent (fmu_guidance descendo::terminal::terminal_acceleration) takes over from the
 # plan 20 m up or 2 s before t_f and sinks on v_td + h/τ (τ = 1 s): from 20 m that is
 # τ ln(20.5 / 0.5) ≈ 3.7 s to the last half metre, then ≈ 1 s at v_td, against the plan's 2 s.
 TERMINAL_DESCENT_AFTER_T_F_S = 5.0

@@ -1,6 +1,6 @@
 """Robust recovery (issue #12), through the FMUs as a user flies them: the closed-loop boostback
 (fmu_guidance/src/phases/boostback.rs) from lift-off, nominal and in the full Kourou mean wind,
-the landing when no plan reaches the pad (descendo::command, the terminal descent law), the DRL
+the landing when no plan reaches the pad (descendo::terminal, the terminal descent law), the DRL
 correction burn, a mismatched onboard lateral-force model, and 20 runs of the shipped
 rtls_recovery campaign."""
 from __future__ import annotations
