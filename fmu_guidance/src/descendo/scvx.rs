@@ -387,6 +387,23 @@ mod tests {
     use super::*;
     use crate::descendo::model::OnboardModel;
 
+    /// The one solve budget: a solve past it is refused without building the problem (status 4,
+    /// the report unchanged), one within it counted.
+    #[test]
+    fn a_solve_past_the_budget_is_refused_and_one_within_it_counted() {
+        let s = Settings::default();
+        let nav = crate::descendo::guidance::RTLS_AT_H_S;
+        let p = seed_problem(&s, &nav);
+        let mut rep = Report { status: 6, iterations: 0, solve_time: 0.0, solves: 3, accepted: false, message: String::new(), virtual_control: 0.0 };
+        let before = rep.clone();
+        assert_eq!(solve(&s, &p, 3, &mut rep).map(|_| ()), Err((4, "the step's 3 solves are spent".to_string())));
+        assert_eq!(rep, before);
+        assert!(solve(&s, &p, 4, &mut rep).is_ok());
+        assert_eq!((rep.solves, rep.status), (4, 0));
+        assert!(rep.iterations > 0);
+    }
+
+
     /// A trajectory integrated finely under w and ℓ linear in time, from the terminal-coast state
     /// of a recovery (7 km, 150 m/s, drag ≈ g).
     fn integrated(s: &Settings, dt: f64, nodes: usize) -> Trajectory {
