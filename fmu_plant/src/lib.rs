@@ -15,6 +15,7 @@ pub mod equations_of_motion;
 pub mod fmi;
 pub mod mass_properties;
 pub mod propulsion;
+pub mod random;
 pub mod scenario;
 pub mod vehicle;
 pub mod vehicle_model;
