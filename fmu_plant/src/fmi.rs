@@ -8,6 +8,8 @@ use crate::dispersions::Dispersions;
 use crate::environment::wind::{MEAN_WIND_HEADING_DEG, MeanWind, Turbulence, WindField};
 use crate::propulsion::actuators::SecondOrder;
 use crate::scenario as sc;
+use crate::sensor_variables::{self, SensorVars};
+use crate::sensors::Sensors;
 use crate::vehicle_model::{AttitudeMode, Commands, Gravity, Initial, Observation, Plant, PlantConfig};
 use model_description::adapter::ffi::Status;
 use model_description::*;
@@ -128,6 +130,8 @@ pub struct Vars {
     pub outputs: Outputs,
     pub parameters: Parameters,
     pub sensors: SensorOutputs,
+    /// The sensors block's parameters and outputs (issue #27, crate::sensor_variables).
+    pub sensing: SensorVars,
 }
 
 /// Inertial sensing for the guidance's disturbance estimate (issue #12), declared after every
@@ -297,6 +301,8 @@ pub struct RlvPlant {
     /// Built from the parameters at exit_initialization (rebuilt after an FMU-state restore).
     cfg: Option<PlantConfig>,
     plant: Option<Plant>,
+    /// The sensors with their per-run errors (drawn at exit_initialization).
+    sensors: Option<Sensors>,
     thrust_warned: bool,
 }
 
@@ -430,7 +436,7 @@ impl Model for RlvPlant {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)?, sensing: sensor_variables::declare(d)? })
     }
 
     fn instantiate(ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -438,7 +444,7 @@ impl Model for RlvPlant {
         let aero = AeroData::load(dir)?;
         let text = std::fs::read_to_string(dir.join(EGM96_FILE)).map_err(|e| format!("cannot read {}: {e}", dir.join(EGM96_FILE).display()))?;
         let egm96 = SphericalHarmonics::from_gfc(&text, 12)?;
-        Ok(RlvPlant { vars: vars.clone(), aero, egm96, cfg: None, plant: None, thrust_warned: false })
+        Ok(RlvPlant { vars: vars.clone(), aero, egm96, cfg: None, plant: None, sensors: None, thrust_warned: false })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, experiment: &Experiment, log: &Logger) -> Result<(), String> {
@@ -461,7 +467,14 @@ impl Model for RlvPlant {
         let plant = Plant::new(&cfg, init, t0)?;
         let o = plant.observe(&cfg, &self.aero, &self.commands(io));
         self.write_outputs(io, &o);
+        let sensor_config = sensor_variables::config(io, &self.vars.sensing.parameters);
+        let mut sensors = Sensors::new(&sensor_config);
+        sensor_variables::write(io, &self.vars.sensing.outputs, &sensors.sample(&o.sensor_truth(t0, cfg.ground_alt)));
         log.category("logPlant", Status::Ok, &format!("initialised at t = {t0} s: {init:?}"));
+        if sensor_config.errors {
+            log.category("logPlant", Status::Ok, &format!("sensor errors drawn from sensors.seed = {}: {}", sensor_config.seed, sensors.summary()));
+        }
+        self.sensors = Some(sensors);
         self.cfg = Some(cfg);
         self.plant = Some(plant);
         Ok(())
@@ -503,6 +516,9 @@ impl Model for RlvPlant {
         let warn = over && !self.thrust_warned;
         self.thrust_warned = over;
         self.write_outputs(io, &o);
+        if let Some(sensors) = self.sensors.as_mut() {
+            sensor_variables::write(io, &self.vars.sensing.outputs, &sensors.sample(&o.sensor_truth(t + h, cfg.ground_alt)));
+        }
         if warn {
             return StepResult::Warning(format!("thrust_cmd = {} N exceeds engine.thrust_max = {} N; saturated", cmd.thrust, cfg.thrust_max));
         }
@@ -529,10 +545,15 @@ impl Model for RlvPlant {
             w.f64s(p.perfect_rates.as_slice());
             w.f64(p.last_thrust);
         }
+        w.bool(self.sensors.is_some());
+        if let Some(s) = &self.sensors {
+            s.save(w);
+        }
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
         if !r.bool()? {
+            self.sensors = if r.bool()? { Some(Sensors::load(r)?) } else { None };
             self.plant = None;
             self.cfg = None;
             return Ok(());
@@ -546,6 +567,7 @@ impl Model for RlvPlant {
         let fins = r.f64s_exact(4)?;
         let rates = r.f64s_exact(3)?;
         let last_thrust = r.f64()?;
+        let sensors = if r.bool()? { Some(Sensors::load(r)?) } else { None };
         if !x.iter().chain(&td).chain(&act).chain(&fins).chain(&rates).chain([t, last_thrust].iter()).all(|v| v.is_finite()) {
             return Err(StateError("RlvPlant state holds non-finite values".into()));
         }
@@ -564,6 +586,7 @@ impl Model for RlvPlant {
             perfect_rates: Vector3::new(rates[0], rates[1], rates[2]),
             last_thrust,
         });
+        self.sensors = sensors;
         self.thrust_warned = warned;
         self.cfg = None; // rebuilt from the (restored) parameters at the next step
         Ok(())

@@ -17,6 +17,8 @@ pub mod mass_properties;
 pub mod propulsion;
 pub mod random;
 pub mod scenario;
+pub mod sensor_variables;
+pub mod sensors;
 pub mod vehicle;
 pub mod vehicle_model;
 

@@ -13,6 +13,7 @@ use crate::equations_of_motion::{self as eom, State};
 use crate::dispersions::Dispersions;
 use crate::mass_properties::{MassProperties, mass_properties_with_dry_stage};
 use crate::propulsion::actuators::{SecondOrder, advance_fin};
+use crate::sensors::Truth;
 use crate::propulsion::{Wrench, engine_thrust, fins_wrench, mass_flow, rcs_wrench, tvc_wrench};
 use crate::vehicle::{DRY_STAGE, FIN_C_MAX, PROPELLANT_0};
 use nalgebra::{Matrix3, Vector3};
@@ -141,7 +142,28 @@ pub struct Observation {
     /// Specific force (thrust and aerodynamic force over mass, what an accelerometer senses) in
     /// RP axes [m/s²]; zero after touchdown (the state is frozen there).
     pub specific_force_rp: Vector3<f64>,
+    /// Specific force an accelerometer senses, body axes [m/s²]: as above in flight; held on the
+    /// pad or after touchdown, the ground's support, a − g with a the Earth's centripetal
+    /// acceleration of the resting body (≈ 9.78 m/s² up at Kourou).
+    pub sensed_specific_force_b: Vector3<f64>,
     pub touchdown: bool,
+}
+
+impl Observation {
+    /// What the sensors measure at time t (crate::sensors), with the ground at `ground_alt`.
+    pub fn sensor_truth(&self, t: f64, ground_alt: f64) -> Truth {
+        Truth {
+            t,
+            specific_force_b: self.sensed_specific_force_b,
+            rate_b: self.rates,
+            r_rp: self.r_rp,
+            v_rp: self.v_rp,
+            height: self.geodetic.alt - ground_alt,
+            alpha: self.aero.alpha,
+            beta: self.aero.beta,
+            mach: self.aero.mach,
+        }
+    }
 }
 
 /// The plant's evolving state.
@@ -369,6 +391,14 @@ impl Plant {
             AttitudeMode::Perfect => self.perfect_rates,
             AttitudeMode::Closed => eom::rates(&x),
         };
+        let supported = self.on_pad || self.touchdown.is_some();
+        let sensed_specific_force_b = if supported {
+            let r_i = eom::position(&x);
+            let g_i = c_ei(t).transpose() * cfg.gravity.ecef(&(c_ei(t) * r_i));
+            e.c_bi * (omega_vec().cross(&omega_vec().cross(&r_i)) - g_i)
+        } else {
+            e.specific_force_b
+        };
         Observation {
             r_rp,
             v_rp,
@@ -384,6 +414,7 @@ impl Plant {
             rates,
             aero: e.aero,
             specific_force_rp: if self.touchdown.is_some() { Vector3::zeros() } else { cfg.rp.c_pe * c_ei(t) * e.c_bi.transpose() * e.specific_force_b },
+            sensed_specific_force_b,
             touchdown: self.touchdown.is_some(),
         }
     }
@@ -416,6 +447,12 @@ mod tests {
         // Perfect attitude held fixed on the rotating Earth: body rates = C_BI Ω.
         let c_bi = c_bl(std::f64::consts::PI, std::f64::consts::FRAC_PI_2, 0.0) * cfg.lp.c_pe * c_ei(1.0);
         assert!((o.rates - c_bi * omega_vec()).norm() < 1e-12, "{}", o.rates);
+        // Held on the pad an accelerometer senses the support: WGS84 normal gravity (Somigliana,
+        // NIMA TR8350.2 eq. 4-1) at the pad's latitude, up along the body x axis (pitch 90°).
+        let s2 = crate::scenario::LP_LAT_DEG.to_radians().sin().powi(2);
+        let gamma = 9.780_325_335_9 * (1.0 + 0.001_931_852_652_41 * s2) / (1.0 - 0.006_694_379_990_13 * s2).sqrt();
+        let f = o.sensed_specific_force_b;
+        assert!((f.x - gamma).abs() < 2e-3 && f.y.abs() < 1e-3 && f.z.abs() < 1e-3, "{f} vs {gamma}");
         // 1 MN < weight: still waiting, burning propellant.
         p.step(&cfg, &aero, &pad_cmd(1e6), 1.0, 0.01).unwrap();
         assert!(p.on_pad && p.x[13] < 92_250.0);
