@@ -5,6 +5,8 @@
 //!
 //! - [`attitude_loop`]: perfect or closed attitude, seen from the measured attitude;
 //! - [`onboard`]: the guidance's own models (flat RP frame, tabulated density, drag coefficient);
+//! - [`navigation`]: the onboard navigation from the plant's sensors (strapdown INS, an
+//!   error-state Kalman filter with GNSS and the radar altimeter, the mass estimate);
 //! - [`descendo`]: the SOCPs, the successive convexification loop, acceptance, the look-up table;
 //! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
@@ -15,6 +17,7 @@ pub mod descendo;
 pub mod drag_estimate;
 pub mod estimation;
 pub mod fmi;
+pub mod navigation;
 pub mod onboard;
 pub mod phases;
 pub mod scenario;
