@@ -448,7 +448,7 @@ impl RlvGuidance {
         // from "z = 0"). Near the pad they agree within centimetres (8 cm at 1 km).
         let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.model.pad_alt], ..nav };
         let mode;
-        (self.command, mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command);
+        (self.command, mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command, self.mode.mode);
         mode
     }
 

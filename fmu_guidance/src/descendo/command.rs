@@ -43,12 +43,15 @@ pub const CUTOFF_IMPACT_SPEED: f64 = 0.8;
 /// leaves it undefined).
 #[allow(clippy::too_many_arguments)]
 pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> Command {
-    recovery_command_in_mode(s, plan, landing_burn, nav, t_cmd, v_lp, c_lr, previous).0
+    recovery_command_in_mode(s, plan, landing_burn, nav, t_cmd, v_lp, c_lr, previous, Mode::Inactive).0
 }
 
-/// [`recovery_command`] and the command mode it flies (descendo::modes, `gui.mode`).
+/// [`recovery_command`] and the command mode it flies (descendo::modes, `gui.mode`), given the
+/// mode flown so far `held`: the terminal modes and the engine cut are latched (`Mode::latches`),
+/// so once the terminal law has taken the stage it keeps it to touchdown, and a cut engine stays
+/// cut.
 #[allow(clippy::too_many_arguments)]
-pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command) -> (Command, Mode) {
+pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn: bool, nav: &Nav, t_cmd: f64, v_lp: [f64; 3], c_lr: &[[f64; 3]; 3], previous: &Command, held: Mode) -> (Command, Mode) {
     // Aerodynamics act on the air-relative velocity (the assumed wind, OnboardModel::wind): the
     // retrograde attitude of a coast and the normal force of a tilted stage.
     let w_lp = onboard::apply(c_lr, &s.model.wind);
@@ -61,13 +64,13 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
     // fall stays the same as it falls, so the command holds.
     let ignition_logic = s.thrust_min >= IGNITION_LOGIC_THRUST_MIN;
     let impact_speed = (nav.v[2] * nav.v[2] + 2.0 * onboard::G0 * nav.r[2].max(0.0)).sqrt();
-    if ignition_logic && landing_burn && impact_speed <= CUTOFF_IMPACT_SPEED {
+    if held == Mode::EngineCut || (ignition_logic && landing_burn && impact_speed <= CUTOFF_IMPACT_SPEED) {
         return (Command { thrust: 0.0, ..*previous }, Mode::EngineCut);
     }
     match plan {
         // The plan frozen (an engine that can hover) or exhausted without touchdown: the terminal
         // descent law, the stage's state fed back (no replan corrects the open-loop drift here).
-        Some(plan) if t_cmd > plan.touchdown_time() || (!ignition_logic && (plan_frozen(s, nav) || overruns_braking(s, nav))) => {
+        Some(plan) if held.latches() || t_cmd > plan.touchdown_time() || (!ignition_logic && (plan_frozen(s, nav) || overruns_braking(s, nav, plan))) => {
             let a = terminal_acceleration(s, nav);
             let mode = if terminal_hover(s, nav) { Mode::TerminalHover } else { Mode::TerminalDescent };
             // A stage slower than the law's envelope (a plan exhausted high up): no thrust wanted,
@@ -143,7 +146,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
         // No accepted plan (the pad out of reach of every plan so far): coast retrograde with the
         // engine off until the stage must brake, then land where it can on the terminal descent
         // law, steering towards the pad within its tilt limit (never a crash for want of a plan).
-        None if !ignition_logic && must_brake(s, nav) => {
+        None if !ignition_logic && (held.latches() || must_brake(s, nav)) => {
             let a = terminal_acceleration(s, nav);
             let thrust = terminal_thrust(s, nav, &a).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
             (burn_command(c_lr, previous, thrust, a, nav.r[2]), Mode::PlanFreeBraking)
@@ -184,6 +187,7 @@ fn burn_command(c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, dir: [f64
 mod tests {
     use super::*;
     use crate::descendo::socp::Trajectory;
+    use crate::descendo::modes::Mode;
     use crate::descendo::terminal::TERMINAL_KVZ;
 
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -260,13 +264,34 @@ mod tests {
         let idle = s.thrust_min / 8800.0;
         let p = plan(100.0, 130.0, [0.0, 0.0, idle], 30.0, 8800.0);
         let fast = Nav { t: 110.0, r: [0.0, 0.0, 30.0], v: [0.0, 0.0, -59.0], mass: 8800.0 };
-        assert!(overruns_braking(&s, &fast));
+        assert!(overruns_braking(&s, &fast, &p));
         let c = recovery_command(&s, Some(&p), false, &fast, 110.005, fast.v, &IDENTITY, &PREVIOUS);
         assert!(c.thrust > 8800.0 * onboard::G0 * 2.0, "{}", c.thrust);
         let slow = Nav { v: [0.0, 0.0, -25.0], ..fast };
-        assert!(!overruns_braking(&s, &slow));
+        assert!(!overruns_braking(&s, &slow, &p));
         let c = recovery_command(&s, Some(&p), false, &slow, 110.005, slow.v, &IDENTITY, &PREVIOUS);
         assert!((c.thrust - s.thrust_min).abs() < 1.0, "{}", c.thrust);
+    }
+
+    /// The terminal modes latch: the stage of the test above, slowed to 25 m/s after the law
+    /// took it over, stays on the law (it commands the envelope's thrust, not the plan's idle), and
+    /// reports the terminal mode; a stage that never entered it keeps to the plan. A cut engine
+    /// stays cut.
+    #[test]
+    fn the_terminal_law_keeps_the_stage_it_has_taken_and_a_cut_engine_stays_cut() {
+        let s = Settings { thrust_max: 600e3, ..Settings::default() };
+        let p = plan(100.0, 130.0, [0.0, 0.0, s.thrust_min / 8800.0], 30.0, 8800.0);
+        let slow = Nav { t: 110.0, r: [0.0, 0.0, 30.0], v: [0.0, 0.0, -25.0], mass: 8800.0 };
+        let fly = |held| recovery_command_in_mode(&s, Some(&p), false, &slow, 110.005, slow.v, &IDENTITY, &PREVIOUS, held);
+        let (c, mode) = fly(Mode::FollowPlan);
+        assert!((c.thrust - s.thrust_min).abs() < 1.0 && mode == Mode::PlanCoast, "{} {mode:?}", c.thrust);
+        for held in [Mode::TerminalDescent, Mode::TerminalHover] {
+            let (c, mode) = fly(held);
+            assert!(matches!(mode, Mode::TerminalDescent | Mode::TerminalHover), "{mode:?}");
+            assert!(c.thrust > 2.0 * s.thrust_min, "{}", c.thrust);
+        }
+        let (c, mode) = fly(Mode::EngineCut);
+        assert_eq!((c.thrust, mode), (0.0, Mode::EngineCut));
     }
 
     #[test]

@@ -63,6 +63,13 @@ impl Mode {
         }
     }
 
+    /// Whether the mode is kept once entered (the terminal descent and its hover: the terminal
+    /// law, once it has taken the stage, flies it to touchdown; a plan accepted after that, or
+    /// a plan that the law took over from, does not take it back).
+    pub fn latches(self) -> bool {
+        matches!(self, Mode::TerminalDescent | Mode::TerminalHover)
+    }
+
     /// `gui.mode`'s description: each code and its name.
     pub fn description() -> String {
         let codes: Vec<String> = Mode::ALL.iter().map(|m| format!("{} {}", m.code(), m.name())).collect();

@@ -6,6 +6,7 @@
 
 use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::ladder::T_F_TERMINAL_S;
+use super::lut::Plan;
 use super::model::Nav;
 use super::settings::Settings;
 use crate::onboard;
@@ -113,8 +114,10 @@ pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
 /// now (an engine that can hover). Only the braking part of the envelope, not h/τ: a plan on its
 /// nominal approach (20 m/s at the 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here)
 /// keeps flying.
-pub fn overruns_braking(s: &Settings, nav: &Nav) -> bool {
-    -nav.v[2] > BRAKING_ONSET * braking_envelope(s, nav)
+pub fn overruns_braking(s: &Settings, nav: &Nav, plan: &Plan) -> bool {
+    let sink = -nav.v[2];
+    let planned = -plan.state_at(nav.t).1[2];
+    sink > BRAKING_ONSET * braking_envelope(s, nav) && BRAKING_ONSET * sink > planned
 }
 
 /// The braking part of the terminal law's sink envelope, √(2 a_b h) [m/s] at the stage's height.
