@@ -64,10 +64,12 @@ def test_with_errors_off_every_reading_is_the_truth(fmu_paths):
         t = p.get("rp.x", "rp.y", "rp.z", "rp.vx", "rp.vz", "altitude", "alpha", "beta", "mach", "p", "q", "r", "rp.fx", "rp.fy", "rp.fz")
         assert (s["gnss.x"], s["gnss.y"], s["gnss.z"], s["gnss.vx"], s["gnss.vz"]) == (t["rp.x"], t["rp.y"], t["rp.z"], t["rp.vx"], t["rp.vz"])
         assert (s["air.alpha"], s["air.beta"], s["air.mach"]) == (t["alpha"], t["beta"], t["mach"])
-        assert (s["imu.p"], s["imu.q"], s["imu.r"]) == (t["p"], t["q"], t["r"])
+        # a held attitude: the gyros sense the Earth's rotation, the truth's rates
+        assert (s["imu.p"], s["imu.q"], s["imu.r"]) == pytest.approx((t["p"], t["q"], t["r"]), abs=1e-12)
         assert s["radar.altitude"] == pytest.approx(t["altitude"], abs=1e-9)  # rp.alt = 0
-        # the body-axis specific force is the RP-axis one rotated: the same magnitude
-        assert math.hypot(s["imu.fx"], s["imu.fy"], s["imu.fz"]) == pytest.approx(math.hypot(t["rp.fx"], t["rp.fy"], t["rp.fz"]), rel=1e-12)
+        # the accelerometers output the step's mean specific force (Δv/h), the truth rp.f* the
+        # instant's: the same magnitude within the change over one 10 ms step of a falling stage
+        assert math.hypot(s["imu.fx"], s["imu.fy"], s["imu.fz"]) == pytest.approx(math.hypot(t["rp.fx"], t["rp.fy"], t["rp.fz"]), rel=2e-3)
         assert all(p.flags().values())
     finally:
         p.close()

@@ -543,6 +543,9 @@ impl Model for RlvPlant {
             w.f64s(&[p.tvc[0].position, p.tvc[0].rate, p.tvc[1].position, p.tvc[1].rate]);
             w.f64s(&p.fins);
             w.f64s(p.perfect_rates.as_slice());
+            w.f64s(p.sensed_rates.as_slice());
+            w.bool(p.mean_specific_force.is_some());
+            w.f64s(p.mean_specific_force.unwrap_or_default().as_slice());
             w.f64(p.last_thrust);
         }
         w.bool(self.sensors.is_some());
@@ -566,9 +569,12 @@ impl Model for RlvPlant {
         let act = r.f64s_exact(4)?;
         let fins = r.f64s_exact(4)?;
         let rates = r.f64s_exact(3)?;
+        let sensed_rates = r.f64s_exact(3)?;
+        let has_mean_force = r.bool()?;
+        let mean_force = r.f64s_exact(3)?;
         let last_thrust = r.f64()?;
         let sensors = if r.bool()? { Some(Sensors::load(r)?) } else { None };
-        if !x.iter().chain(&td).chain(&act).chain(&fins).chain(&rates).chain([t, last_thrust].iter()).all(|v| v.is_finite()) {
+        if !x.iter().chain(&td).chain(&act).chain(&fins).chain(&rates).chain(&sensed_rates).chain(&mean_force).chain([t, last_thrust].iter()).all(|v| v.is_finite()) {
             return Err(StateError("RlvPlant state holds non-finite values".into()));
         }
         if !(0.0..=crate::vehicle::PROPELLANT_0).contains(&x[13]) {
@@ -584,6 +590,8 @@ impl Model for RlvPlant {
             tvc: [SecondOrder { position: act[0], rate: act[1] }, SecondOrder { position: act[2], rate: act[3] }],
             fins: fins.try_into().unwrap(),
             perfect_rates: Vector3::new(rates[0], rates[1], rates[2]),
+            sensed_rates: Vector3::new(sensed_rates[0], sensed_rates[1], sensed_rates[2]),
+            mean_specific_force: has_mean_force.then(|| Vector3::new(mean_force[0], mean_force[1], mean_force[2])),
             last_thrust,
         });
         self.sensors = sensors;

@@ -142,10 +142,14 @@ pub struct Observation {
     /// Specific force (thrust and aerodynamic force over mass, what an accelerometer senses) in
     /// RP axes [m/s²]; zero after touchdown (the state is frozen there).
     pub specific_force_rp: Vector3<f64>,
-    /// Specific force an accelerometer senses, body axes [m/s²]: as above in flight; held on the
-    /// pad or after touchdown, the ground's support, a − g with a the Earth's centripetal
-    /// acceleration of the resting body (≈ 9.78 m/s² up at Kourou).
+    /// Specific force an accelerometer senses, body axes [m/s²]: in flight its mean over the
+    /// last step (Plant::mean_specific_force); held on the pad or after touchdown, the ground's
+    /// support, a − g with a the Earth's centripetal acceleration of the resting body (≈ 9.78
+    /// m/s² up at Kourou).
     pub sensed_specific_force_b: Vector3<f64>,
+    /// Inertial angular rate a gyro senses, body axes [rad/s]: in perfect attitude the commanded
+    /// rotation of the last step (`rates` keeps the frame's alone), in closed attitude `rates`.
+    pub sensed_rates_b: Vector3<f64>,
     pub touchdown: bool,
 }
 
@@ -155,7 +159,7 @@ impl Observation {
         Truth {
             t,
             specific_force_b: self.sensed_specific_force_b,
-            rate_b: self.rates,
+            rate_b: self.sensed_rates_b,
             r_rp: self.r_rp,
             v_rp: self.v_rp,
             height: self.geodetic.alt - ground_alt,
@@ -178,9 +182,33 @@ pub struct Plant {
     pub touchdown: Option<(Vector3<f64>, Vector3<f64>, f64)>,
     pub tvc: [SecondOrder; 2],
     pub fins: [f64; 4],
-    /// Body rates reported in perfect-attitude mode (from the attitude change over a step).
+    /// Body rates reported in perfect-attitude mode (`p`, `q`, `r`: the frame's rotation over a
+    /// step, the commanded attitude held).
     pub perfect_rates: Vector3<f64>,
+    /// The rates a gyro senses in perfect attitude: the rotation from the attitude held before
+    /// the step (the previous command) to the one held after it, over the step.
+    pub sensed_rates: Vector3<f64>,
+    /// The specific force averaged over the last step, body axes [m/s²] (what an integrating
+    /// accelerometer outputs: Δv/h; the trapezoid over the integrator's steps); None when the
+    /// step held the vehicle on the ground (the support is then sensed, `observe`).
+    pub mean_specific_force: Option<Vector3<f64>>,
     pub last_thrust: f64,
+}
+
+/// The body rate [rad/s] of the rotation from C_BI `c_start` to `c_end` over h seconds. In body
+/// axes D = C_BI(t+h) C_IB(t) ≈ I − [ω h]×; its antisymmetric part gives sin θ · axis exactly
+/// (accurate for the 1e-7 rad steps of the Earth's rotation, where an acos of the trace would lose
+/// four digits); rotations beyond 30° (a commanded attitude that jumps) from the rotation's axis
+/// and angle.
+fn rotation_rate(c_start: &Matrix3<f64>, c_end: &Matrix3<f64>, h: f64) -> Vector3<f64> {
+    let d = (c_end * c_start.transpose()).transpose();
+    let v = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]) * 0.5;
+    let n = v.norm();
+    if n > 0.5 || d.trace() < 1.0 {
+        return nalgebra::Rotation3::from_matrix_unchecked(d).scaled_axis() / h;
+    }
+    let angle_over_sin = if n > 1e-12 { n.min(1.0).asin() / n } else { 1.0 };
+    v * angle_over_sin / h
 }
 
 /// Forces and moment at one instant, for the derivative and the outputs.
@@ -212,7 +240,7 @@ impl Plant {
         eom::set_attitude(&mut x, &c_bi.transpose());
         // Start rotating with the Earth: ω_B = C_BI Ω (spec/plant.md §7).
         eom::set_rates(&mut x, &(c_bi * omega_vec()));
-        let p = Plant { x, t: t0, separated, on_pad, airborne, touchdown: None, tvc: [SecondOrder::default(); 2], fins: [0.0; 4], perfect_rates: c_bi * omega_vec(), last_thrust: 0.0 };
+        let p = Plant { x, t: t0, separated, on_pad, airborne, touchdown: None, tvc: [SecondOrder::default(); 2], fins: [0.0; 4], perfect_rates: c_bi * omega_vec(), sensed_rates: c_bi * omega_vec(), mean_specific_force: None, last_thrust: 0.0 };
         if !x.iter().all(|v| v.is_finite()) {
             return Err("initial state is not finite".into());
         }
@@ -300,6 +328,12 @@ impl Plant {
         let n = ((h / cfg.dt) - 1e-9).ceil().max(1.0) as usize;
         let dt = h / n as f64;
         let c_start = self.body_to_eci(cfg, t, &self.x, cmd).transpose();
+        // The attitude held until now (perfect attitude: the previous command's): the rotation
+        // from it over the step is what a gyro senses (`sensed_rates`).
+        let c_held = eom::c_ib(&self.x).transpose();
+        // the specific force integrated over the step (None once the ground held the vehicle)
+        let mut sensed: Option<(Vector3<f64>, f64)> = Some((Vector3::zeros(), 0.0));
+        let mut f_carried: Option<Vector3<f64>> = None;
         for k in 0..n {
             let tk = t + k as f64 * dt;
             if cfg.attitude_mode == AttitudeMode::Closed {
@@ -314,6 +348,7 @@ impl Plant {
                 let up = cfg.lp.c_pe.row(2).transpose();
                 let a_rel_up = (c_ei(tk) * (e.accel - omega_vec().cross(&omega_vec().cross(&eom::position(&self.x))))).dot(&up);
                 if a_rel_up <= 0.0 {
+                    sensed = None;
                     // Not yet lifting off: propellant burns, the vehicle stays on the pad.
                     self.x[13] = (self.x[13] + e.m_dot * dt).max(0.0);
                     self.hold_on_pad(cfg, tk + dt);
@@ -322,6 +357,10 @@ impl Plant {
                 self.on_pad = false;
             }
             let prev = self.x;
+            let f_start = match f_carried.take() {
+                Some(f) => f,
+                None => self.evaluate(cfg, aero, tk, &prev, cmd).specific_force_b,
+            };
             let mut f = |tt: f64, s: &State| self.derivative(cfg, aero, tt, s, cmd);
             let mut next = eom::rk4_step(&mut f, tk, &prev, dt);
             next[13] = next[13].max(0.0);
@@ -349,19 +388,17 @@ impl Plant {
                 self.touchdown = Some((r_e, v_rel_e, tc));
                 break;
             }
+            let f_end = self.evaluate(cfg, aero, tk + dt, &next, cmd).specific_force_b;
+            sensed = sensed.map(|(sum, time)| (sum + (f_start + f_end) * (0.5 * dt), time + dt));
+            f_carried = Some(f_end);
             self.x = next;
         }
+        self.mean_specific_force = sensed.filter(|(_, time)| *time > 0.0 && !self.on_pad).map(|(sum, time)| sum / time);
         if cfg.attitude_mode == AttitudeMode::Perfect {
             // Keep the quaternion on the commanded attitude; report the rates of that motion.
             let c_end = self.body_to_eci(cfg, t + h, &self.x, cmd).transpose();
-            // Rotation over the step in body axes, D = C_BI(t+h) C_IB(t) ≈ I − [ω h]×; its
-            // antisymmetric part gives sin θ · axis exactly (accurate for the 1e-7 rad steps of
-            // the Earth's rotation, where an acos of the trace would lose four digits).
-            let d = (c_end * c_start.transpose()).transpose();
-            let v = Vector3::new(d[(2, 1)] - d[(1, 2)], d[(0, 2)] - d[(2, 0)], d[(1, 0)] - d[(0, 1)]) * 0.5;
-            let n = v.norm();
-            let angle_over_sin = if n > 1e-12 { n.min(1.0).asin() / n } else { 1.0 };
-            self.perfect_rates = v * angle_over_sin / h;
+            self.perfect_rates = rotation_rate(&c_start, &c_end, h);
+            self.sensed_rates = rotation_rate(&c_held, &c_end, h);
             eom::set_attitude(&mut self.x, &c_end.transpose());
             eom::set_rates(&mut self.x, &self.perfect_rates);
         }
@@ -397,7 +434,7 @@ impl Plant {
             let g_i = c_ei(t).transpose() * cfg.gravity.ecef(&(c_ei(t) * r_i));
             e.c_bi * (omega_vec().cross(&omega_vec().cross(&r_i)) - g_i)
         } else {
-            e.specific_force_b
+            self.mean_specific_force.unwrap_or(e.specific_force_b)
         };
         Observation {
             r_rp,
@@ -415,6 +452,10 @@ impl Plant {
             aero: e.aero,
             specific_force_rp: if self.touchdown.is_some() { Vector3::zeros() } else { cfg.rp.c_pe * c_ei(t) * e.c_bi.transpose() * e.specific_force_b },
             sensed_specific_force_b,
+            sensed_rates_b: match cfg.attitude_mode {
+                AttitudeMode::Perfect => self.sensed_rates,
+                AttitudeMode::Closed => rates,
+            },
             touchdown: self.touchdown.is_some(),
         }
     }
@@ -462,6 +503,27 @@ mod tests {
         let o = p.observe(&cfg, &aero, &pad_cmd(2.184e6));
         // T/W = 1.61: ≈ 0.61 g upwards, ≈ 3 m after 1 s
         assert!(!p.on_pad && o.r_lp.z > 2.5 && o.r_lp.z < 3.5, "{}", o.r_lp.z);
+    }
+
+    /// In perfect attitude a gyro senses the commanded motion: a pitch ramp of
+    /// −2°/s (the second flip's) about body y reads q = +2°/s less the Earth's share (eq. 3:
+    /// θ is the elevation of the body axis; C_BL = R1(φ)R2(−θ)R3(ψ), so θ̇ < 0 is +q at φ = 0),
+    /// within the Earth rate.
+    #[test]
+    fn in_perfect_attitude_a_gyro_senses_the_commanded_rotation() {
+        let cfg = config(AttitudeMode::Perfect, 0.01);
+        let aero = AeroData::shipped();
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 60_000.0), v_rp: Vector3::new(-500.0, 0.0, 300.0), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 5_000.0, separated: true };
+        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+        let rate = -2f64.to_radians();
+        for k in 0..100 {
+            let t = k as f64 * 0.01;
+            let cmd = Commands { pitch: 1.0 + rate * (t + 0.01), separation: true, ..Default::default() };
+            p.step(&cfg, &aero, &cmd, t, 0.01).unwrap();
+        }
+        let o = p.observe(&cfg, &aero, &Commands { pitch: 1.0 + rate, separation: true, ..Default::default() });
+        let w = o.sensed_rates_b;
+        assert!((w.y + rate).abs() < 1e-4 && w.x.abs() < 1e-4 && w.z.abs() < 1e-4, "{w}");
     }
 
     #[test]
