@@ -38,7 +38,11 @@ def scenario_with(name: str, parameters: dict, tmp_path: Path) -> Path:
     import json
     sc = json.loads((ROOT / "examples" / "scenarios" / f"{name}.json").read_text())
     sc["parameters"].update(parameters)
-    path = tmp_path / f"{name}_{'_'.join(f'{k}={v}' for k, v in parameters.items())}.json"
+    stem = f"{name}_{'_'.join(f'{k}={v}' for k, v in parameters.items())}"
+    if len(stem) > 200:  # a file name has at most 255 bytes: shorten with a digest of the rest
+        import hashlib
+        stem = f"{stem[:150]}_{hashlib.sha1(stem.encode()).hexdigest()[:12]}"
+    path = tmp_path / f"{stem}.json"
     path.write_text(json.dumps(sc))
     return path
 

@@ -107,22 +107,22 @@ def test_no_behaviour_depends_on_the_experiments_stop_time():
 def test_the_papers_configuration_is_a_scenario_file_that_sets_only_guidance_switches():
     """examples/scenarios/rtls_paper.json is the nominal RTLS with the paper's guidance: the same
     mission and plant values as rtls.json, and every parameter it adds one of the guidance's
-    robust-recovery switches at its paper value, the FMUs' defaults otherwise."""
+    robust-recovery switches at its paper value, or the truth as what the guidance flies on
+    (nav.source 0: the paper has no navigation model), the FMUs' defaults otherwise."""
     paper = json.loads((ROOT / "examples" / "scenarios" / "rtls_paper.json").read_text())["parameters"]
     nominal = json.loads((ROOT / "examples" / "scenarios" / "rtls.json").read_text())["parameters"]
     assert {k: paper[k] for k in nominal} == nominal
     assert {k: v for k, v in paper.items() if k not in nominal} == {
         "boostback.closed_loop": False, "boostback.aim_drag_scale": 1.0, "drl.correction_burn": False,
         "gui.drag_estimation": False, "gui.lift_estimation": False, "gui.steering_tilt_max": 10.0,
-        "gui.cone_lookahead": 0.0}
+        "gui.cone_lookahead": 0.0, "nav.source": 0}
 
 
 def test_gui_mode_goes_through_the_documented_modes_on_the_nominal_rtls():
     """`gui.mode` (descendo::modes, the FMU page's codes): 0 (inactive) exactly while the phase is
     before the recovery burn, then follow plan (1) from DESCENDO's first step, and the terminal
-    descent (4) at touchdown; every value one of the documented codes. (The terminal law and the
-    frozen plan alternate for about a second before the law keeps the stage: the modes are derived
-    at each communication point, not yet latched.)"""
+    descent (4) at touchdown; every value one of the documented codes; and the terminal modes
+    latched: once the terminal law (4, 5) has the stage, no plan mode (1, 2, 3) follows."""
     _, rows = flown(scenario("rtls", "modes"))
     modes = [r["guidance.gui.mode"] for r in rows]
     phases = [r["guidance.phase"] for r in rows]
@@ -130,5 +130,7 @@ def test_gui_mode_goes_through_the_documented_modes_on_the_nominal_rtls():
     assert all((m == 0) == (p < 6) for m, p in zip(modes, phases))
     first = phases.index(6)
     assert modes[first] == 1 and modes[-1] == 4
+    law = next(k for k, m in enumerate(modes) if m in (4, 5))
+    assert not set(modes[law:]) & {1, 2, 3}, "a plan mode after the terminal law took the stage"
     # the recovery burn flies the plan for all but its last seconds
     assert sum(m == 1 for m in modes) * 0.01 > 100.0

@@ -1,7 +1,7 @@
 //! The FMI glue of RlvGuidance: every input, output and parameter of DESIGN.md §4, declared once.
 //! The models are the phase sequencer and DESCENDO; this file only maps values.
 
-use crate::air_data::{self, AirData, WindEstimate};
+use crate::air_data::{self, WindEstimate};
 use crate::estimation::{self, Estimates};
 use crate::attitude_loop::AttitudeLoop;
 use crate::descendo::command::recovery_command_in_mode;
@@ -19,6 +19,8 @@ use crate::phases::boostback::{Impact, Steering, correction_burn, correction_bur
 use crate::command::Command;
 use crate::phases::{Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
+use crate::sensing::{Measured, Onboard, SensorInputs, Source, TruthInputs};
+use fmu_plant::environment::earth::{Geodetic, PadFrame};
 use model_description::adapter::ffi::Status;
 use model_description::*;
 use std::f64::consts::PI;
@@ -107,6 +109,72 @@ pub struct Vars {
     pub robustness: RobustnessParameters,
     /// `gui.mode` (issue #26; declared after every other variable).
     pub gui_mode: IntegerVar,
+    /// The sensors, the navigation's source and its outputs (issue #27, crate::sensing; declared
+    /// after every other variable).
+    pub sensing: SensingVars,
+}
+
+/// The plant's sensor outputs as inputs (same names), `nav.source` and the navigated outputs.
+#[derive(Clone)]
+pub struct SensingVars {
+    pub imu: [RealVar; 6],
+    pub gnss: [RealVar; 7],
+    pub gnss_valid: BooleanVar,
+    pub radar_altitude: RealVar,
+    pub radar_valid: BooleanVar,
+    pub air: [RealVar; 3],
+    pub air_valid: BooleanVar,
+    pub nav_source: IntegerVar,
+    /// nav.x … nav.vz (RP), nav.altitude, nav.mass, nav.roll, nav.pitch, nav.yaw,
+    /// nav.sigma_position, nav.sigma_velocity.
+    pub nav: [RealVar; 13],
+    pub nav_active: IntegerVar,
+}
+
+fn declare_sensing(d: &mut Declarations) -> Result<SensingVars, DeclError> {
+    let mut i = |n: &str, unit: &str, what: &str| d.add_input(n, 0.0, unit, &format!("{what} (RlvPlant's sensor output of that name; the onboard navigation, crate::sensing)"));
+    let imu = [
+        i("imu.fx", "m/s2", "IMU specific force, body x")?,
+        i("imu.fy", "m/s2", "IMU specific force, body y")?,
+        i("imu.fz", "m/s2", "IMU specific force, body z")?,
+        i("imu.p", "rad/s", "IMU angular rate about body x")?,
+        i("imu.q", "rad/s", "IMU angular rate about body y")?,
+        i("imu.r", "rad/s", "IMU angular rate about body z")?,
+    ];
+    let gnss = [
+        i("gnss.x", "m", "GNSS position x, RP frame")?,
+        i("gnss.y", "m", "GNSS position y, RP frame")?,
+        i("gnss.z", "m", "GNSS position z, RP frame")?,
+        i("gnss.vx", "m/s", "GNSS velocity x, RP frame")?,
+        i("gnss.vy", "m/s", "GNSS velocity y, RP frame")?,
+        i("gnss.vz", "m/s", "GNSS velocity z, RP frame")?,
+        i("gnss.epoch", "s", "epoch of the GNSS fix")?,
+    ];
+    let radar_altitude = i("radar.altitude", "m", "radar altimeter height above the ground")?;
+    let air = [i("air.alpha", "rad", "air-data angle of attack")?, i("air.beta", "rad", "air-data sideslip")?, i("air.mach", "1", "air-data Mach number")?];
+    let mut flag = |n: &str, what: &str| d.boolean_var(d.real(n, Causality::Input, Variability::Discrete).start(false).describe(&format!("{what} (RlvPlant's output of that name)")));
+    let gnss_valid = flag("gnss.valid", "a GNSS fix is received")?;
+    let radar_valid = flag("radar.valid", "the ground is within the radar altimeter's range")?;
+    let air_valid = flag("air.valid", "air data available")?;
+    let nav_source = d.integer_var(d.real("nav.source", Causality::Parameter, Variability::Fixed).start(sc::NAV_SOURCE).range(-1.0, 1.0).describe("what the guidance flies on: 0 (default, for now) = the plant's truth inputs (rp.*, lp.*, altitude, mass, rp.f*, attitude, air data: the idealised benchmark); 1 = the onboard navigation from the sensor inputs (imu.*, gnss.*, radar.*, air.*) and its own mass estimate; −1 = the navigation when the sensor inputs are connected at the first step, else the truth"))?;
+    let mut o = |n: &str, unit: &str, what: &str| d.real_var(d.real(n, Causality::Output, Variability::Discrete).unit(unit).describe(&format!("{what}, as the guidance flies on it (the navigation's, or the truth inputs with nav.source 0)")));
+    let nav = [
+        o("nav.x", "m", "navigated position x, RP frame")?,
+        o("nav.y", "m", "navigated position y, RP frame")?,
+        o("nav.z", "m", "navigated position z, RP frame")?,
+        o("nav.vx", "m/s", "navigated velocity x, RP frame")?,
+        o("nav.vy", "m/s", "navigated velocity y, RP frame")?,
+        o("nav.vz", "m/s", "navigated velocity z, RP frame")?,
+        o("nav.altitude", "m", "navigated geodetic altitude")?,
+        o("nav.mass", "kg", "the guidance's mass estimate")?,
+        o("nav.roll", "rad", "navigated roll relative to LP (eq. 3)")?,
+        o("nav.pitch", "rad", "navigated pitch relative to LP (eq. 3)")?,
+        o("nav.yaw", "rad", "navigated yaw relative to LP (eq. 3)")?,
+        o("nav.sigma_position", "m", "the navigation filter's 1σ position uncertainty (0 on the truth)")?,
+        o("nav.sigma_velocity", "m/s", "the navigation filter's 1σ velocity uncertainty (0 on the truth)")?,
+    ];
+    let nav_active = d.integer_var(d.real("nav.active", Causality::Output, Variability::Discrete).describe("the source flown: 0 the truth inputs, 1 the onboard navigation (nav.source resolved)"))?;
+    Ok(SensingVars { imu, gnss, gnss_valid, radar_altitude, radar_valid, air, air_valid, nav_source, nav, nav_active })
 }
 
 /// Switches of the robust-recovery mechanisms (issue #12), declared after every other variable
@@ -290,6 +358,16 @@ pub struct RlvGuidance {
     flip1_auto: bool,
     /// The recovery burn's command mode flown (`gui.mode`).
     mode: ModeLatch,
+    /// What the guidance flies on (crate::sensing): `nav.source` as resolved, the onboard
+    /// navigation once started, this communication point's measured state, the pad frames.
+    source: Source,
+    onboard: Option<Onboard>,
+    measured: Measured,
+    pads: (PadFrame, PadFrame),
+    /// The experiment's start time: the navigation's hand-over waits for the second
+    /// communication point, where the plant reports the attitude it flies (at the first, a
+    /// perfect-attitude plant reports its command inputs' start values).
+    start_time: f64,
 }
 
 impl RlvGuidance {
@@ -346,10 +424,77 @@ impl RlvGuidance {
         let lp = onboard::pad_axes(deg(p.lp.lat), deg(p.lp.lon), deg(p.lp.azimuth));
         let rp = onboard::pad_axes(deg(p.rp.lat), deg(p.rp.lon), deg(p.rp.azimuth));
         self.c_lr = onboard::rotation_between(&lp, &rp);
+        self.pads = (pad_frame(io.real(p.rp.lat), io.real(p.rp.lon), io.real(p.rp.alt), io.real(p.rp.azimuth)), pad_frame(io.real(p.lp.lat), io.real(p.lp.lon), io.real(p.lp.alt), io.real(p.lp.azimuth)));
         self.omega_rp = earth_rate_in(&rp);
         self.apply_attitude_loop();
         self.configured = true;
         Ok(())
+    }
+
+    fn truth_inputs(&self, io: &Store) -> TruthInputs {
+        let (i, a) = (&self.vars.inputs, &self.vars.air_data);
+        TruthInputs {
+            r_rp: Self::vec3(io, &i.rp, 0),
+            v_rp: Self::vec3(io, &i.rp, 3),
+            v_lp: Self::vec3(io, &i.lp, 3),
+            altitude: io.real(i.altitude),
+            mass: io.real(i.mass),
+            f_rp: self.vars.robustness.specific_force.map(|v| io.real(v)),
+            attitude: [io.real(a.roll), io.real(a.pitch), io.real(a.yaw)],
+            mach: io.real(a.mach),
+            alpha: io.real(a.alpha),
+            beta: io.real(a.beta),
+        }
+    }
+
+    fn sensor_inputs(&self, io: &Store) -> SensorInputs {
+        let s = &self.vars.sensing;
+        let g = s.gnss.map(|v| io.real(v));
+        SensorInputs {
+            f_b: [io.real(s.imu[0]), io.real(s.imu[1]), io.real(s.imu[2])],
+            w_b: [io.real(s.imu[3]), io.real(s.imu[4]), io.real(s.imu[5])],
+            gnss_r: [g[0], g[1], g[2]],
+            gnss_v: [g[3], g[4], g[5]],
+            gnss_epoch: g[6],
+            gnss_valid: io.boolean(s.gnss_valid),
+            radar_altitude: io.real(s.radar_altitude),
+            radar_valid: io.boolean(s.radar_valid),
+            air: s.air.map(|v| io.real(v)),
+            air_valid: io.boolean(s.air_valid),
+        }
+    }
+
+    /// This communication point's measured state (crate::sensing): `nav.source` resolved at the
+    /// first step (`stepping`: a doStep, where the connected inputs hold the plant's outputs), the
+    /// navigation started from the hand-over or advanced by the step that ended at t.
+    fn measure(&mut self, io: &Store, t: f64, stepping: bool, log: &Logger) {
+        let truth = self.truth_inputs(io);
+        let sensors = self.sensor_inputs(io);
+        if self.source == Source::Automatic && stepping {
+            self.source = if sensors.connected() { Source::Sensors } else { Source::Truth };
+            log.category("logGuidance", Status::Ok, &match self.source {
+                Source::Sensors => format!("t = {t:.2} s: the sensor inputs are connected: flying on the onboard navigation (nav.source −1)"),
+                _ => format!("t = {t:.2} s: no sensor input connected: flying on the truth inputs (nav.source −1)"),
+            });
+        }
+        let handed_over = self.onboard.is_some() || t > self.start_time + 0.5 * self.h_last;
+        if self.source == Source::Sensors && handed_over {
+            match self.onboard.as_mut() {
+                None => {
+                    let (rp, lp) = self.pads.clone();
+                    self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.command.separation));
+                    log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: navigation started from the hand-over at {:.1} m altitude, mass {:.0} kg", truth.altitude, truth.mass));
+                }
+                Some(o) => o.step(&sensors, t, self.h_last, self.command.thrust, self.settings.thrust_min, self.command.separation),
+            }
+            let o = self.onboard.as_mut().expect("started above");
+            for e in o.navigator.take_events() {
+                log.category("logGuidance", Status::Warning, &e);
+            }
+            self.measured = o.measured(&sensors);
+        } else {
+            self.measured = Measured::of_truth(&truth);
+        }
     }
 
     fn vec3(io: &Store, h: &[RealVar; 6], offset: usize) -> [f64; 3] {
@@ -358,7 +503,8 @@ impl RlvGuidance {
 
     /// Decide the command for the interval that follows the communication point `t`, after
     /// seeing from the measured attitude whether the loop that realises it is closed.
-    fn decide(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) {
+    fn decide(&mut self, io: &Store, t: f64, t_cmd: f64, stepping: bool, log: &Logger) {
+        self.measure(io, t, stepping, log);
         let a = &self.vars.air_data;
         if let Some(departure) = self.attitude_loop.observe([io.real(a.roll), io.real(a.pitch), io.real(a.yaw)]) {
             log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: closed attitude loop (the measured attitude departs {:.2e}° from every recent command): the terminal descent assumes a {:.1} s attitude response{}", departure.to_degrees(), self.attitude_loop.tau(self.attitude_tau_setting), if self.flip1_auto { ", the flip after separation turns the way of the air" } else { "" }));
@@ -390,25 +536,23 @@ impl RlvGuidance {
     fn decide_command(&mut self, io: &Store, t: f64, t_cmd: f64, log: &Logger) -> Mode {
         let mut events = Vec::new();
         if correction_burn_due(&self.profile, &self.seq, t_cmd) {
-            self.plan_correction_burn(io, t, &mut events);
+            self.plan_correction_burn(t, &mut events);
         }
-        let i = &self.vars.inputs;
-        let v_lp = Self::vec3(io, &i.lp, 3);
-        let altitude = io.real(i.altitude);
-        let open_loop = self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, io.boolean(i.touchdown), self.command.pitch, &mut events);
+        let m = self.measured;
+        let v_lp = m.v_lp;
+        let altitude = m.altitude;
+        let open_loop = self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, io.boolean(self.vars.inputs.touchdown), self.command.pitch, &mut events);
         for e in &events {
             log.category("logGuidance", Status::Ok, e);
         }
-        let a = &self.vars.air_data;
-        let air = AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) };
-        let nav = Nav { t, r: Self::vec3(io, &i.rp, 0), v: Self::vec3(io, &i.rp, 3), mass: io.real(i.mass) };
+        let air = m.air;
+        let nav = Nav { t, r: m.r_rp, v: m.v_rp, mass: m.mass };
         if estimation::scheduled(self.seq.phase) {
-            let f = self.vars.robustness.specific_force.map(|v| io.real(v));
-            self.estimates.update(&mut self.settings.model, &nav, &air, &f, self.command.thrust, &self.c_lr, self.h_last);
+            self.estimates.update(&mut self.settings.model, &nav, &air, &m.f_rp, self.command.thrust, &self.c_lr, self.h_last);
         }
         if let Some(c) = open_loop {
             let steering = if steered(&self.profile, &self.seq) {
-                let (impact, mass) = self.predicted_impact(io, 0.0);
+                let (impact, mass) = self.predicted_impact(0.0);
                 steer(&self.profile, &self.seq, impact, mass, &self.c_lr)
             } else {
                 Steering::NotSteered
@@ -455,10 +599,9 @@ impl RlvGuidance {
     /// The drag-only impact point of the navigated state (RP frame), aimed with
     /// `boostback.aim_drag_scale`, for the measured mass less `released` [kg] (the upper stages
     /// the navigation still counts); and that mass.
-    fn predicted_impact(&self, io: &Store, released: f64) -> (Option<Impact>, f64) {
-        let i = &self.vars.inputs;
-        let (r, v) = (Self::vec3(io, &i.rp, 0), Self::vec3(io, &i.rp, 3));
-        let mass = (io.real(i.mass) - released).max(sc::DRY_MASS_KG);
+    fn predicted_impact(&self, released: f64) -> (Option<Impact>, f64) {
+        let (r, v) = (self.measured.r_rp, self.measured.v_rp);
+        let mass = (self.measured.mass - released).max(sc::DRY_MASS_KG);
         (predict_impact(r, v, mass, self.omega_rp, self.settings.model.pad_alt, self.profile.aim_drag_scale), mass)
     }
 
@@ -467,15 +610,21 @@ impl RlvGuidance {
     /// the burn is steered from the flip's end on as if the thrust pointed where commanded, and
     /// there the stage is still turning from the flip after separation then; until the burn
     /// waits for the attitude it needs (issue #28) the recovery burn flies the error out.
-    fn plan_correction_burn(&mut self, io: &Store, t: f64, log: &mut Vec<String>) {
+    fn plan_correction_burn(&mut self, t: f64, log: &mut Vec<String>) {
         if self.attitude_loop.closed {
             log.push("no correction burn: the attitude loop is closed (crate::attitude_loop), where the burn is not flyable right after the flip".to_string());
             return;
         }
         // the navigation reports the stack's mass until the plant has released the upper stages
-        let (impact, mass) = self.predicted_impact(io, if t < self.profile.separation { sc::UPPER_STAGES_MASS_KG } else { 0.0 });
+        let released = match &self.onboard {
+            // the estimate releases the upper stages at the separation command
+            Some(o) if o.released => 0.0,
+            _ if self.onboard.is_none() && t >= self.profile.separation => 0.0,
+            _ => sc::UPPER_STAGES_MASS_KG,
+        };
+        let (impact, mass) = self.predicted_impact(released);
         let line;
-        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, Self::vec3(io, &self.vars.inputs.lp, 3));
+        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, self.measured.v_lp);
         log.push(line);
     }
 
@@ -495,7 +644,19 @@ impl RlvGuidance {
         io.set_real(o.plan_propellant, prop);
         io.set_real(o.plan_touchdown_time, td);
         io.set_integer(self.vars.gui_mode, self.mode.mode.code());
+        let m = &self.measured;
+        let sigma = self.onboard.as_ref().filter(|_| self.source == Source::Sensors).map_or((0.0, 0.0, 0.0), |o| o.navigator.filter.sigmas());
+        let nav = [m.r_rp[0], m.r_rp[1], m.r_rp[2], m.v_rp[0], m.v_rp[1], m.v_rp[2], m.altitude, m.mass, m.air.roll, m.air.pitch, m.air.yaw, sigma.0, sigma.1];
+        for (v, x) in self.vars.sensing.nav.iter().zip(nav) {
+            io.set_real(*v, x);
+        }
+        io.set_integer(self.vars.sensing.nav_active, (self.source == Source::Sensors && self.onboard.is_some()) as i32);
     }
+}
+
+/// A pad frame from its parameters (deg, m).
+fn pad_frame(lat_deg: f64, lon_deg: f64, alt: f64, azimuth_deg: f64) -> PadFrame {
+    PadFrame::new(Geodetic { lat: lat_deg.to_radians(), lon: lon_deg.to_radians(), alt }, azimuth_deg.to_radians())
 }
 
 fn idle_report() -> Report {
@@ -525,7 +686,7 @@ impl Model for RlvGuidance {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)?, robustness: declare_robustness(d)?, gui_mode: d.integer_var(d.real("gui.mode", Causality::Output, Variability::Discrete).describe(&Mode::description()))? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, air_data: declare_air_data(d)?, robustness: declare_robustness(d)?, gui_mode: d.integer_var(d.real("gui.mode", Causality::Output, Variability::Discrete).describe(&Mode::description()))?, sensing: declare_sensing(d)? })
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -548,6 +709,11 @@ impl Model for RlvGuidance {
             attitude_tau_setting: sc::GUI_ATTITUDE_TAU_S,
             flip1_auto: sc::FLIP1_DIRECTION == 2,
             mode: ModeLatch::default(),
+            source: Source::Automatic,
+            onboard: None,
+            measured: Measured::of_truth(&TruthInputs { r_rp: [0.0; 3], v_rp: [0.0; 3], v_lp: [0.0; 3], altitude: 0.0, mass: 0.0, f_rp: [0.0; 3], attitude: [PI, PI / 2.0, 0.0], mach: 0.0, alpha: 0.0, beta: 0.0 }),
+            start_time: 0.0,
+            pads: (pad_frame(sc::LP_LAT_DEG, sc::LP_LON_DEG, sc::LP_ALT_M, sc::LP_AZIMUTH_DEG), pad_frame(sc::LP_LAT_DEG, sc::LP_LON_DEG, sc::LP_ALT_M, sc::LP_AZIMUTH_DEG)),
         })
     }
 
@@ -565,7 +731,10 @@ impl Model for RlvGuidance {
         self.next_solve = f64::NEG_INFINITY;
         self.command = Command { thrust: 0.0, roll: PI, pitch: if phase == Phase::Ascent { PI / 2.0 } else { self.seq.flip_from }, yaw: 0.0, separation: phase > Phase::CoastToSeparation };
         self.h_last = Self::info().step_size;
-        self.decide(io, t0, t0 + 0.5 * self.h_last, log);
+        self.source = Source::from_code(io.integer(self.vars.sensing.nav_source));
+        self.onboard = None;
+        self.start_time = t0;
+        self.decide(io, t0, t0 + 0.5 * self.h_last, false, log);
         self.write_outputs(io);
         Ok(())
     }
@@ -578,7 +747,7 @@ impl Model for RlvGuidance {
         }
         self.h_last = h;
         // The outputs after this step are held over [t + h, t + 2h]: decide for its middle.
-        self.decide(io, t, t + 1.5 * h, log);
+        self.decide(io, t, t + 1.5 * h, true, log);
         if !(self.command.thrust.is_finite() && self.command.pitch.is_finite() && self.command.yaw.is_finite()) {
             return StepResult::Discard { message: format!("guidance produced a non-finite command at t = {t}"), last_successful_time: t };
         }
@@ -622,6 +791,14 @@ impl Model for RlvGuidance {
         w.f64s(&self.attitude_loop.recent.iter().flatten().copied().collect::<Vec<_>>());
         w.i32(self.mode.mode.code());
         w.f64(self.mode.since);
+        w.i32(self.source.code());
+        w.f64(self.start_time);
+        w.bool(self.onboard.is_some());
+        if let Some(o) = &self.onboard {
+            o.navigator.save(w);
+            w.f64s(&[o.mass.mass, o.mass.floor]);
+            w.bool(o.released);
+        }
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -677,6 +854,21 @@ impl Model for RlvGuidance {
         }
         let mode = Mode::from_code(r.i32()?).ok_or_else(|| StateError("invalid gui.mode in state".into()))?;
         let mode_since = r.f64()?;
+        let source = Source::from_code(r.i32()?);
+        let start_time = r.f64()?;
+        if !start_time.is_finite() {
+            return Err(StateError("start time in state is not finite".into()));
+        }
+        let onboard = if r.bool()? {
+            let navigator = crate::navigation::Navigator::load(r)?;
+            let m = r.f64s_exact(2)?;
+            if !m.iter().all(|x| x.is_finite() && *x >= 0.0) {
+                return Err(StateError("mass estimate in state is not a mass".into()));
+            }
+            Some(Onboard { navigator, mass: crate::navigation::mass::MassEstimate { mass: m[0], floor: m[1] }, released: r.bool()? })
+        } else {
+            None
+        };
         if !mode_since.is_finite() {
             return Err(StateError(format!("mode entry time {mode_since} in state is not finite")));
         }
@@ -708,6 +900,9 @@ impl Model for RlvGuidance {
         self.estimates.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.estimates.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
         self.mode = ModeLatch { mode, since: mode_since };
+        self.source = source;
+        self.onboard = onboard;
+        self.start_time = start_time;
         self.attitude_loop = AttitudeLoop { recent: recent.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(), points: loop_points, closed: loop_closed };
         self.configured = false;
         Ok(())

@@ -21,6 +21,7 @@ pub mod navigation;
 pub mod onboard;
 pub mod phases;
 pub mod scenario;
+pub mod sensing;
 pub mod vec3;
 
 pub use fmi::RlvGuidance;

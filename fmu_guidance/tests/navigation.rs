@@ -4,7 +4,7 @@
 //! filter's own covariance (Bar-Shalom, Li, Kirubarajan, Estimation with Applications to
 //! Tracking and Navigation, §5.4: the normalised estimation error squared).
 
-use fmu_guidance::navigation::{HG1700_SPS_RADAR, Navigator, Readings};
+use fmu_guidance::navigation::{Navigator, Readings, class_model};
 use fmu_plant::aerodynamics::tables::AeroData;
 use fmu_plant::environment::earth::c_bl;
 use fmu_plant::environment::wind::{MeanWind, Turbulence, WindField};
@@ -37,7 +37,7 @@ fn fly(seed: u64, seconds: f64, sensors: SensorConfig, tamper: impl Fn(f64, &mut
     let c_lr = cfg.lp.c_pe * cfg.rp.c_pe.transpose();
     let c_rb = c_lr.transpose() * c_bl(roll, pitch, 0.0).transpose();
     let tilt = nalgebra::Rotation3::from_scaled_axis(n3(1e-3)).into_inner();
-    let mut nav = Navigator::start(0.0, &(o.r_rp + n3(5.0)), &(o.v_rp + n3(0.1)), &(tilt * c_rb), cfg.rp.clone(), cfg.lp.clone(), cfg.ground_alt, HG1700_SPS_RADAR);
+    let mut nav = Navigator::start(0.0, &(o.r_rp + n3(5.0)), &(o.v_rp + n3(0.1)), &(tilt * c_rb), cfg.rp.clone(), cfg.lp.clone(), cfg.ground_alt, class_model());
     s.sample(&o.sensor_truth(0.0, cfg.ground_alt));
     let mut samples = Vec::new();
     let h = 0.01;
@@ -135,4 +135,21 @@ fn bad_readings_are_refused_and_logged() {
     for what in ["IMU reading not finite", "not finite", "beyond the gate"] {
         assert!(events.contains(what), "{what} not logged:\n{events}");
     }
+}
+
+/// An accelerometer fault (3 m/s² on body x for 5 s, the IMU still "valid") drives the solution
+/// away until the gate refuses every fix; after ten refusals in a row the navigation takes the
+/// receiver's fix again, and ends within its covariance.
+#[test]
+fn a_diverged_solution_is_reset_to_the_receiver() {
+    let r = fly(5, 30.0, on(), |t, x| {
+        if (5.0..10.0).contains(&t) {
+            x.f_b.x += 3.0;
+        }
+    });
+    let (_, e, sigma, _) = r.samples.last().unwrap();
+    assert!(e.norm() < 4.0 * sigma && e.norm() < 30.0, "{e} {sigma}");
+    let mut nav = r.nav;
+    let events = nav.take_events().join("\n");
+    assert!(events.contains("reset to the fix"), "{events}");
 }

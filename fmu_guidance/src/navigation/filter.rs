@@ -214,6 +214,24 @@ impl Filter {
         self.b_n += v3(BN);
     }
 
+    /// Re-initialise position and velocity (ECEF) with the given 1σ, their correlations with
+    /// the other states dropped: the filter's way back after it has refused the fixes for long
+    /// (Navigator's reset).
+    pub fn reset_position_velocity(&mut self, r: &Vector3<f64>, v: &Vector3<f64>, sigma_r: f64, sigma_v: f64) {
+        self.k.r = *r;
+        self.k.v = *v;
+        for i in 0..6 {
+            for j in 0..N {
+                self.p[(i, j)] = 0.0;
+                self.p[(j, i)] = 0.0;
+            }
+        }
+        for i in 0..3 {
+            self.p[(R + i, R + i)] = sigma_r * sigma_r;
+            self.p[(V + i, V + i)] = sigma_v * sigma_v;
+        }
+    }
+
     /// 1σ of the position, velocity and attitude errors [m, m/s, rad] (root of each block's trace).
     pub fn sigmas(&self) -> (f64, f64, f64) {
         let tr = |i: usize| (self.p[(i, i)] + self.p[(i + 1, i + 1)] + self.p[(i + 2, i + 2)]).sqrt();

@@ -29,14 +29,14 @@ impl MassEstimate {
 mod tests {
     use super::*;
 
-    /// 600 kN for 30 s at Isp 280 s: 6554 kg (eq. 17 by hand: 600e3·30/(280·9.80665)).
+    /// 600 kN for 30 s at Isp 280 s: 6555.3 kg (eq. 17 by hand: 600e3·30/(280·9.80665)).
     #[test]
     fn the_boostback_burns_its_propellant_at_the_onboard_isp() {
         let mut m = MassEstimate { mass: 20_000.0, floor: 2_750.0 };
         for _ in 0..3000 {
             m.burn(600e3, 280.0, 0.01);
         }
-        assert!((20_000.0 - m.mass - 6_554.4).abs() < 0.5, "{}", m.mass);
+        assert!((20_000.0 - m.mass - 6_555.3).abs() < 0.1, "{}", m.mass);
         m.burn(1e9, 280.0, 1.0);
         assert_eq!(m.mass, 2_750.0);
     }

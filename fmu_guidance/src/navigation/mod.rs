@@ -14,6 +14,7 @@
 
 pub mod filter;
 pub mod mass;
+pub mod state;
 pub mod strapdown;
 
 use filter::{Filter, Refusal, SensorModel};
@@ -22,23 +23,27 @@ use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::collections::VecDeque;
 use strapdown::Kinematics;
 
-/// The filter's knowledge of its sensors: the data sheets of the vehicle's classes, the same
-/// sources as the plant's defaults (fmu_plant::sensors: the Honeywell HG1700 IMU, a GPS SPS
-/// receiver, the terminal radar altimeter).
-pub const HG1700_SPS_RADAR: SensorModel = SensorModel {
-    accel_noise: 0.065 * 0.3048 / 60.0,
-    accel_bias: 1e-3 * 9.80665,
-    accel_bias_tau: 600.0,
-    gyro_noise: 0.125 * std::f64::consts::PI / 180.0 / 60.0,
-    gyro_bias: std::f64::consts::PI / 180.0 / 3600.0,
-    gyro_bias_tau: 600.0,
-    gnss_horizontal: 9.0 / 2.45,
-    gnss_vertical: 15.0 / 1.96,
-    gnss_tau: 60.0,
-    gnss_velocity: 0.05,
-    radar_sigma: 0.5,
-    radar_fraction: 0.01,
-};
+/// The filter's knowledge of its sensors: the data sheets of the vehicle's classes, the ones the
+/// plant's sensors default to (fmu_plant::sensors: the Honeywell HG1700 IMU, a GPS SPS receiver,
+/// the terminal radar altimeter; one source for the figures). The filter models each bias as one
+/// Markov process of the turn-on bias and the drift together.
+pub fn class_model() -> SensorModel {
+    use fmu_plant::sensors::{gnss::GPS_SPS, imu::{HG1700_ACCEL, HG1700_GYRO}, radar_altimeter::TERMINAL_RADAR};
+    SensorModel {
+        accel_noise: HG1700_ACCEL.noise_density,
+        accel_bias: HG1700_ACCEL.bias.hypot(HG1700_ACCEL.bias_drift),
+        accel_bias_tau: HG1700_ACCEL.bias_tau,
+        gyro_noise: HG1700_GYRO.noise_density,
+        gyro_bias: HG1700_GYRO.bias.hypot(HG1700_GYRO.bias_drift),
+        gyro_bias_tau: HG1700_GYRO.bias_tau,
+        gnss_horizontal: GPS_SPS.sigma_horizontal,
+        gnss_vertical: GPS_SPS.sigma_vertical,
+        gnss_tau: GPS_SPS.position_tau,
+        gnss_velocity: GPS_SPS.sigma_velocity,
+        radar_sigma: TERMINAL_RADAR.sigma,
+        radar_fraction: TERMINAL_RADAR.sigma_fraction,
+    }
+}
 
 /// The initial uncertainty of a navigation start (1σ): the hand-over of position, velocity and
 /// attitude from the pad's or the previous flight phase's solution (assumed: the GNSS class's
@@ -50,6 +55,12 @@ pub const START_SIGMA_ATTITUDE_RAD: f64 = 1e-3;
 /// A fix that repeats the previous one's every value exactly is a frozen receiver output (a
 /// moving vehicle never gives two identical fixes): refused after this many in a row.
 pub const FROZEN_FIXES: usize = 3;
+
+/// GNSS fixes refused by the gate in a row after which the navigation takes the fix as its
+/// position and velocity again (1 s at 10 Hz): a solution the receiver contradicts that long has
+/// diverged (an IMU fault, a manoeuvre beyond the model), and without the reset the gate would
+/// refuse every later fix too.
+pub const RESET_AFTER_REFUSALS: usize = 10;
 
 /// One step's sensor readings (the plant's `imu.*`, `gnss.*`, `radar.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,6 +103,8 @@ pub struct Navigator {
     pub history: VecDeque<(f64, Kinematics)>,
     pub last_fix: Option<(f64, Vector3<f64>, Vector3<f64>)>,
     pub repeats: usize,
+    /// GNSS fixes refused by the gate in a row.
+    pub refused_in_row: usize,
     pub last_f_b: Vector3<f64>,
     /// Updates used and refused so far: (GNSS used, GNSS refused, radar used, radar refused).
     pub counts: [u32; 4],
@@ -105,12 +118,13 @@ const HISTORY_S: f64 = 1.0;
 
 impl Navigator {
     /// Start at time t0 from an RP-frame state and a body → RP attitude (the hand-over).
+    #[allow(clippy::too_many_arguments)]
     pub fn start(t0: f64, r_rp: &Vector3<f64>, v_rp: &Vector3<f64>, c_rb: &Matrix3<f64>, rp: PadFrame, lp: PadFrame, ground_alt: f64, model: SensorModel) -> Navigator {
         let c_ep = rp.c_pe.transpose();
         let k = Kinematics { r: rp.origin_ecef + c_ep * r_rp, v: c_ep * v_rp, q_eb: UnitQuaternion::from_matrix(&(c_ep * c_rb)) };
         let up = rp.c_pe.row(2).transpose();
         let filter = Filter::new(k, model, up, START_SIGMA_POSITION_M, START_SIGMA_VELOCITY_M_S, START_SIGMA_ATTITUDE_RAD);
-        Navigator { filter, rp, lp, ground_alt, t: t0, history: VecDeque::from([(t0, k)]), last_fix: None, repeats: 0, last_f_b: Vector3::zeros(), counts: [0; 4], gnss_episode: None, radar_episode: None, events: Vec::new() }
+        Navigator { filter, rp, lp, ground_alt, t: t0, history: VecDeque::from([(t0, k)]), last_fix: None, repeats: 0, refused_in_row: 0, last_f_b: Vector3::zeros(), counts: [0; 4], gnss_episode: None, radar_episode: None, events: Vec::new() }
     }
 
     /// One communication step: the IMU over (t_prev, t], then the fixes.
@@ -161,13 +175,25 @@ impl Navigator {
         match self.filter.gnss_update(&(self.rp.origin_ecef + c_ep * r), &(c_ep * v), &at_epoch) {
             Ok(_) => {
                 self.counts[0] += 1;
+                self.refused_in_row = 0;
                 if let Some(what) = self.gnss_episode.take() {
                     self.events.push(format!("navigation: GNSS fixes used again at t = {:.2} s (after: {what})", x.t));
                 }
             }
             Err(e) => {
                 self.counts[1] += 1;
-                self.report_gnss(x.t, format!("GNSS fix refused ({})", describe(&e)));
+                self.refused_in_row += 1;
+                if self.refused_in_row >= RESET_AFTER_REFUSALS {
+                    // the fix carried to now by the solution's own motion since its epoch
+                    let (r_now, v_now) = (self.rp.origin_ecef + c_ep * r + (self.filter.k.r - at_epoch.r), c_ep * v + (self.filter.k.v - at_epoch.v));
+                    let m = self.filter.model;
+                    self.filter.reset_position_velocity(&r_now, &v_now, m.gnss_horizontal.max(m.gnss_vertical), 10.0 * m.gnss_velocity);
+                    self.events.push(format!("navigation: {} GNSS fixes refused in a row: position and velocity reset to the fix at t = {:.2} s", self.refused_in_row, x.t));
+                    self.refused_in_row = 0;
+                    self.gnss_episode = None;
+                } else {
+                    self.report_gnss(x.t, format!("GNSS fix refused ({})", describe(&e)));
+                }
             }
         }
     }

@@ -33,15 +33,17 @@ pub struct Kinematics {
 }
 
 impl Kinematics {
-    /// Advance by dt with the (bias-corrected) specific force f_B and rate ω_B held over it:
-    /// the attitude by the exact rotation of the body and of the frame, the velocity with the
-    /// specific force at the mid-step attitude, the position by the trapezoid.
+    /// Advance by dt with the (bias-corrected) readings of the interval: the rotation ω_B dt and
+    /// the specific force f_B. The interval's rotation is applied first and the specific force
+    /// acts in the attitude reached, as in a zero-order-hold vehicle whose attitude steps at the
+    /// start of each interval (RlvPlant's perfect attitude: exact; a continuously turning body:
+    /// an error of |f| |ω| dt / 2, small where the stage turns fast, for it coasts then). The
+    /// frame's rotation exactly, the position by the trapezoid.
     pub fn advance(&self, f_b: &Vector3<f64>, w_b: &Vector3<f64>, dt: f64) -> Kinematics {
         let body = UnitQuaternion::from_scaled_axis(w_b * dt);
         let frame = UnitQuaternion::from_scaled_axis(-omega_e() * dt);
         let q_eb = frame * self.q_eb * body;
-        let mid = self.q_eb.nlerp(&q_eb, 0.5);
-        let a = mid * f_b + effective_gravity(&self.r) - 2.0 * omega_e().cross(&self.v);
+        let a = q_eb * f_b + effective_gravity(&self.r) - 2.0 * omega_e().cross(&self.v);
         let v = self.v + a * dt;
         Kinematics { r: self.r + (self.v + v) * (0.5 * dt), v, q_eb }
     }

@@ -1,0 +1,79 @@
+"""The guidance flies on its onboard navigation (issue #27, fmu_guidance/src/navigation/,
+sensing.rs): connected by name to RlvPlant's sensors, `nav.source` −1 takes the navigation; with error-free sensors it follows the truth, with the sensors' class errors the stage
+still lands within spec/plant.md §11 (a GNSS outage of 10 s in the last 2 km included) and lands
+where the receiver says the pad is; `nav.source` 0 flies the truth as the paper's scenario does.
+The filter itself is tested against a known trajectory in fmu_guidance/tests/navigation.rs."""
+from __future__ import annotations
+
+import math
+import sys
+
+import pytest
+
+from conftest import FMU_DIR, ROOT, assert_within_the_touchdown_criteria
+
+sys.path.insert(0, str(ROOT / "examples"))
+from run_mission import SUCCESS, criteria_failures, fly, report  # noqa: E402
+
+RTLS = {"name": "rtls", "step_size": 0.01, "stop_time": 450.0, "parameters": {}}
+# the navigation when the sensors are connected (the intended default; today's is 0, the truth)
+AUTO = {"nav.source": -1}
+
+
+def flown(parameters: dict, tmp_path):
+    sc = {**RTLS, "parameters": {**AUTO, **parameters}}
+    with open(tmp_path / "fmu.log", "w") as log:
+        f = fly(sc, FMU_DIR, log=log, progress=False)
+    return report(f.rows, f.wall_s, sc, f.pads), f.rows, (tmp_path / "fmu.log").read_text()
+
+
+def navigation_errors(rows):
+    """(position, velocity) error of each communication point: the guidance's nav.* recorded at
+    row k + 1 were computed from the plant's outputs of row k."""
+    out = []
+    for p, g in zip(rows, rows[1:]):
+        e = [g[f"guidance.nav.{a}"] - p[f"plant.rp.{a}"] for a in ("x", "y", "z", "vx", "vy", "vz")]
+        out.append((p["time"], math.hypot(*e[:3]), math.hypot(*e[3:]), g["guidance.nav.sigma_position"]))
+    return out
+
+
+def test_connected_sensors_are_flown_on_and_error_free_they_are_the_truth(tmp_path):
+    r, rows, log = flown({}, tmp_path)
+    assert "flying on the onboard navigation" in log
+    assert all(row["guidance.nav.active"] == 1 for row in rows[2:])
+    errors = navigation_errors(rows[1:])
+    worst = max(e[1] for e in errors)
+    assert worst < 0.01, f"worst navigation error {worst} m with error-free sensors (perfect attitude)"
+    assert abs(rows[-1]["guidance.nav.mass"] - rows[-2]["plant.mass"]) < 50.0, "the mass estimate"
+    assert_within_the_touchdown_criteria(r["touchdown"])
+
+
+def test_nav_source_0_the_default_flies_the_truth(tmp_path):
+    sc = {**RTLS, "parameters": {}}
+    with open(tmp_path / "fmu.log", "w") as f:
+        rows = fly(sc, FMU_DIR, log=f, progress=False).rows
+    log = (tmp_path / "fmu.log").read_text()
+    assert "navigation" not in log.lower().replace("nav.source", "")
+    for p, g in list(zip(rows, rows[1:]))[1::500]:
+        assert g["guidance.nav.active"] == 0 and g["guidance.nav.sigma_position"] == 0.0
+        assert (g["guidance.nav.x"], g["guidance.nav.mass"]) == (p["plant.rp.x"], p["plant.mass"])
+
+
+@pytest.mark.parametrize("seed", [7, 8])
+def test_with_the_class_errors_the_stage_lands_where_the_receiver_says(seed, tmp_path):
+    """HG1700, GPS SPS, the terminal radar, base-first air data (sensors.errors 1): success; the
+    miss is the navigation's horizontal error at touchdown (the receiver's slow metres), inside
+    the filter's own 3σ."""
+    r, rows, _ = flown({"sensors.errors": 1, "sensors.seed": seed}, tmp_path)
+    assert criteria_failures(r["touchdown"], SUCCESS) == []
+    t, pos, vel, sigma = navigation_errors(rows)[-1]
+    assert pos < 3.0 * sigma and abs(r["touchdown"]["miss_m"] - pos) < 0.5, (pos, sigma, r["touchdown"]["miss_m"])
+
+
+def test_a_gnss_outage_of_10_s_in_the_last_2_km_is_flown_through_on_the_imu(tmp_path):
+    """The nominal RTLS passes 2 km at ≈ 370.6 s: no fix from 370 to 380 s."""
+    r, rows, log = flown({"sensors.errors": 1, "sensors.seed": 7, "gnss.outage_start": 370.0, "gnss.outage_duration": 10.0}, tmp_path)
+    assert "no GNSS fix" in log and "used again" in log
+    assert criteria_failures(r["touchdown"], SUCCESS) == []
+    during = [e for e in navigation_errors(rows) if 370.0 < e[0] < 380.0]
+    assert during and max(e[1] for e in during) < 10.0
