@@ -19,7 +19,8 @@ use crate::phases::boostback::{Impact, Steering, correction_burn, correction_bur
 use crate::command::Command;
 use crate::phases::{Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
-use crate::sensing::{Measured, Onboard, SensorInputs, Source, TruthInputs};
+use crate::air_data::AirData;
+use crate::sensing::{Measured, Onboard, SensorInputs, Source};
 use fmu_plant::environment::earth::{Geodetic, PadFrame};
 use model_description::adapter::ffi::Status;
 use model_description::*;
@@ -431,19 +432,17 @@ impl RlvGuidance {
         Ok(())
     }
 
-    fn truth_inputs(&self, io: &Store) -> TruthInputs {
+    /// The truth inputs of this communication point (the plant's outputs of those names).
+    fn truth_inputs(&self, io: &Store) -> Measured {
         let (i, a) = (&self.vars.inputs, &self.vars.air_data);
-        TruthInputs {
+        Measured {
             r_rp: Self::vec3(io, &i.rp, 0),
             v_rp: Self::vec3(io, &i.rp, 3),
             v_lp: Self::vec3(io, &i.lp, 3),
             altitude: io.real(i.altitude),
             mass: io.real(i.mass),
             f_rp: self.vars.robustness.specific_force.map(|v| io.real(v)),
-            attitude: [io.real(a.roll), io.real(a.pitch), io.real(a.yaw)],
-            mach: io.real(a.mach),
-            alpha: io.real(a.alpha),
-            beta: io.real(a.beta),
+            air: AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) },
         }
     }
 
@@ -493,7 +492,7 @@ impl RlvGuidance {
             }
             self.measured = o.measured(&sensors);
         } else {
-            self.measured = Measured::of_truth(&truth);
+            self.measured = truth;
         }
     }
 
@@ -711,7 +710,7 @@ impl Model for RlvGuidance {
             mode: ModeLatch::default(),
             source: Source::Automatic,
             onboard: None,
-            measured: Measured::of_truth(&TruthInputs { r_rp: [0.0; 3], v_rp: [0.0; 3], v_lp: [0.0; 3], altitude: 0.0, mass: 0.0, f_rp: [0.0; 3], attitude: [PI, PI / 2.0, 0.0], mach: 0.0, alpha: 0.0, beta: 0.0 }),
+            measured: Measured { r_rp: [0.0; 3], v_rp: [0.0; 3], v_lp: [0.0; 3], altitude: 0.0, mass: 0.0, f_rp: [0.0; 3], air: AirData { mach: 0.0, alpha: 0.0, beta: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0 } },
             start_time: 0.0,
             pads: (pad_frame(sc::LP_LAT_DEG, sc::LP_LON_DEG, sc::LP_ALT_M, sc::LP_AZIMUTH_DEG), pad_frame(sc::LP_LAT_DEG, sc::LP_LON_DEG, sc::LP_ALT_M, sc::LP_AZIMUTH_DEG)),
         })

@@ -50,21 +50,6 @@ impl Source {
     }
 }
 
-/// The truth inputs of one communication point.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TruthInputs {
-    pub r_rp: [f64; 3],
-    pub v_rp: [f64; 3],
-    pub v_lp: [f64; 3],
-    pub altitude: f64,
-    pub mass: f64,
-    pub f_rp: [f64; 3],
-    pub attitude: [f64; 3],
-    pub mach: f64,
-    pub alpha: f64,
-    pub beta: f64,
-}
-
 /// The sensor inputs of one communication point (the plant's `imu.*`, `gnss.*`, `radar.*`,
 /// `air.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -98,7 +83,8 @@ impl SensorInputs {
     }
 }
 
-/// The state the guidance flies on at one communication point.
+/// The state the guidance flies on at one communication point (from the truth inputs, or the
+/// navigation's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measured {
     pub r_rp: [f64; 3],
@@ -112,13 +98,6 @@ pub struct Measured {
     pub air: AirData,
 }
 
-impl Measured {
-    pub fn of_truth(x: &TruthInputs) -> Measured {
-        let [roll, pitch, yaw] = x.attitude;
-        Measured { r_rp: x.r_rp, v_rp: x.v_rp, v_lp: x.v_lp, altitude: x.altitude, mass: x.mass, f_rp: x.f_rp, air: AirData { mach: x.mach, alpha: x.alpha, beta: x.beta, roll, pitch, yaw } }
-    }
-}
-
 /// The onboard navigation of one flight and its mass estimate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Onboard {
@@ -129,10 +108,9 @@ pub struct Onboard {
 }
 
 impl Onboard {
-    /// Start at time t from the hand-over of the truth inputs there.
-    pub fn start(t: f64, x: &TruthInputs, rp: PadFrame, lp: PadFrame, ground_alt: f64, separated: bool) -> Onboard {
-        let [roll, pitch, yaw] = x.attitude;
-        let c_bl = fmu_plant::environment::earth::c_bl(roll, pitch, yaw);
+    /// Start at time t from the hand-over of the truth inputs there (`x`, the truth's Measured).
+    pub fn start(t: f64, x: &Measured, rp: PadFrame, lp: PadFrame, ground_alt: f64, separated: bool) -> Onboard {
+        let c_bl = fmu_plant::environment::earth::c_bl(x.air.roll, x.air.pitch, x.air.yaw);
         let c_rl = rp.c_pe * lp.c_pe.transpose();
         let c_rb = c_rl * c_bl.transpose();
         let navigator = Navigator::start(t, &Vector3::from(x.r_rp), &Vector3::from(x.v_rp), &c_rb, rp, lp, ground_alt, class_model());
