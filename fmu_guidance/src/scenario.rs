@@ -129,7 +129,7 @@ pub const DRL_CORRECTION_BURN: bool = true;
 /// nominal model (`rtls_paper.json`).
 pub const BOOSTBACK_AIM_DRAG_SCALE: f64 = 1.3;
 /// MECO and separation times [s]. spec/plant.md §8.
-/// `nav.source` (crate::sensing): 0, the truth, until the navigation has held the campaigns
+/// `nav.source` (sensing.rs): 0, the truth, until the navigation has held the campaigns
 /// (issue #27: with it the guidance flies on its own mass estimate, which the 60 kN RTLS at
 /// N = 25 does not yet survive: 16 m off for an estimate 8 kg light). −1 is the intended default.
 pub const NAV_SOURCE: i32 = 0;
