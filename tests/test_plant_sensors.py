@@ -44,6 +44,9 @@ def test_declared_with_their_hardware_class_and_documented(fmu_paths):
     md = read_model_description(str(fmu_paths["RlvPlant"]))
     vs = {v.name: v for v in md.modelVariables}
     doc = zipfile.ZipFile(fmu_paths["RlvPlant"]).read("documentation/index.html").decode()
+    # the hand-written sensors section, not the generated variable table (which lists every name)
+    doc = doc[doc.index("<h2>Sensors"):]
+    doc = doc[:doc.index("<h2>", 4)]
     for name, (unit, start) in CLASS.items():
         v = vs[name]
         assert (v.causality, v.variability, v.unit) == ("parameter", "fixed", unit), name

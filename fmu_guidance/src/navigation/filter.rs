@@ -55,6 +55,11 @@ pub const GATE_CHI2_6DOF: f64 = 22.46;
 /// The χ² gate of a scalar update at 99.9 % (10.83).
 pub const GATE_CHI2_1DOF: f64 = 10.83;
 
+/// The white part of a GNSS position fix's error (1σ) [m]: the receiver's error is the Markov
+/// state δb_n; this centimetre only keeps the innovation covariance regular (three orders below
+/// the metres of the Markov part, so it does not change what the filter believes).
+pub const GNSS_POSITION_WHITE_M: f64 = 0.01;
+
 /// Why an update was refused.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Refusal {
@@ -157,8 +162,7 @@ impl Filter {
         let y = SVector::<f64, 6>::new(dr.x, dr.y, dr.z, dv.x, dv.y, dv.z);
         let mut rm = SMatrix::<f64, 6, 6>::zeros();
         for i in 0..3 {
-            // the position error is the Markov state; a centimetre of white noise keeps S regular
-            rm[(i, i)] = 0.01f64.powi(2);
+            rm[(i, i)] = GNSS_POSITION_WHITE_M.powi(2);
             rm[(3 + i, 3 + i)] = self.model.gnss_velocity.powi(2);
         }
         self.update(&h, &y, &rm, GATE_CHI2_6DOF)

@@ -2,7 +2,7 @@
 //! less the integrated commanded propellant flow at the onboard Isp, ṁ = −T_cmd / (Isp g₀)
 //! (eq. 17 with the guidance's own command and its engine data, never the plant's true mass).
 
-use crate::onboard::G0;
+use fmu_plant::propulsion::mass_flow;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassEstimate {
@@ -15,7 +15,7 @@ impl MassEstimate {
     /// The estimate after dt seconds at the commanded thrust [N], Isp [s].
     pub fn burn(&mut self, thrust_cmd: f64, isp: f64, dt: f64) {
         if thrust_cmd > 0.0 && dt > 0.0 && isp > 0.0 {
-            self.mass = (self.mass - thrust_cmd / (isp * G0) * dt).max(self.floor);
+            self.mass = (self.mass + mass_flow(thrust_cmd, isp) * dt).max(self.floor);
         }
     }
 

@@ -61,6 +61,9 @@ pub const FROZEN_FIXES: usize = 3;
 /// diverged (an IMU fault, a manoeuvre beyond the model), and without the reset the gate would
 /// refuse every later fix too.
 pub const RESET_AFTER_REFUSALS: usize = 10;
+/// The velocity σ after such a reset, in units of the receiver's velocity σ: the fix carried to
+/// now by a solution that has just been found wrong is trusted a decade less than a fix.
+pub const RESET_VELOCITY_SIGMA_FACTOR: f64 = 10.0;
 
 /// One step's sensor readings (the plant's `imu.*`, `gnss.*`, `radar.*`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -187,7 +190,7 @@ impl Navigator {
                     // the fix carried to now by the solution's own motion since its epoch
                     let (r_now, v_now) = (self.rp.origin_ecef + c_ep * r + (self.filter.k.r - at_epoch.r), c_ep * v + (self.filter.k.v - at_epoch.v));
                     let m = self.filter.model;
-                    self.filter.reset_position_velocity(&r_now, &v_now, m.gnss_horizontal.max(m.gnss_vertical), 10.0 * m.gnss_velocity);
+                    self.filter.reset_position_velocity(&r_now, &v_now, m.gnss_horizontal.max(m.gnss_vertical), RESET_VELOCITY_SIGMA_FACTOR * m.gnss_velocity);
                     self.events.push(format!("navigation: {} GNSS fixes refused in a row: position and velocity reset to the fix at t = {:.2} s", self.refused_in_row, x.t));
                     self.refused_in_row = 0;
                     self.gnss_episode = None;

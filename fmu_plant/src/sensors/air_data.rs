@@ -4,7 +4,6 @@
 //! pressures carries a scale error. A setting without air data at all (`air.available` false)
 //! gives no reading: the guidance must then fly without a measured wind.
 
-use super::noise::white;
 use crate::random::Rng;
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -49,8 +48,8 @@ impl AirData {
     }
 
     pub fn sample(&mut self, alpha: f64, beta: f64, mach: f64) -> AirDataReading {
-        // noise drawn as a density of σ·√1 s over 1 s: σ per sample whatever the step
-        let (na, nb) = (white(self.errors.angle_noise, 1.0, &mut self.rng), white(self.errors.angle_noise, 1.0, &mut self.rng));
+        // σ per sample whatever the step
+        let (na, nb) = (self.errors.angle_noise * self.rng.normal(), self.errors.angle_noise * self.rng.normal());
         if !self.errors.available {
             return AirDataReading { alpha: 0.0, beta: 0.0, mach: 0.0, valid: false };
         }

@@ -13,8 +13,8 @@ use super::noise::{GaussMarkov, advance3, gauss_markov3, white3};
 use crate::random::Rng;
 use nalgebra::{Matrix3, Vector3};
 
-/// Standard gravity [m/s²] (CGPM 1901), for the milli-g of the data sheets.
-const G0: f64 = 9.80665;
+use crate::vehicle::G0;
+
 const DEG: f64 = std::f64::consts::PI / 180.0;
 /// One hour [s].
 const HOUR: f64 = 3600.0;
