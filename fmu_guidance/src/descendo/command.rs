@@ -273,6 +273,29 @@ mod tests {
         assert!((c.thrust - s.thrust_min).abs() < 1.0, "{}", c.thrust);
     }
 
+    /// The overrun test judges the stage against its plan's own state: a stage falling at 83 m/s
+    /// 200 m up on a plan that sinks as fast at the same height keeps the plan (a late, hard
+    /// landing burn); the same stage 110 m below that plan (the plan's braking then too late for
+    /// it) is handed to the law, as is one falling faster than the plan at its height.
+    #[test]
+    fn a_stage_below_its_plan_is_judged_by_the_braking_it_needs() {
+        let s = Settings { thrust_max: 100e3, ..Settings::default() };
+        let sinking = |h: f64, vz: f64| {
+            let t: Vec<f64> = vec![100.0, 101.0, 102.0];
+            let r: Vec<[f64; 3]> = t.iter().map(|&tk| [0.0, 0.0, h + vz * (tk - 101.0)]).collect();
+            Plan::from_trajectory(&Trajectory { t, r, v: vec![[0.0, 0.0, vz]; 3], mass: vec![8800.0; 3], w: vec![[0.0; 3]; 3], sigma: vec![0.0; 3], lift: vec![[0.0; 3]; 3], virtual_control: 0.0 })
+        };
+        let stage = |h: f64, vz: f64| Nav { t: 101.0, r: [0.0, 0.0, h], v: [0.0, 0.0, vz], mass: 8800.0 };
+        let on_plan = sinking(200.0, -83.0);
+        // beyond 0.8 of the envelope at 200 m (√(2 a_b 200) ≈ 38 m/s at 100 kN)
+        assert!(-stage(200.0, -83.0).v[2] > super::super::terminal::BRAKING_ONSET * (2.0 * super::super::terminal::braking_deceleration(&s, 8800.0) * 200.0).sqrt());
+        assert!(!overruns_braking(&s, &stage(200.0, -83.0), &on_plan));
+        assert!(overruns_braking(&s, &stage(90.0, -83.0), &on_plan));
+        assert!(overruns_braking(&s, &stage(200.0, -110.0), &on_plan));
+        // a stage above its plan needs less braking than the plan gives
+        assert!(!overruns_braking(&s, &stage(230.0, -83.0), &on_plan));
+    }
+
     /// The terminal modes latch: the stage of the test above, slowed to 25 m/s after the law
     /// took it over, stays on the law (it commands the envelope's thrust, not the plan's idle), and
     /// reports the terminal mode; a stage that never entered it keeps to the plan. A cut engine

@@ -109,15 +109,34 @@ pub fn must_brake(s: &Settings, nav: &Nav) -> bool {
 }
 
 /// Whether a stage flying a plan falls faster than BRAKING_ONSET of the terminal law's braking
-/// envelope √(2 a_b h): the plan, held through rejected steps and flown open loop, would take it
-/// into the ground faster than the law can stop it from the 20 m hand-over, so the law takes over
-/// now (an engine that can hover). Only the braking part of the envelope, not h/τ: a plan on its
-/// nominal approach (20 m/s at the 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here)
-/// keeps flying.
+/// envelope √(2 a_b h) *and* needs harder braking than its plan provides for: the plan, held
+/// through rejected steps and flown open loop, would take it into the ground faster than the law
+/// can stop it from the 20 m hand-over, so the law takes over now (an engine that can hover).
+/// Only the braking part of the envelope, not h/τ: a plan on its nominal approach (20 m/s at the
+/// 20 m hand-over, ≈ 50 m/s at 100 m against ≥ 95 m/s here) keeps flying.
+///
+/// The second test compares the deceleration that stops the stage over the height it has left,
+/// v²/2h, with the one that stops the plan's own state at this instant: a stage on its plan
+/// (a late, hard landing burn the plan brakes for, as with a 300 kN engine) keeps flying it; a
+/// stage that falls faster than its plan, or as fast but below it, needs more than the plan's
+/// thrust will give and is handed to the law. The margin is the onset's, squared (a deceleration
+/// goes as the square of the speed): at the plan's height this is 0.8 · sink > planned sink.
 pub fn overruns_braking(s: &Settings, nav: &Nav, plan: &Plan) -> bool {
     let sink = -nav.v[2];
-    let planned = -plan.state_at(nav.t).1[2];
-    sink > BRAKING_ONSET * braking_envelope(s, nav) && BRAKING_ONSET * sink > planned
+    let (r_plan, v_plan, _) = plan.state_at(nav.t);
+    sink > BRAKING_ONSET * braking_envelope(s, nav) && BRAKING_ONSET.powi(2) * stopping_deceleration(nav.r[2], sink) > stopping_deceleration(r_plan[2], -v_plan[2])
+}
+
+/// The constant deceleration [m/s²] that stops a sink of `sink` [m/s] over the height `h` [m],
+/// v²/2h (zero for a climb; unbounded at or below the pad).
+fn stopping_deceleration(h: f64, sink: f64) -> f64 {
+    if sink <= 0.0 {
+        0.0
+    } else if h <= 0.0 {
+        f64::INFINITY
+    } else {
+        sink * sink / (2.0 * h)
+    }
 }
 
 /// The braking part of the terminal law's sink envelope, √(2 a_b h) [m/s] at the stage's height.
