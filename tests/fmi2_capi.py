@@ -85,6 +85,8 @@ class Variable:
     variability: str
     initial: str | None
     start: str | None
+    min: str | None = None
+    max: str | None = None
 
 
 @dataclass
@@ -114,7 +116,7 @@ def unpack(fmu: Path, dest: Path) -> Unpacked:
         t = sv[0]
         u.variables[sv.get("name")] = Variable(
             sv.get("name"), int(sv.get("valueReference")), t.tag, sv.get("causality", "local"),
-            sv.get("variability", "continuous"), sv.get("initial"), t.get("start"))
+            sv.get("variability", "continuous"), sv.get("initial"), t.get("start"), t.get("min"), t.get("max"))
     return u
 
 

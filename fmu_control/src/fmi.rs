@@ -86,6 +86,24 @@ const PAD_X_CP_M: f64 = 20.3;
 const PAD_J_AXIAL: f64 = 1.0e5;
 const PAD_J_LATERAL: f64 = 5.01e6;
 
+/// The domain of the plant inputs the law multiplies into a moment: magnitudes the benchmark's
+/// flights stay far inside (rates below 1 rad/s, Q below 62 kPa, thrust below 2.3 MN, lever arms
+/// within the 30 m stage, J_N below 1e7 kg m²), each bound a hundred times or more beyond, so
+/// any flight of any dispersed vehicle of this class is inside and every product the law forms
+/// stays finite. An input beyond it is refused at the step (fmi2Discard, named in the log, the
+/// outputs and the controller's memory held). Angles need no bound (they enter through their
+/// sines and cosines).
+const INPUT_DOMAIN: [(&str, f64, &str); 8] = [
+    ("p", 100.0, "rad/s"),
+    ("q", 100.0, "rad/s"),
+    ("r", 100.0, "rad/s"),
+    ("dynamic_pressure", 1e7, "Pa"),
+    ("thrust", 1e9, "N"),
+    ("x_cg", 1e3, "m"),
+    ("x_cp", 1e3, "m"),
+    ("inertia_lateral", 1e12, "kg.m2"),
+];
+
 /// A Real input another FMU's output of the same name feeds.
 fn input_from(d: &mut Declarations, source: &str, name: &str, start: f64, unit: &str, what: &str) -> Result<RealVar, DeclError> {
     d.add_input(name, start, unit, &format!("{what} (from the {source})"))
@@ -222,19 +240,37 @@ impl RlvControl {
         Reference { roll: io.real(g.roll_cmd), pitch: io.real(g.pitch_cmd), yaw: io.real(g.yaw_cmd), slew: phase == 2 || phase == 4 }
     }
 
-    /// The measurements, or the names of the inputs that are not finite or out of their domain.
-    fn measurements(&self, io: &Store) -> Result<Measurements, String> {
-        let p = &self.vars.plant;
-        let named = [
+    /// The inputs the law reads, by name: the guidance's attitude references and the plant's
+    /// measurements.
+    fn law_inputs(&self) -> [(&'static str, RealVar); 16] {
+        let (p, g) = (&self.vars.plant, &self.vars.guidance);
+        [
             ("roll", p.roll), ("pitch", p.pitch), ("yaw", p.yaw), ("p", p.p), ("q", p.q), ("r", p.r), ("dynamic_pressure", p.dynamic_pressure),
             ("thrust", p.thrust), ("x_cg", p.x_cg), ("x_cp", p.x_cp), ("inertia_lateral", p.inertia_lateral), ("alpha", p.alpha), ("beta", p.beta),
-        ];
+            ("roll_cmd", g.roll_cmd), ("pitch_cmd", g.pitch_cmd), ("yaw_cmd", g.yaw_cmd),
+        ]
+    }
+
+    /// The measurements, or the names of the inputs that are not finite or out of the law's
+    /// domain (see [`INPUT_DOMAIN`]).
+    fn measurements(&self, io: &Store) -> Result<Measurements, String> {
+        let p = &self.vars.plant;
+        let named = self.law_inputs();
         let bad: Vec<&str> = named.iter().filter(|(_, v)| !io.real(*v).is_finite()).map(|(n, _)| *n).collect();
         if !bad.is_empty() {
             return Err(format!("non-finite inputs: {}", bad.join(", ")));
         }
         if !(io.real(p.inertia_lateral) > 0.0) {
             return Err(format!("inertia_lateral = {} kg m² must be positive", io.real(p.inertia_lateral)));
+        }
+        let beyond: Vec<String> = named
+            .iter()
+            .filter_map(|(n, v)| INPUT_DOMAIN.iter().find(|(d, _, _)| d == n).map(|&(_, bound, unit)| (*n, io.real(*v), bound, unit)))
+            .filter(|&(_, x, bound, _)| x.abs() > bound)
+            .map(|(n, x, bound, unit)| format!("{n} = {x:e} {unit} (|{n}| ≤ {bound:e})"))
+            .collect();
+        if !beyond.is_empty() {
+            return Err(format!("inputs beyond the law's domain: {}", beyond.join(", ")));
         }
         Ok(Measurements {
             roll: io.real(p.roll),
@@ -272,6 +308,17 @@ impl RlvControl {
         io.set_boolean(o.sat_rcs, out.allocation.saturated_rcs);
         io.set_real(o.bandwidth, out.gains.omega);
     }
+}
+
+/// Whether a step's output and the controller's memory after it are what `load_state` accepts:
+/// finite, the commands within the actuator limits (so every state the FMU returns restores).
+fn usable(out: &law::Output, next: &Controller) -> bool {
+    let c = &out.allocation.commands;
+    let within = c.tvc.iter().all(|b| b.abs() <= TVC_MAX) && c.fins.iter().all(|b| b.abs() <= FIN_MAX) && c.rcs.iter().all(|b| b.abs() <= 1.0);
+    let finite = out.moment.iter().chain(out.allocation.moment.iter()).chain(out.error.iter()).chain([out.gains.omega, out.gains.a_max].iter()).all(|x| x.is_finite());
+    let memory = next.integral.iter().chain(next.previous_reference.iter().flatten()).all(|x| x.is_finite())
+        && next.model.is_none_or(|r| r.axis.iter().chain(r.rate.iter()).all(|x| x.is_finite()));
+    within && finite && memory
 }
 
 impl Model for RlvControl {
@@ -335,14 +382,23 @@ impl Model for RlvControl {
             Err(e) => return StepResult::Discard { message: format!("t = {t}: {e}; commands held"), last_successful_time: t },
         };
         let before = self.last.map(|o| (o.allocation.saturated_tvc, o.allocation.saturated_fins, o.allocation.saturated_rcs));
-        let out = self.controller.step(&self.settings, &self.reference(io), &m, h);
+        // The step runs on a copy of the controller's memory, kept only if its output is usable:
+        // a discarded step leaves the outputs and the state as they were.
+        let mut next = self.controller;
+        let reference = self.reference(io);
+        let out = next.step(&self.settings, &reference, &m, h);
+        if !usable(&out, &next) {
+            let inputs: Vec<String> = self.law_inputs().iter().map(|(n, v)| format!("{n} = {:e}", io.real(*v))).collect();
+            return StepResult::Discard {
+                message: format!("t = {t}: the control law produced a non-finite or out-of-range output from the inputs {}; commands held", inputs.join(", ")),
+                last_successful_time: t,
+            };
+        }
         let now = (out.allocation.saturated_tvc, out.allocation.saturated_fins, out.allocation.saturated_rcs);
         if before.is_some_and(|b| b != now) {
             log.category("logControl", Status::Ok, &format!("t = {t:.2} s: saturated TVC {}, fins {}, cold gas {} (error {:.2}°)", now.0, now.1, now.2, out.error.norm().to_degrees()));
         }
-        if !(out.moment.iter().all(|x| x.is_finite()) && out.allocation.moment.iter().all(|x| x.is_finite())) {
-            return StepResult::Discard { message: format!("t = {t}: the control law produced a non-finite moment"), last_successful_time: t };
-        }
+        self.controller = next;
         self.last = Some(out);
         self.write_outputs(io);
         StepResult::Ok

@@ -293,7 +293,9 @@ impl Controller {
         let allocation = allocate(moment, &m.flight);
         // conditional integration (anti-windup), the integral term within half the linear range
         if e.norm() < INTEGRAL_BAND * s.linear_range && !allocation.short_of(moment) {
-            let bound = 0.5 * s.linear_range / (s.integral_ratio * w);
+            // no integral action (ratio 0, either sign of zero): the integral stays at zero
+            let corner = s.integral_ratio * w;
+            let bound = if corner > 0.0 { 0.5 * s.linear_range / corner } else { 0.0 };
             for (i, ei) in [e.y, e.z].into_iter().enumerate() {
                 self.integral[i] = (self.integral[i] + ei * h).clamp(-bound, bound);
             }
