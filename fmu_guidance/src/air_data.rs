@@ -10,7 +10,9 @@
 use crate::onboard;
 
 /// Air data and attitude as the plant's sensors give them (`mach`, `alpha`, `beta` [rad]; `roll`,
-/// `pitch`, `yaw` [rad] relative to the LP frame, eq. 3).
+/// `pitch`, `yaw` [rad] relative to the LP frame, eq. 3), and the 1σ error of the flow angles
+/// the onboard software assumes for them (`angle_sigma` [rad]: 0 for the plant's truth outputs,
+/// the air-data class's figure for the sensed ones).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AirData {
     pub mach: f64,
@@ -19,6 +21,14 @@ pub struct AirData {
     pub roll: f64,
     pub pitch: f64,
     pub yaw: f64,
+    pub angle_sigma: f64,
+}
+
+/// The 1σ flow-angle error [rad] of the sensed air data: the class's per-run bias and its
+/// per-sample noise together (`fmu_plant`'s BASE_FIRST_AIR_DATA, the one source of both).
+pub fn sensed_angle_sigma() -> f64 {
+    let c = fmu_plant::sensors::air_data::BASE_FIRST_AIR_DATA;
+    c.angle_bias.hypot(c.angle_noise)
 }
 
 /// Below this Mach number the air data are not used (at rest, or the inputs not connected, when
@@ -33,6 +43,10 @@ pub const MIN_FLOW_VERTICAL: f64 = 0.3;
 /// above 600 m, crossed in about 2 s at the descent's 250 m/s) and follows the mean profile, which
 /// changes over kilometres of altitude (≥ 4 s of descent).
 pub const FILTER_TAU_S: f64 = 2.0;
+/// The prior 1σ of the horizontal wind per axis [m/s] against which an air-data sample is
+/// weighed. Assumed: 10 m/s, the Kourou mean wind below 10 km (spec/plant.md's W2 profile: 10 m/s
+/// at the ground, 30 m/s at 12 km) with the moderate Dryden gusts on it.
+pub const WIND_PRIOR_SIGMA_M_S: f64 = 10.0;
 
 /// The rows of C_BL = R1(φ) R2(−θ) R3(ψ) (eq. 3; the plant's convention): body axes in LP axes.
 pub fn c_bl(roll: f64, pitch: f64, yaw: f64) -> [[f64; 3]; 3] {
@@ -65,7 +79,20 @@ pub fn wind_sample(v_rp: &[f64; 3], a: &AirData, c_lr: &[[f64; 3]; 3], altitude:
     if !(speed > 0.0) {
         return None;
     }
-    Some([v_rp[0] - speed * u[0], v_rp[1] - speed * u[1], 0.0])
+    let k = sample_weight(speed, a.angle_sigma);
+    Some([k * (v_rp[0] - speed * u[0]), k * (v_rp[1] - speed * u[1]), 0.0])
+}
+
+/// The weight of an air-data wind sample, k = σ_w² / (σ_w² + (V σ_a)²): the minimum-variance
+/// blend of the sample with the prior of zero wind (WIND_PRIOR_SIGMA_M_S), an error σ_a [rad] of
+/// the flow angles being worth V σ_a [m/s] of wind across a flow of V [m/s]. A flow-angle bias
+/// of degrees at hundreds of m/s is tens of m/s of false wind, more than the wind itself: its
+/// sample is shrunk towards no wind (no air data: no wind estimate, the landing still flown);
+/// exact air data (σ_a = 0) have weight 1.
+pub fn sample_weight(air_speed: f64, angle_sigma: f64) -> f64 {
+    let prior = WIND_PRIOR_SIGMA_M_S * WIND_PRIOR_SIGMA_M_S;
+    let e = air_speed * angle_sigma;
+    prior / (prior + e * e)
 }
 
 /// The low-passed wind estimate.
@@ -105,7 +132,7 @@ mod tests {
         let c = mul(r1(roll), mul(r2(-pitch), r3(yaw)));
         let vb: [f64; 3] = std::array::from_fn(|i| (0..3).map(|j| c[i][j] * v_air_lp[j]).sum());
         let n = (vb[0] * vb[0] + vb[1] * vb[1] + vb[2] * vb[2]).sqrt();
-        AirData { mach: n / sound, alpha: vb[2].atan2(vb[0]), beta: (vb[1] / n).asin(), roll, pitch, yaw }
+        AirData { mach: n / sound, alpha: vb[2].atan2(vb[0]), beta: (vb[1] / n).asin(), roll, pitch, yaw, angle_sigma: 0.0 }
     }
 
     #[test]
@@ -140,7 +167,7 @@ mod tests {
         let got = wind_sample(&v, &sensed(va, 0.0, 0.1, 0.0, sound), &id, 3000.0).unwrap();
         assert!((got[0] - w[0]).abs() < 1e-9 && (got[1] - w[1]).abs() < 1e-9, "{got:?}");
         // no air data: nothing
-        assert_eq!(wind_sample(&v, &AirData { mach: 0.0, alpha: 0.0, beta: 0.0, roll: 0.0, pitch: 0.0, yaw: 0.0 }, &id, 0.0), None);
+        assert_eq!(wind_sample(&v, &AirData { mach: 0.0, alpha: 0.0, beta: 0.0, roll: 0.0, pitch: 0.0, yaw: 0.0, angle_sigma: 0.0 }, &id, 0.0), None);
     }
 
     #[test]

@@ -134,7 +134,7 @@ mod tests {
 
     /// Base first, falling vertically at 300 m/s: body axis up (pitch 90°), air from below.
     fn falling() -> (AirData, [f64; 3]) {
-        (AirData { mach: 0.9, alpha: PI, beta: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0 }, [0.0, 0.0, -300.0])
+        (AirData { mach: 0.9, alpha: PI, beta: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0, angle_sigma: 0.0 }, [0.0, 0.0, -300.0])
     }
 
     #[test]
@@ -158,7 +158,7 @@ mod tests {
         // falling vertically at 100 m/s, the body tilted 10° from retrograde (vertical) towards +x:
         // pitch 80°, the nose leaning towards +x
         let phi = 10f64.to_radians();
-        let air = AirData { mach: 0.3, alpha: PI, beta: 0.0, roll: PI, pitch: PI / 2.0 - phi, yaw: 0.0 };
+        let air = AirData { mach: 0.3, alpha: PI, beta: 0.0, roll: PI, pitch: PI / 2.0 - phi, yaw: 0.0, angle_sigma: 0.0 };
         let v = [0.0, 0.0, -100.0];
         let model = |p: f64| 4.0 * p.sin() / phi.sin(); // 4 m/s² at the 10° tilt
         // 3 m/s² sensed towards −x (against the tilt), no thrust: 0.75 of the model

@@ -442,7 +442,7 @@ impl RlvGuidance {
             altitude: io.real(i.altitude),
             mass: io.real(i.mass),
             f_rp: self.vars.robustness.specific_force.map(|v| io.real(v)),
-            air: AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw) },
+            air: AirData { mach: io.real(a.mach), alpha: io.real(a.alpha), beta: io.real(a.beta), roll: io.real(a.roll), pitch: io.real(a.pitch), yaw: io.real(a.yaw), angle_sigma: 0.0 },
         }
     }
 
@@ -710,7 +710,7 @@ impl Model for RlvGuidance {
             mode: ModeLatch::default(),
             source: Source::Automatic,
             onboard: None,
-            measured: Measured { r_rp: [0.0; 3], v_rp: [0.0; 3], v_lp: [0.0; 3], altitude: 0.0, mass: 0.0, f_rp: [0.0; 3], air: AirData { mach: 0.0, alpha: 0.0, beta: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0 } },
+            measured: Measured { r_rp: [0.0; 3], v_rp: [0.0; 3], v_lp: [0.0; 3], altitude: 0.0, mass: 0.0, f_rp: [0.0; 3], air: AirData { mach: 0.0, alpha: 0.0, beta: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0, angle_sigma: 0.0 } },
             start_time: 0.0,
             pads: (pad_frame(sc::LP_LAT_DEG, sc::LP_LON_DEG, sc::LP_ALT_M, sc::LP_AZIMUTH_DEG), pad_frame(sc::LP_LAT_DEG, sc::LP_LON_DEG, sc::LP_ALT_M, sc::LP_AZIMUTH_DEG)),
         })

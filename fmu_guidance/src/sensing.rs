@@ -145,7 +145,7 @@ impl Onboard {
             altitude: s.altitude,
             mass: self.mass.mass,
             f_rp: s.f_rp.into(),
-            air: AirData { mach, alpha, beta, roll, pitch, yaw },
+            air: AirData { mach, alpha, beta, roll, pitch, yaw, angle_sigma: crate::air_data::sensed_angle_sigma() },
         }
     }
 }
