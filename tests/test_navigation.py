@@ -61,9 +61,9 @@ def test_nav_source_0_the_default_flies_the_truth(tmp_path):
 
 @pytest.mark.parametrize("seed", [7, 8])
 def test_with_the_class_errors_the_stage_lands_where_the_receiver_says(seed, tmp_path):
-    """HG1700, GPS SPS, the terminal radar, base-first air data (sensors.errors 1): success; the
-    miss is the navigation's horizontal error at touchdown (the receiver's slow metres), inside
-    the filter's own 3σ."""
+    """HG1700, the RTK receiver, the terminal radar, base-first air data (sensors.errors 1):
+    success; the miss is the navigation's horizontal error at touchdown, inside the filter's own
+    3σ, and the guidance's own part of it."""
     r, rows, _ = flown({"sensors.errors": 1, "sensors.seed": seed}, tmp_path)
     assert criteria_failures(r["touchdown"], SUCCESS) == []
     t, pos, vel, sigma = navigation_errors(rows)[-1]

@@ -17,10 +17,12 @@ IMU = ["imu.fx", "imu.fy", "imu.fz", "imu.p", "imu.q", "imu.r"]
 GNSS = ["gnss.x", "gnss.y", "gnss.z", "gnss.vx", "gnss.vy", "gnss.vz", "gnss.epoch"]
 SENSED = IMU + GNSS + ["radar.altitude", "air.alpha", "air.beta", "air.mach"]
 FLAGS = ["gnss.valid", "radar.valid", "air.valid"]
-# parameter: (unit, class figure): HG1700 (1 mg, 0.065 ft/s/√h, 1 °/h, 0.125 °/√h), GPS SPS (9 m / 15 m 95 %)
+# parameter: (unit, class figure): HG1700 (1 mg, 0.065 ft/s/√h, 1 °/h, 0.125 °/√h), RTK with the reference
+# station at the pad (1 cm + 1 ppm horizontal, 2 cm + 1 ppm vertical, 0.03 m/s)
 CLASS = {"imu.accel_bias": ("m/s2", 1e-3 * 9.80665), "imu.accel_noise": (None, 0.065 * 0.3048 / 60),
          "imu.gyro_bias": ("rad/s", math.radians(1.0) / 3600), "imu.gyro_noise": (None, math.radians(0.125) / 60),
-         "gnss.sigma_horizontal": ("m", 9.0 / 2.45), "gnss.sigma_vertical": ("m", 15.0 / 1.96), "gnss.rate": ("1/s", 10.0)}
+         "gnss.sigma_horizontal": ("m", 0.01), "gnss.sigma_vertical": ("m", 0.02), "gnss.ppm": ("1", 1e-6),
+         "gnss.sigma_velocity": ("m/s", 0.03), "gnss.rate": ("1/s", 10.0)}
 
 
 class Flight(Plant):
@@ -95,7 +97,7 @@ def test_a_seed_gives_one_flight_of_readings_and_another_seed_another(fmu_paths)
     assert a == b
     assert [r[1]["imu.fx"] for r in a] != [r[1]["imu.fx"] for r in c]
     truth = flown(path, {})
-    # the errors are of the class's size: GNSS metres (latency 0.1 s at ≈ 360 m/s adds ≈ 36 m), IMU ≪ 1 m/s²
+    # the errors are of the class's size: GNSS centimetres (the latency, 0.1 s at ≈ 360 m/s, adds ≈ 36 m), IMU ≪ 1 m/s²
     t, s = truth[-1][1], a[-1][1]
     assert 0.0 < abs(s["gnss.z"] - t["gnss.z"]) < 80.0 and abs(s["imu.fx"] - t["imu.fx"]) < 0.2
 

@@ -29,7 +29,7 @@ pub struct SensorParameters {
     pub seed: IntegerVar,
     pub accel: TriadParameters,
     pub gyro: TriadParameters,
-    pub gnss: [RealVar; 8],
+    pub gnss: [RealVar; 9],
     pub radar: [RealVar; 3],
     pub air_available: BooleanVar,
     pub air: [RealVar; 3],
@@ -81,13 +81,14 @@ pub fn declare(d: &mut Declarations) -> Result<SensorVars, DeclError> {
     let accel = triad(d, "accel", &D.imu.accel, "m/s2", "m/s/√s", "Honeywell HG1700 tactical grade")?;
     let gyro = triad(d, "gyro", &D.imu.gyro, "rad/s", "rad/√s", "Honeywell HG1700 tactical grade")?;
     let g = &D.gnss;
-    let sps = "GPS SPS Performance Standard 2020";
+    let rtk = "RTK receiver, reference station at the recovery pad (receiver data sheets: 1 cm + 1 ppm)";
     let mut p = |n: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| d.real_var(d.parameter(n).start(start).unit(unit).range(lo, hi).describe(what));
     let gnss = [
-        p("gnss.sigma_horizontal", g.sigma_horizontal, "m", 0.0, 1000.0, &format!("GNSS position error per horizontal axis (Gauss–Markov); default: {sps}, 9 m 95 % / 2.45 ({SENSOR_ERROR})"))?,
-        p("gnss.sigma_vertical", g.sigma_vertical, "m", 0.0, 1000.0, &format!("GNSS vertical position error (Gauss–Markov); default: {sps}, 15 m 95 % / 1.96 ({SENSOR_ERROR})"))?,
+        p("gnss.sigma_horizontal", g.sigma_horizontal, "m", 0.0, 1000.0, &format!("GNSS position error per horizontal axis at the reference station (Gauss–Markov); default: {rtk} (GPS SPS: 3.67 m, 9 m 95 % / 2.45; {SENSOR_ERROR})"))?,
+        p("gnss.sigma_vertical", g.sigma_vertical, "m", 0.0, 1000.0, &format!("GNSS vertical position error at the reference station (Gauss–Markov); default: {rtk}, twice the horizontal (GPS SPS: 7.65 m, 15 m 95 % / 1.96; {SENSOR_ERROR})"))?,
+        p("gnss.ppm", g.ppm, "1", 0.0, 1e-3, &format!("growth of the GNSS position error σ with the distance from the reference station at the recovery pad, σ = σ₀ + ppm·|r_RP|; default: {rtk}, 1e-6 (GPS SPS: 0)"))?,
         p("gnss.tau", g.position_tau, "s", 1.0, 1e6, "correlation time of the GNSS position error (assumed receiver class)")?,
-        p("gnss.sigma_velocity", g.sigma_velocity, "m/s", 0.0, 100.0, &format!("GNSS velocity error per axis, white (assumed receiver class; {SENSOR_ERROR})"))?,
+        p("gnss.sigma_velocity", g.sigma_velocity, "m/s", 0.0, 100.0, &format!("GNSS velocity error per axis, white; default: {rtk}, 0.03 m/s ({SENSOR_ERROR})"))?,
         p("gnss.rate", g.rate, "1/s", 0.01, 10.0, "GNSS fixes per second (assumed receiver class)")?,
         p("gnss.latency", g.latency, "s", 0.0, 2.0, "delay from a GNSS fix's epoch to its output (assumed receiver class)")?,
         p("gnss.outage_start", g.outage_start, "s", -1e6, 1e6, "start of a GNSS outage: no fix for epochs in [start, start + duration)")?,
@@ -140,7 +141,7 @@ pub fn config(io: &Store, p: &SensorParameters) -> SensorConfig {
         errors: io.integer(p.errors) == 1,
         seed: io.integer(p.seed).max(0) as u64,
         imu: ImuErrors { accel: triad(&p.accel), gyro: triad(&p.gyro) },
-        gnss: GnssErrors { sigma_horizontal: g[0], sigma_vertical: g[1], position_tau: g[2], sigma_velocity: g[3], rate: g[4], latency: g[5], outage_start: g[6], outage_duration: g[7] },
+        gnss: GnssErrors { sigma_horizontal: g[0], sigma_vertical: g[1], ppm: g[2], position_tau: g[3], sigma_velocity: g[4], rate: g[5], latency: g[6], outage_start: g[7], outage_duration: g[8] },
         radar: RadarErrors { sigma: r[0], sigma_fraction: r[1], max_range: r[2] },
         air: AirDataErrors { available: io.boolean(p.air_available), angle_bias: a[0], angle_noise: a[1], mach_scale: a[2] },
     }

@@ -39,10 +39,11 @@ pub struct SensorModel {
     pub gyro_noise: f64,
     pub gyro_bias: f64,
     pub gyro_bias_tau: f64,
-    /// GNSS position error per horizontal axis and vertical [m], its correlation time [s]; the
-    /// velocity error [m/s].
+    /// GNSS position error per horizontal axis and vertical at the reference station [m], its
+    /// growth with the baseline [m/m], its correlation time [s]; the velocity error [m/s].
     pub gnss_horizontal: f64,
     pub gnss_vertical: f64,
+    pub gnss_ppm: f64,
     pub gnss_tau: f64,
     pub gnss_velocity: f64,
     /// Radar altimeter noise floor [m] and fraction of the height [-].
@@ -56,9 +57,9 @@ pub const GATE_CHI2_6DOF: f64 = 22.46;
 pub const GATE_CHI2_1DOF: f64 = 10.83;
 
 /// The white part of a GNSS position fix's error (1σ) [m]: the receiver's error is the Markov
-/// state δb_n; this centimetre only keeps the innovation covariance regular (three orders below
-/// the metres of the Markov part, so it does not change what the filter believes).
-pub const GNSS_POSITION_WHITE_M: f64 = 0.01;
+/// state δb_n; these 5 mm keep the innovation covariance regular (half the RTK class's floor,
+/// a fifth of the Markov part's σ at the baselines flown).
+pub const GNSS_POSITION_WHITE_M: f64 = 0.005;
 
 /// Why an update was refused.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,11 +84,13 @@ pub struct Filter {
     pub model: SensorModel,
     /// The local level's up (ECEF) at the pad, for the GNSS error's vertical axis.
     pub up: Vector3<f64>,
+    /// The GNSS reference station (ECEF) [m]: the recovery pad, the baseline's other end.
+    pub station: Vector3<f64>,
 }
 
 impl Filter {
     /// A filter at the given kinematics with the initial σ of position, velocity and attitude.
-    pub fn new(k: Kinematics, model: SensorModel, up: Vector3<f64>, sigma_r: f64, sigma_v: f64, sigma_att: f64) -> Filter {
+    pub fn new(k: Kinematics, model: SensorModel, up: Vector3<f64>, station: Vector3<f64>, sigma_r: f64, sigma_v: f64, sigma_att: f64) -> Filter {
         let mut p = Covariance::zeros();
         for i in 0..3 {
             p[(R + i, R + i)] = sigma_r * sigma_r;
@@ -96,9 +99,9 @@ impl Filter {
             p[(BA + i, BA + i)] = model.accel_bias.powi(2);
             p[(BG + i, BG + i)] = model.gyro_bias.powi(2);
         }
-        let gn = gnss_error_covariance(&model, &up);
+        let gn = gnss_error_covariance(&model, &up, (k.r - station).norm());
         p.fixed_view_mut::<3, 3>(BN, BN).copy_from(&gn);
-        Filter { k, b_a: Vector3::zeros(), b_g: Vector3::zeros(), b_n: Vector3::zeros(), p, model, up }
+        Filter { k, b_a: Vector3::zeros(), b_g: Vector3::zeros(), b_n: Vector3::zeros(), p, model, up, station }
     }
 
     /// One IMU interval: the strapdown equations with the bias-corrected readings, and the
@@ -139,7 +142,7 @@ impl Filter {
             q[(BA + i, BA + i)] = 2.0 * m.accel_bias.powi(2) / m.accel_bias_tau * dt;
             q[(BG + i, BG + i)] = 2.0 * m.gyro_bias.powi(2) / m.gyro_bias_tau * dt;
         }
-        let gn = gnss_error_covariance(m, &self.up) * (2.0 / m.gnss_tau * dt);
+        let gn = gnss_error_covariance(m, &self.up, (self.k.r - self.station).norm()) * (2.0 / m.gnss_tau * dt);
         q.fixed_view_mut::<3, 3>(BN, BN).copy_from(&gn);
         self.p = phi * self.p * phi.transpose() + q;
         self.p = (self.p + self.p.transpose()) * 0.5;
@@ -248,8 +251,12 @@ impl Filter {
     }
 }
 
-/// The GNSS position error's covariance in ECEF: σ_h² across the local level, σ_v² along `up`.
-fn gnss_error_covariance(m: &SensorModel, up: &Vector3<f64>) -> Matrix3<f64> {
+/// The GNSS position error's covariance in ECEF at a baseline of `baseline` [m] from the
+/// reference station: σ_h² across the local level, σ_v² along `up`, each σ = σ₀ + ppm · baseline.
+/// (The Markov process's σ then changes along the flight; its process noise 2σ²/τ at the current
+/// baseline follows it within a correlation time.)
+fn gnss_error_covariance(m: &SensorModel, up: &Vector3<f64>, baseline: f64) -> Matrix3<f64> {
     let uu = up * up.transpose();
-    (Matrix3::identity() - uu) * m.gnss_horizontal.powi(2) + uu * m.gnss_vertical.powi(2)
+    let grow = m.gnss_ppm * baseline;
+    (Matrix3::identity() - uu) * (m.gnss_horizontal + grow).powi(2) + uu * (m.gnss_vertical + grow).powi(2)
 }

@@ -24,11 +24,12 @@ use std::collections::VecDeque;
 use strapdown::Kinematics;
 
 /// The filter's knowledge of its sensors: the data sheets of the vehicle's classes, the ones the
-/// plant's sensors default to (fmu_plant::sensors: the Honeywell HG1700 IMU, a GPS SPS receiver,
-/// the terminal radar altimeter; one source for the figures). The filter models each bias as one
+/// plant's sensors default to (fmu_plant::sensors: the Honeywell HG1700 IMU, an RTK receiver with
+/// its reference station at the recovery pad, the terminal radar altimeter; one source for the
+/// figures). The filter models each bias as one
 /// Markov process of the turn-on bias and the drift together.
 pub fn class_model() -> SensorModel {
-    use fmu_plant::sensors::{gnss::GPS_SPS, imu::{HG1700_ACCEL, HG1700_GYRO}, radar_altimeter::TERMINAL_RADAR};
+    use fmu_plant::sensors::{gnss::RTK_PAD_REFERENCE as GNSS, imu::{HG1700_ACCEL, HG1700_GYRO}, radar_altimeter::TERMINAL_RADAR};
     SensorModel {
         accel_noise: HG1700_ACCEL.noise_density,
         accel_bias: HG1700_ACCEL.bias.hypot(HG1700_ACCEL.bias_drift),
@@ -36,18 +37,20 @@ pub fn class_model() -> SensorModel {
         gyro_noise: HG1700_GYRO.noise_density,
         gyro_bias: HG1700_GYRO.bias.hypot(HG1700_GYRO.bias_drift),
         gyro_bias_tau: HG1700_GYRO.bias_tau,
-        gnss_horizontal: GPS_SPS.sigma_horizontal,
-        gnss_vertical: GPS_SPS.sigma_vertical,
-        gnss_tau: GPS_SPS.position_tau,
-        gnss_velocity: GPS_SPS.sigma_velocity,
+        gnss_horizontal: GNSS.sigma_horizontal,
+        gnss_vertical: GNSS.sigma_vertical,
+        gnss_ppm: GNSS.ppm,
+        gnss_tau: GNSS.position_tau,
+        gnss_velocity: GNSS.sigma_velocity,
         radar_sigma: TERMINAL_RADAR.sigma,
         radar_fraction: TERMINAL_RADAR.sigma_fraction,
     }
 }
 
 /// The initial uncertainty of a navigation start (1σ): the hand-over of position, velocity and
-/// attitude from the pad's or the previous flight phase's solution (assumed: the GNSS class's
-/// metres, a decimetre per second, a milliradian of transfer alignment).
+/// attitude from the pad's or the previous flight phase's solution (assumed: 5 m, a margin over
+/// a single-frequency receiver's metres that the first fixes shrink to the class's σ; a
+/// decimetre per second; a milliradian of transfer alignment).
 pub const START_SIGMA_POSITION_M: f64 = 5.0;
 pub const START_SIGMA_VELOCITY_M_S: f64 = 0.1;
 pub const START_SIGMA_ATTITUDE_RAD: f64 = 1e-3;
@@ -126,7 +129,7 @@ impl Navigator {
         let c_ep = rp.c_pe.transpose();
         let k = Kinematics { r: rp.origin_ecef + c_ep * r_rp, v: c_ep * v_rp, q_eb: UnitQuaternion::from_matrix(&(c_ep * c_rb)) };
         let up = rp.c_pe.row(2).transpose();
-        let filter = Filter::new(k, model, up, START_SIGMA_POSITION_M, START_SIGMA_VELOCITY_M_S, START_SIGMA_ATTITUDE_RAD);
+        let filter = Filter::new(k, model, up, rp.origin_ecef, START_SIGMA_POSITION_M, START_SIGMA_VELOCITY_M_S, START_SIGMA_ATTITUDE_RAD);
         Navigator { filter, rp, lp, ground_alt, t: t0, history: VecDeque::from([(t0, k)]), last_fix: None, repeats: 0, refused_in_row: 0, last_f_b: Vector3::zeros(), counts: [0; 4], gnss_episode: None, radar_episode: None, events: Vec::new() }
     }
 

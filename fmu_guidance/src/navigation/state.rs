@@ -64,8 +64,9 @@ impl Navigator {
         w.f64s(&[f.b_a.x, f.b_a.y, f.b_a.z, f.b_g.x, f.b_g.y, f.b_g.z, f.b_n.x, f.b_n.y, f.b_n.z]);
         w.f64s(f.p.as_slice());
         let m = &f.model;
-        w.f64s(&[m.accel_noise, m.accel_bias, m.accel_bias_tau, m.gyro_noise, m.gyro_bias, m.gyro_bias_tau, m.gnss_horizontal, m.gnss_vertical, m.gnss_tau, m.gnss_velocity, m.radar_sigma, m.radar_fraction]);
+        w.f64s(&[m.accel_noise, m.accel_bias, m.accel_bias_tau, m.gyro_noise, m.gyro_bias, m.gyro_bias_tau, m.gnss_horizontal, m.gnss_vertical, m.gnss_ppm, m.gnss_tau, m.gnss_velocity, m.radar_sigma, m.radar_fraction]);
         w.f64s(f.up.as_slice());
+        w.f64s(f.station.as_slice());
         write_pad(w, &self.rp);
         write_pad(w, &self.lp);
         w.f64s(&[self.ground_alt, self.t]);
@@ -98,13 +99,14 @@ impl Navigator {
         if (0..N).any(|i| p[(i, i)] < 0.0) {
             return Err(bad("covariance"));
         }
-        let m = finite(r.f64s_exact(12)?, "sensor model")?;
-        let model = SensorModel { accel_noise: m[0], accel_bias: m[1], accel_bias_tau: m[2], gyro_noise: m[3], gyro_bias: m[4], gyro_bias_tau: m[5], gnss_horizontal: m[6], gnss_vertical: m[7], gnss_tau: m[8], gnss_velocity: m[9], radar_sigma: m[10], radar_fraction: m[11] };
+        let m = finite(r.f64s_exact(13)?, "sensor model")?;
+        let model = SensorModel { accel_noise: m[0], accel_bias: m[1], accel_bias_tau: m[2], gyro_noise: m[3], gyro_bias: m[4], gyro_bias_tau: m[5], gnss_horizontal: m[6], gnss_vertical: m[7], gnss_ppm: m[8], gnss_tau: m[9], gnss_velocity: m[10], radar_sigma: m[11], radar_fraction: m[12] };
         if model.accel_bias_tau <= 0.0 || model.gyro_bias_tau <= 0.0 || model.gnss_tau <= 0.0 {
             return Err(bad("sensor model"));
         }
         let up = finite(r.f64s_exact(3)?, "vertical")?;
-        let filter = Filter { k, b_a: Vector3::new(b[0], b[1], b[2]), b_g: Vector3::new(b[3], b[4], b[5]), b_n: Vector3::new(b[6], b[7], b[8]), p, model, up: Vector3::new(up[0], up[1], up[2]) };
+        let station = finite(r.f64s_exact(3)?, "GNSS reference station")?;
+        let filter = Filter { k, b_a: Vector3::new(b[0], b[1], b[2]), b_g: Vector3::new(b[3], b[4], b[5]), b_n: Vector3::new(b[6], b[7], b[8]), p, model, up: Vector3::new(up[0], up[1], up[2]), station: Vector3::new(station[0], station[1], station[2]) };
         let (rp, lp) = (read_pad(r)?, read_pad(r)?);
         let gt = finite(r.f64s_exact(2)?, "time")?;
         let n = r.u32()? as usize;

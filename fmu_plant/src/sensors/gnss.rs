@@ -1,8 +1,10 @@
 //! The GNSS receiver: position and Earth-relative velocity fixes in the recovery-pad frame at its
 //! update rate, each published a latency after the epoch it is valid for, with no fix inside an
 //! outage window. The position error is a first-order Gauss–Markov process per axis (the slowly
-//! varying ephemeris, clock and atmospheric errors of a single-frequency SPS receiver), the
-//! velocity error white (Doppler). The receiver's ECEF fix is expressed in the RP frame, the
+//! varying ephemeris, clock and atmospheric errors of a single-frequency SPS receiver, or what is
+//! left of them after a differential correction), its σ a floor plus a part proportional to the
+//! distance from the reference station at the recovery pad (the "1 cm + 1 ppm" of an RTK data
+//! sheet); the velocity error white (Doppler). The receiver's ECEF fix is expressed in the RP frame, the
 //! pad's local level: "horizontal" and "vertical" are the pad's (within 3° of the local ones at
 //! the DRL's 340 km).
 
@@ -14,9 +16,12 @@ use std::collections::VecDeque;
 /// The receiver's error magnitudes (1σ) and timing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GnssErrors {
-    /// Position error per horizontal axis and vertical [m], its correlation time [s].
+    /// Position error per horizontal axis and vertical [m] at the reference station, its growth
+    /// with the distance from it (the baseline) [m/m], its correlation time [s]: 1σ per axis
+    /// σ₀ + ppm · |r_RP|.
     pub sigma_horizontal: f64,
     pub sigma_vertical: f64,
+    pub ppm: f64,
     pub position_tau: f64,
     /// Velocity error per axis [m/s].
     pub sigma_velocity: f64,
@@ -36,8 +41,29 @@ pub struct GnssErrors {
 pub const GPS_SPS: GnssErrors = GnssErrors {
     sigma_horizontal: 9.0 / 2.45,
     sigma_vertical: 15.0 / 1.96,
+    ppm: 0.0,
     position_tau: 60.0,
     sigma_velocity: 0.05,
+    rate: 10.0,
+    latency: 0.1,
+    outage_start: 0.0,
+    outage_duration: 0.0,
+};
+
+/// A dual-frequency RTK receiver whose reference station stands at the recovery pad (the
+/// default: DESIGN.md §8's 1 m landing needs a differential fix; the SPS's metres are the miss
+/// by themselves). Position 1 cm + 1 ppm per horizontal axis and 2 cm + 1 ppm vertical, 1σ (a
+/// fixed-ambiguity RTK solution as receiver data sheets give it, e.g. the NovAtel OEM7 family's
+/// "RTK 1 cm + 1 ppm RMS", the vertical taken twice the horizontal as the satellite geometry
+/// makes it); velocity 0.03 m/s (the same data sheets); the timing of GPS_SPS (10 Hz, 100 ms);
+/// assumed: the 60 s correlation time of the residual (multipath and the tropospheric
+/// difference over the baseline).
+pub const RTK_PAD_REFERENCE: GnssErrors = GnssErrors {
+    sigma_horizontal: 0.01,
+    sigma_vertical: 0.02,
+    ppm: 1e-6,
+    position_tau: 60.0,
+    sigma_velocity: 0.03,
     rate: 10.0,
     latency: 0.1,
     outage_start: 0.0,
@@ -109,7 +135,7 @@ impl Gnss {
         };
         let h = self.last_epoch.map_or(0.0, |last| (k - last) as f64 / rate);
         self.last_epoch = Some(k);
-        let dr = advance3(&mut self.position_error, h, &mut self.rng);
+        let dr = baseline_scaled(&advance3(&mut self.position_error, h, &mut self.rng), &self.errors, truth.r.norm());
         let dv = Vector3::new(self.rng.normal(), self.rng.normal(), self.rng.normal()) * self.errors.sigma_velocity;
         if self.in_outage(epoch) {
             self.reading.valid = false;
@@ -118,6 +144,15 @@ impl Gnss {
         }
         self.reading
     }
+}
+
+/// The position error at a baseline of `baseline` [m] from the reference station: the
+/// Gauss–Markov processes (of σ₀ per axis) scaled to σ₀ + ppm · baseline (an axis without a floor
+/// σ₀ has no error).
+fn baseline_scaled(dr: &Vector3<f64>, e: &GnssErrors, baseline: f64) -> Vector3<f64> {
+    let scale = |sigma: f64| if sigma > 0.0 { 1.0 + e.ppm * baseline / sigma } else { 0.0 };
+    let (h, v) = (scale(e.sigma_horizontal), scale(e.sigma_vertical));
+    Vector3::new(dr.x * h, dr.y * h, dr.z * v)
 }
 
 /// The truth at time t, linear between the samples that bracket it (None before the first).
@@ -141,7 +176,7 @@ mod tests {
     use super::*;
 
     fn exact(rate: f64, latency: f64) -> GnssErrors {
-        GnssErrors { sigma_horizontal: 0.0, sigma_vertical: 0.0, sigma_velocity: 0.0, rate, latency, ..GPS_SPS }
+        GnssErrors { sigma_horizontal: 0.0, sigma_vertical: 0.0, sigma_velocity: 0.0, rate, latency, ..RTK_PAD_REFERENCE }
     }
 
     /// A stage moving at a constant 100 m/s along x, sampled at 100 Hz: the 10 Hz receiver with
@@ -205,5 +240,27 @@ mod tests {
         assert!((sx / 3.673 - 1.0).abs() < 0.1 && (sz / 7.653 - 1.0).abs() < 0.1, "{sx} {sz}");
         // e^{-1} = 0.37 (a record of 60 τ: the sample mean's bias on it is ≈ 2τ/T = 3 %)
         assert!((rho - (-1.0f64).exp()).abs() < 0.05, "{rho}");
+    }
+
+    /// The RTK class's σ grows with the baseline: 1 cm + 1 ppm per horizontal axis and 2 cm +
+    /// 1 ppm vertical, at the reference station and 20 km from it (a stage held there).
+    #[test]
+    fn the_rtk_error_is_a_floor_plus_a_part_proportional_to_the_baseline() {
+        for (baseline, want_h, want_v) in [(0.0, 0.01, 0.02), (20e3, 0.03, 0.04)] {
+            let (mut xs, mut zs) = (Vec::new(), Vec::new());
+            for seed in 0..40 {
+                let mut g = Gnss::draw(&RTK_PAD_REFERENCE, Rng::new(seed));
+                let at = Vector3::new(baseline, 0.0, 0.0);
+                for k in 0..6_000 {
+                    let f = g.sample(k as f64 * 0.1, &at, &Vector3::zeros());
+                    if f.valid {
+                        xs.push(f.r.x - baseline);
+                        zs.push(f.r.z);
+                    }
+                }
+            }
+            let ((_, sx), (_, sz)) = (mean_std(&xs), mean_std(&zs));
+            assert!((sx / want_h - 1.0).abs() < 0.1 && (sz / want_v - 1.0).abs() < 0.1, "{baseline} m: {sx} {sz}");
+        }
     }
 }

@@ -3,8 +3,9 @@
 //!
 //! - [`imu`]: accelerometers and gyros in body axes (bias, scale factor, misalignment, bias
 //!   drift, white noise), the Honeywell HG1700 tactical class by default;
-//! - [`gnss`]: position and velocity in the RP frame at 10 Hz with latency and outages, the GPS
-//!   SPS Performance Standard's accuracy by default;
+//! - [`gnss`]: position and velocity in the RP frame at 10 Hz with latency and outages, an RTK
+//!   receiver's accuracy (reference station at the recovery pad) by default, the GPS SPS
+//!   Performance Standard's as the alternative class;
 //! - [`radar_altimeter`]: height above the ground within its range;
 //! - [`air_data`]: α, β and Mach with a base-first booster's errors, or none at all;
 //! - [`noise`]: the random processes they share.
@@ -42,13 +43,13 @@ pub struct SensorConfig {
 }
 
 impl SensorConfig {
-    /// The default classes (imu::HG1700, gnss::GPS_SPS, radar_altimeter::TERMINAL_RADAR,
+    /// The default classes (imu::HG1700, gnss::RTK_PAD_REFERENCE, radar_altimeter::TERMINAL_RADAR,
     /// air_data::BASE_FIRST_AIR_DATA), errors off.
     pub const DEFAULT: SensorConfig = SensorConfig {
         errors: false,
         seed: 1,
         imu: ImuErrors::HG1700,
-        gnss: gnss::GPS_SPS,
+        gnss: gnss::RTK_PAD_REFERENCE,
         radar: radar_altimeter::TERMINAL_RADAR,
         air: air_data::BASE_FIRST_AIR_DATA,
     };
@@ -161,7 +162,7 @@ impl Sensors {
         }
         let g = &self.gnss;
         let e = &g.errors;
-        w.f64s(&[e.sigma_horizontal, e.sigma_vertical, e.position_tau, e.sigma_velocity, e.rate, e.latency, e.outage_start, e.outage_duration]);
+        w.f64s(&[e.sigma_horizontal, e.sigma_vertical, e.ppm, e.position_tau, e.sigma_velocity, e.rate, e.latency, e.outage_start, e.outage_duration]);
         save_processes(w, &g.position_error);
         save_rng(w, &g.rng);
         w.u32(g.history.len() as u32);
@@ -197,8 +198,8 @@ impl Sensors {
         }
         let gyro = triads.pop().unwrap();
         let accel = triads.pop().unwrap();
-        let e = finites(r.f64s_exact(8)?)?;
-        let errors_g = GnssErrors { sigma_horizontal: e[0], sigma_vertical: e[1], position_tau: e[2], sigma_velocity: e[3], rate: e[4], latency: e[5], outage_start: e[6], outage_duration: e[7] };
+        let e = finites(r.f64s_exact(9)?)?;
+        let errors_g = GnssErrors { sigma_horizontal: e[0], sigma_vertical: e[1], ppm: e[2], position_tau: e[3], sigma_velocity: e[4], rate: e[5], latency: e[6], outage_start: e[7], outage_duration: e[8] };
         let position_error = load_processes(r)?;
         let rng = load_rng(r)?;
         let n = r.u32()? as usize;
