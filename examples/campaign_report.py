@@ -15,6 +15,9 @@ from run_mission import SUCCESS
 # the touchdown quantities with percentiles in the report: (column, label)
 QUANTITIES = [("miss_m", "miss [m]"), ("vz_m_s", "v_z [m/s]"), ("vh_m_s", "v_h [m/s]"), ("tilt_deg", "tilt [deg]"),
               ("rate_deg_s", "|ω| [deg/s]"), ("propellant_left_kg", "propellant margin [kg]")]
+# the navigation's errors (runs flown on the onboard navigation only): (column, label)
+NAV_QUANTITIES = [("nav_error_hs_m", "navigation position error at h_s [m]"), ("nav_error_td_m", "navigation position error at touchdown [m]"),
+                  ("nav_error_td_horizontal_m", "its horizontal part [m]"), ("nav_mass_error_td_kg", "mass estimate error at touchdown [kg]")]
 PERCENTILES = (50, 95, 99)
 WORST = 10
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
@@ -116,6 +119,10 @@ def summarise(spec: dict, rows: list[dict], replay_cmd: str, elapsed_s: float | 
         xs = [r[col] for r in td if r[col] is not None]
         out["percentiles"][col] = {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None,
                                    "max": max(xs) if xs else None}
+    navigated = [r for r in td if r.get("nav_error_td_m") is not None]
+    out["navigation_percentiles"] = {} if not navigated else {
+        col: {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None, "max": max(xs) if xs else None}
+        for col, _ in NAV_QUANTITIES for xs in [[r[col] for r in navigated if r.get(col) is not None]]}
     out["guidance_step_solve_time_ms"] = {**{f"p{q}": percentile(step_times, q) for q in PERCENTILES},
                                           "max": max(step_times) if step_times else None, "steps": len(step_times)}
     groups: dict[str, list[int]] = {}
@@ -166,6 +173,12 @@ def markdown(s: dict) -> str:
     for col, label in QUANTITIES:
         p = s["percentiles"][col]
         L.append(f"| {label} | {fmt(p['min'])} | {fmt(p['p50'])} | {fmt(p['p95'])} | {fmt(p['p99'])} | {fmt(p['max'])} |")
+    if s.get("navigation_percentiles"):
+        L += ["", "The onboard navigation's errors against the truth (runs flown on it):", "",
+              "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
+        for col, label in NAV_QUANTITIES:
+            p = s["navigation_percentiles"][col]
+            L.append(f"| {label} | {fmt(p['min'], 3)} | {fmt(p['p50'], 3)} | {fmt(p['p95'], 3)} | {fmt(p['p99'], 3)} | {fmt(p['max'], 3)} |")
     g = s["guidance_step_solve_time_ms"]
     L += ["", f"Guidance step solve time over all {g['steps']} steps: median {fmt(g['p50'], 1)} ms, p95 {fmt(g['p95'], 1)} ms, "
           f"p99 {fmt(g['p99'], 1)} ms, max {fmt(g['max'], 1)} ms (DESIGN.md §9 budget: median ≤ 50 ms, p99 ≤ 150 ms).", ""]

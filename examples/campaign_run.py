@@ -16,7 +16,8 @@ from run_mission import REPORT_COLUMNS, fly, report
 OUTCOME = ["run", "error", "touchdown", "success", "precision", "success_failures", "precision_failures",
            "touchdown_time_s", "miss_m", "x_m", "y_m", "vz_m_s", "vh_m_s", "tilt_deg", "rate_deg_s",
            "propellant_left_kg", "max_q_Pa", "max_q_descent_Pa", "steps", "failed_or_rejected_steps",
-           "solve_median_ms", "solve_max_ms", "wall_s", "dostep_s"]
+           "solve_median_ms", "solve_max_ms", "nav_error_hs_m", "nav_error_td_m", "nav_error_td_horizontal_m",
+           "nav_mass_error_td_kg", "wall_s", "dostep_s"]
 STEP_TIMES = "step_times_ms"
 TRACK_EVERY_S = 0.5  # the recovery track keeps one point per this much flight time
 
@@ -83,6 +84,11 @@ def run(spec: dict, index: int, fmus) -> dict:
             "dostep_s": f.dostep_s,
             STEP_TIMES: " ".join(f"{1e3 * x:.3f}" for x in g["step_solve_times_s"]),
         })
+        nav = r.get("navigation")
+        if nav:
+            hs, at_td = nav["at_h_s"], nav["at_touchdown"]
+            row.update({"nav_error_hs_m": "" if hs is None else hs["position_m"], "nav_error_td_m": at_td["position_m"],
+                        "nav_error_td_horizontal_m": at_td["horizontal_m"], "nav_mass_error_td_kg": at_td["mass_kg"]})
         end = f.rows[-1]
         if td is not None:
             row.update({"touchdown_time_s": td["time_s"], "miss_m": td["miss_m"], "vz_m_s": td["vz_m_s"],

@@ -170,11 +170,34 @@ def report(rows: list[dict], wall: float, scenario: dict, pads: dict) -> dict:
         "max_step_solve_time_s": times[-1] if times else None,
         "step_solve_times_s": [x["guidance.socp.solve_time"] for x in steps],
     }
+    r["navigation"] = navigation_report(rows, touchdown)
     r["criteria_failures"] = touchdown_failures(r["touchdown"])
     r["success_failures"] = criteria_failures(r["touchdown"], SUCCESS)
     if "control.att.error" in rows[0]:
         r["attitude_control"] = attitude_report(rows, touchdown)
     return r
+
+
+def navigation_error_at(rows: list[dict], i: int) -> dict:
+    """The error of the navigation solution computed from the plant's outputs of row i − 1 (the
+    guidance's nav.* recorded on row i) against that row's truth: position (and its horizontal
+    and vertical parts), velocity, the filter's own position σ, the mass estimate's error."""
+    p, g = rows[i - 1], rows[i]
+    e = [g[f"guidance.nav.{a}"] - p[f"plant.rp.{a}"] for a in ("x", "y", "z", "vx", "vy", "vz")]
+    return {"time_s": p["time"], "position_m": math.hypot(*e[:3]), "horizontal_m": math.hypot(e[0], e[1]),
+            "vertical_m": e[2], "velocity_m_s": math.hypot(*e[3:]), "sigma_position_m": g["guidance.nav.sigma_position"],
+            "mass_kg": g["guidance.nav.mass"] - p["plant.mass"]}
+
+
+def navigation_report(rows: list[dict], touchdown: dict | None) -> dict | None:
+    """The navigation's error (issue #27) at h_s (the recovery burn's first row) and at touchdown,
+    when the guidance flew on its onboard navigation (nav.active 1); None on the truth inputs."""
+    if "guidance.nav.active" not in rows[0] or not any(x["guidance.nav.active"] == 1 for x in rows):
+        return None
+    i_hs = next((i for i, x in enumerate(rows) if x["guidance.phase"] >= 6 and i > 0), None)
+    i_td = rows.index(touchdown) if touchdown else len(rows) - 1
+    return {"at_h_s": None if i_hs is None else navigation_error_at(rows, i_hs),
+            "at_touchdown": navigation_error_at(rows, max(i_td, 1))}
 
 
 RCS_THRUST_N = 400.0  # cold-gas thruster force T̄_thr (the paper's §2.5, spec/plant.md §4)
@@ -226,6 +249,14 @@ def print_report(r: dict):
     if g["median_step_solve_time_s"] is not None:
         print(f"guidance: {g['steps']} steps, {g['solves']} SOCPs, {g['failed_or_rejected_steps']} steps failed or rejected, "
               f"step solve time median {g['median_step_solve_time_s'] * 1e3:.1f} ms, max {g['max_step_solve_time_s'] * 1e3:.1f} ms")
+    nav = r.get("navigation")
+    if nav:
+        for k, name in (("at_h_s", "at h_s"), ("at_touchdown", "at touchdown")):
+            e = nav[k]
+            if e:
+                print(f"navigation error {name} ({e['time_s']:.2f} s): position {e['position_m']:.3f} m (horizontal {e['horizontal_m']:.3f} m, "
+                      f"vertical {e['vertical_m']:+.3f} m; the filter's σ {e['sigma_position_m']:.3f} m), velocity {e['velocity_m_s']:.3f} m/s, "
+                      f"mass {e['mass_kg']:+.1f} kg")
     ac = r.get("attitude_control")
     if ac:
         print("attitude tracking (pointing error, max / RMS): " + ", ".join(f"{k} {v['max_deg']:.2f}° / {v['rms_deg']:.2f}°" for k, v in ac["error_by_phase"].items()))
@@ -342,7 +373,8 @@ REPORT_COLUMNS = ["plant.touchdown", "plant.altitude", "plant.mach", "plant.lp.v
                   *[f"plant.rp.{n}" for n in ("x", "y", "z", "vx", "vy", "vz")], "plant.pitch", "plant.yaw",
                   "plant.p", "plant.q", "plant.r", "guidance.phase", "guidance.separation_cmd", "guidance.thrust_cmd",
                   "guidance.plan.touchdown_time", "guidance.socp.solves", "guidance.socp.solve_time",
-                  "guidance.socp.status"]
+                  "guidance.socp.status", *[f"guidance.nav.{n}" for n in ("x", "y", "z", "vx", "vy", "vz")],
+                  "guidance.nav.sigma_position", "guidance.nav.mass", "guidance.nav.active"]
 PAD_NAMES = [f"{p}.{k}" for p in ("lp", "rp") for k in ("lat", "lon", "azimuth")]
 
 
