@@ -484,7 +484,11 @@ impl RlvGuidance {
                     self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.command.separation));
                     log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: navigation started from the hand-over at {:.1} m altitude, mass {:.0} kg", truth.altitude, truth.mass));
                 }
-                Some(o) => o.step(&sensors, t, self.h_last, self.command.thrust, self.settings.thrust_min, self.command.separation),
+                Some(o) => {
+                    let aero_axial = self.aero_axial_force();
+                    let o = self.onboard.as_mut().expect("matched above");
+                    o.step(&sensors, t, self.h_last, self.command.thrust, self.settings.thrust_min, self.command.separation, aero_axial)
+                }
             }
             let o = self.onboard.as_mut().expect("started above");
             for e in o.navigator.take_events() {
@@ -494,6 +498,16 @@ impl RlvGuidance {
         } else {
             self.measured = truth;
         }
+    }
+
+    /// The onboard model's aerodynamic force along the thrust axis [N] at the last measured state
+    /// (the start of the interval just flown): its drag, of the estimated scale in the estimated
+    /// wind, on the body axis of the measured attitude.
+    fn aero_axial_force(&self) -> f64 {
+        let m = &self.measured;
+        let drag = self.settings.model.drag_acceleration(&m.r_rp, &m.v_rp, 1.0);
+        let axis = crate::air_data::flow_direction_rp(&AirData { alpha: 0.0, beta: 0.0, ..m.air }, &self.c_lr);
+        (0..3).map(|i| drag[i] * axis[i]).sum()
     }
 
     fn vec3(io: &Store, h: &[RealVar; 6], offset: usize) -> [f64; 3] {

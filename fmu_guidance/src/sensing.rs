@@ -17,6 +17,7 @@
 
 use crate::air_data::AirData;
 use crate::navigation::mass::MassEstimate;
+use crate::navigation::mass::thrust_to_acceleration_mass;
 use crate::navigation::{Navigator, Readings, class_model};
 use crate::scenario as sc;
 use fmu_plant::environment::earth::{PadFrame, angles_from_c_bl};
@@ -119,11 +120,16 @@ impl Onboard {
 
     /// One communication step: the readings at t, the mass burnt over the interval that ended
     /// there at the thrust commanded for it (`thrust_cmd`, the engine's minimum `thrust_min`
-    /// applying, at the onboard Isp), the upper stages released at the separation command.
-    pub fn step(&mut self, x: &SensorInputs, t: f64, h: f64, thrust_cmd: f64, thrust_min: f64, separation_cmd: bool) {
+    /// applying, at the onboard Isp) and pulled towards the mass its sensed axial specific force
+    /// gives (`aero_axial` [N]: the onboard model's aerodynamic force along the thrust axis over
+    /// the interval), the upper stages released at the separation command.
+    #[allow(clippy::too_many_arguments)]
+    pub fn step(&mut self, x: &SensorInputs, t: f64, h: f64, thrust_cmd: f64, thrust_min: f64, separation_cmd: bool, aero_axial: f64) {
         self.navigator.step(&x.readings(t));
         if thrust_cmd > 0.0 {
-            self.mass.burn(thrust_cmd.max(thrust_min), sc::ISP_S, h);
+            let thrust = thrust_cmd.max(thrust_min);
+            self.mass.burn(thrust, sc::ISP_S, h);
+            self.mass.correct(thrust_to_acceleration_mass(thrust, aero_axial, x.f_b[0]), h);
         }
         if separation_cmd && !self.released {
             self.mass.release(sc::UPPER_STAGES_MASS_KG);
