@@ -484,7 +484,7 @@ impl RlvGuidance {
                     self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.command.separation));
                     log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: navigation started from the hand-over at {:.1} m altitude, mass {:.0} kg", truth.altitude, truth.mass));
                 }
-                Some(o) => {
+                Some(_) => {
                     let aero_axial = self.aero_axial_force();
                     let o = self.onboard.as_mut().expect("matched above");
                     o.step(&sensors, t, self.h_last, self.command.thrust, self.settings.thrust_min, self.command.separation, aero_axial)
@@ -809,7 +809,7 @@ impl Model for RlvGuidance {
         w.bool(self.onboard.is_some());
         if let Some(o) = &self.onboard {
             o.navigator.save(w);
-            w.f64s(&[o.mass.mass, o.mass.floor]);
+            w.f64s(&[o.mass.mass, o.mass.scale, o.mass.p[0], o.mass.p[1], o.mass.p[2], o.mass.floor]);
             w.bool(o.released);
         }
     }
@@ -874,11 +874,11 @@ impl Model for RlvGuidance {
         }
         let onboard = if r.bool()? {
             let navigator = crate::navigation::Navigator::load(r)?;
-            let m = r.f64s_exact(2)?;
-            if !m.iter().all(|x| x.is_finite() && *x >= 0.0) {
-                return Err(StateError("mass estimate in state is not a mass".into()));
+            let m = r.f64s_exact(6)?;
+            if !m.iter().all(|x| x.is_finite()) || m[0] < 0.0 || m[5] < 0.0 || !(m[1] > 0.0) || m[2] < 0.0 || m[4] < 0.0 {
+                return Err(StateError("mass estimate in state is not a mass, a thrust scale and their covariance".into()));
             }
-            Some(Onboard { navigator, mass: crate::navigation::mass::MassEstimate { mass: m[0], floor: m[1] }, released: r.bool()? })
+            Some(Onboard { navigator, mass: crate::navigation::mass::MassEstimate { mass: m[0], scale: m[1], p: [m[2], m[3], m[4]], floor: m[5] }, released: r.bool()? })
         } else {
             None
         };

@@ -17,7 +17,6 @@
 
 use crate::air_data::AirData;
 use crate::navigation::mass::MassEstimate;
-use crate::navigation::mass::thrust_to_acceleration_mass;
 use crate::navigation::{Navigator, Readings, class_model};
 use crate::scenario as sc;
 use fmu_plant::environment::earth::{PadFrame, angles_from_c_bl};
@@ -100,6 +99,10 @@ pub struct Measured {
 }
 
 /// The onboard navigation of one flight and its mass estimate.
+/// The hand-over mass's 1σ [kg]: the loaded stage on the pad, or a previous phase's estimate.
+/// Assumed: 165 kg, the plant's dry-mass dispersion (spec/plant.md §11: 2 % of the 2750 kg dry stage) at 3σ.
+pub const HAND_OVER_MASS_SIGMA_KG: f64 = 165.0;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct Onboard {
     pub navigator: Navigator,
@@ -115,7 +118,7 @@ impl Onboard {
         let c_rl = rp.c_pe * lp.c_pe.transpose();
         let c_rb = c_rl * c_bl.transpose();
         let navigator = Navigator::start(t, &Vector3::from(x.r_rp), &Vector3::from(x.v_rp), &c_rb, rp, lp, ground_alt, class_model());
-        Onboard { navigator, mass: MassEstimate { mass: x.mass, floor: sc::DRY_MASS_KG }, released: separated }
+        Onboard { navigator, mass: MassEstimate::start(x.mass, HAND_OVER_MASS_SIGMA_KG, sc::DRY_MASS_KG), released: separated }
     }
 
     /// One communication step: the readings at t, the mass burnt over the interval that ended
@@ -129,7 +132,7 @@ impl Onboard {
         if thrust_cmd > 0.0 {
             let thrust = thrust_cmd.max(thrust_min);
             self.mass.burn(thrust, sc::ISP_S, h);
-            self.mass.correct(thrust_to_acceleration_mass(thrust, aero_axial, x.f_b[0]), h);
+            self.mass.correct(thrust, aero_axial, x.f_b[0]);
         }
         if separation_cmd && !self.released {
             self.mass.release(sc::UPPER_STAGES_MASS_KG);

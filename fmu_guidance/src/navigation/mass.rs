@@ -1,58 +1,101 @@
-//! The onboard mass estimate (spec/plant.md §11b: there is no mass sensor): the mass at the start
-//! less the integrated commanded propellant flow at the onboard Isp, ṁ = −T_cmd / (Isp g₀)
-//! (eq. 17 with the guidance's own command and its engine data, never the plant's true mass),
-//! pulled towards the mass the accelerometers give where the thrust dominates, m = (T_cmd +
-//! A_x) / f_x. The flow integration alone drifts by the thrust and Isp errors times the propellant
-//! burnt (1.4 % of the ascent's 82 t: over a tonne at the landing); the thrust-to-acceleration
-//! mass errs by the thrust's own error (1 % of the stage, ≈ 50 kg at the landing) whatever was
-//! burnt before.
+//! The onboard mass estimate (spec/plant.md §11b: there is no mass sensor): a two-state Kalman
+//! filter of the mass m and the engine's thrust scale s (delivered over commanded thrust).
+//! Prediction: the commanded propellant flow at the onboard Isp, ṁ = −s T_cmd / (Isp g₀) (eq. 17
+//! with the guidance's own command and engine data, never the plant's true mass). Measurement:
+//! the accelerometers' axial specific force where the engine burns, f_x = (s T_cmd + A_x) / m, with
+//! A_x the onboard model's aerodynamic axial force. On the pad the loaded stage's mass is known
+//! (the hand-over), so the first seconds of the ascent give the thrust scale; from then on f_x
+//! gives the mass. The flow integration alone drifts by the thrust and Isp tolerances times the
+//! propellant burnt (1.1 % of the ascent's 82 t: over 900 kg at the landing); a mass from f_x
+//! with the nominal thrust errs by the thrust's 1 % of the stack (600 kg at separation).
 
 use fmu_plant::propulsion::mass_flow;
 
-/// Time constant of the pull towards the thrust-to-acceleration mass [s]. Assumed: 10 s, long
-/// against the engine's response to a throttle step and the gusts' drag (both well under a
-/// second), short against the minutes over which the flow integration drifts.
-pub const THRUST_MASS_TAU_S: f64 = 10.0;
-/// Largest share of the modelled aerodynamic axial force in the thrust for a thrust-to-
-/// acceleration sample [-]. Assumed: 1 %: the onboard drag model is the base-first descent's
-/// (15 % 1σ of C_A there, and no model of the nose-first ascent, where it is several times the
-/// nose's drag), so only where the air's share is this small is the model's error under the
-/// thrust's own 1 % (the ascent's first seconds and its last 15 s, the boostback; not the
-/// landing burn, where the drag is a fifth of the thrust or more).
-pub const THRUST_MASS_AERO_SHARE_MAX: f64 = 0.01;
+/// The engine's thrust and Isp tolerances (1σ) the onboard software assumes [-]: those the plant
+/// disperses (spec/plant.md §11: thrust 1 %, Isp 1.41 s of 282 s).
+pub const THRUST_SIGMA: f64 = 0.01;
+pub const ISP_SIGMA: f64 = 1.41 / 282.0;
+/// The correlation time of the flow error the filter assumes [s]: the Isp tolerance is a bias,
+/// modelled as a process noise correlated over this time. Assumed: 10 s, a burn's length.
+pub const FLOW_ERROR_TAU_S: f64 = 10.0;
+/// The drag model's 1σ error on the aerodynamic axial force [-] (spec/plant.md §11: C_A 15 %).
+pub const AERO_SIGMA: f64 = 0.15;
+/// Largest share of the modelled aerodynamic axial force in the thrust for a sample [-], base
+/// first (the force along the thrust) and nose first (against it). Assumed: 2 % base first, where
+/// the model's 15 % stays within 0.3 % of the sample (the boostback; not the re-entry and
+/// landing burns, where the drag is a fifth of the thrust or more); 0.1 % nose first, where the
+/// onboard model (the base-first stage's C_A ≈ 1, against the nose's 0.3) is no model at all (the
+/// ascent's first three seconds, which give the thrust scale against the known lift-off mass).
+pub const AERO_SHARE_MAX: f64 = 0.02;
+pub const NOSE_FIRST_AERO_SHARE_MAX: f64 = 0.001;
 /// Least sensed axial specific force for a sample [m/s²] (an engine at idle is no measurement).
-pub const THRUST_MASS_MIN_F: f64 = 2.0;
-
-/// The mass [kg] the thrust `thrust` [N] and the modelled aerodynamic force along the thrust axis
-/// `aero_axial` [N] give with the sensed axial specific force `f_axial` [m/s²]: (T + A_x) / f_x,
-/// where the thrust dominates; None elsewhere.
-pub fn thrust_to_acceleration_mass(thrust: f64, aero_axial: f64, f_axial: f64) -> Option<f64> {
-    let usable = thrust > 0.0 && aero_axial.abs() <= THRUST_MASS_AERO_SHARE_MAX * thrust && f_axial >= THRUST_MASS_MIN_F;
-    usable.then(|| (thrust + aero_axial) / f_axial)
-}
+pub const MIN_F: f64 = 2.0;
+/// The accelerometer's error on a sample [m/s²]: the HG1700 class's 1 mg bias.
+pub const ACCEL_SIGMA: f64 = 1e-3 * fmu_plant::vehicle::G0;
+/// The innovation gate of a sample (χ² 99.9 % for one degree of freedom, as the navigation's
+/// scalar updates): beyond it is a transient the model does not know (the stage still on the
+/// pad, the ground carrying it; a throttle step's lag).
+pub const GATE_CHI2: f64 = 10.83;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassEstimate {
     pub mass: f64,
+    /// The thrust scale s [-].
+    pub scale: f64,
+    /// The covariance of (m, s): [P_mm, P_ms, P_ss].
+    pub p: [f64; 3],
     /// The lowest mass the estimate may reach (the dry stage) [kg].
     pub floor: f64,
 }
 
 impl MassEstimate {
-    /// The estimate after dt seconds at the commanded thrust [N], Isp [s].
-    pub fn burn(&mut self, thrust_cmd: f64, isp: f64, dt: f64) {
-        if thrust_cmd > 0.0 && dt > 0.0 && isp > 0.0 {
-            self.mass = (self.mass + mass_flow(thrust_cmd, isp) * dt).max(self.floor);
-        }
+    /// A filter at the hand-over mass `mass` [kg] of 1σ `sigma` [kg], the nominal thrust scale.
+    pub fn start(mass: f64, sigma: f64, floor: f64) -> MassEstimate {
+        MassEstimate { mass, scale: 1.0, p: [sigma * sigma, 0.0, THRUST_SIGMA * THRUST_SIGMA], floor }
     }
 
-    /// Over dt seconds, the pull towards a thrust-to-acceleration mass sample (time constant
-    /// THRUST_MASS_TAU_S).
-    pub fn correct(&mut self, sample: Option<f64>, dt: f64) {
-        if let Some(m) = sample.filter(|m| m.is_finite() && dt > 0.0) {
-            let k = (dt / THRUST_MASS_TAU_S).min(1.0);
-            self.mass = (self.mass + k * (m - self.mass)).max(self.floor);
+    /// The mass estimate's 1σ [kg].
+    pub fn sigma(&self) -> f64 {
+        self.p[0].max(0.0).sqrt()
+    }
+
+    /// The prediction over dt seconds at the commanded thrust [N] and onboard Isp [s].
+    pub fn burn(&mut self, thrust_cmd: f64, isp: f64, dt: f64) {
+        if !(thrust_cmd > 0.0 && dt > 0.0 && isp > 0.0) {
+            return;
         }
+        let nominal = mass_flow(thrust_cmd, isp) * dt; // < 0
+        self.mass = (self.mass + self.scale * nominal).max(self.floor);
+        // F = [[1, nominal], [0, 1]]; Q_mm: the Isp error over a correlation time
+        let [pmm, pms, pss] = self.p;
+        let q = (ISP_SIGMA * nominal).powi(2) * (FLOW_ERROR_TAU_S / dt);
+        self.p = [pmm + 2.0 * nominal * pms + nominal * nominal * pss + q, pms + nominal * pss, pss];
+    }
+
+    /// A sample of the sensed axial specific force `f_axial` [m/s²] at the commanded thrust
+    /// `thrust` [N] with the modelled aerodynamic axial force `aero_axial` [N]: the Kalman update
+    /// where the engine burns and the air's share is small, gated at GATE_CHI2. Whether it was taken.
+    pub fn correct(&mut self, thrust: f64, aero_axial: f64, f_axial: f64) -> bool {
+        let share = if aero_axial >= 0.0 { AERO_SHARE_MAX } else { NOSE_FIRST_AERO_SHARE_MAX };
+        if !(thrust > 0.0 && f_axial >= MIN_F && aero_axial.abs() <= share * thrust && f_axial.is_finite()) {
+            return false;
+        }
+        let (m, s) = (self.mass, self.scale);
+        let predicted = (s * thrust + aero_axial) / m;
+        let h = [-predicted / m, thrust / m];
+        let [pmm, pms, pss] = self.p;
+        let ph = [pmm * h[0] + pms * h[1], pms * h[0] + pss * h[1]];
+        let r = ACCEL_SIGMA.powi(2) + (AERO_SIGMA * aero_axial / m).powi(2);
+        let innovation_var = h[0] * ph[0] + h[1] * ph[1] + r;
+        let y = f_axial - predicted;
+        if !(innovation_var > 0.0) || y * y > GATE_CHI2 * innovation_var {
+            return false;
+        }
+        let k = [ph[0] / innovation_var, ph[1] / innovation_var];
+        self.mass = (m + k[0] * y).max(self.floor);
+        self.scale = s + k[1] * y;
+        self.p = [pmm - k[0] * ph[0], pms - k[0] * ph[1], pss - k[1] * ph[1]];
+        true
     }
 
     /// The payload released at separation [kg].
@@ -68,7 +111,7 @@ mod tests {
     /// 600 kN for 30 s at Isp 280 s: 6555.3 kg (eq. 17 by hand: 600e3·30/(280·9.80665)).
     #[test]
     fn the_boostback_burns_its_propellant_at_the_onboard_isp() {
-        let mut m = MassEstimate { mass: 20_000.0, floor: 2_750.0 };
+        let mut m = MassEstimate::start(20_000.0, 0.0, 2_750.0);
         for _ in 0..3000 {
             m.burn(600e3, 280.0, 0.01);
         }
@@ -77,19 +120,27 @@ mod tests {
         assert_eq!(m.mass, 2_750.0);
     }
 
-    /// A stage 600 kg heavier than the flow integration believes (a tonne burnt 1.4 % off), at
-    /// 300 kN: the pull brings the estimate within 1 % in 10 τ; an idling engine or an air load
-    /// beyond 1 % of the thrust gives no sample.
+    /// An engine 1.5 % stronger than commanded and an Isp 0.5 % low, flown as an ascent: a known
+    /// stage at lift-off (σ 165 kg of 138 t) and 80 s at 2 MN. The flow integration alone would be
+    /// 2 % of the 57 t burnt off (over a tonne); the filter learns the thrust scale and keeps the
+    /// mass within 0.3 % (the truth's own flow from the true thrust and Isp); the stage still on
+    /// the pad (the ground carrying it: f = g) is refused.
     #[test]
-    fn the_thrust_to_acceleration_mass_corrects_a_drifted_estimate() {
-        let truth = 5_000.0;
-        let mut m = MassEstimate { mass: 4_400.0, floor: 2_750.0 };
-        let f = (300e3 + 2e3) / truth;
-        for _ in 0..10_000 {
-            m.correct(thrust_to_acceleration_mass(300e3, 2e3, f), 0.01);
+    fn the_thrust_scale_is_learnt_and_the_mass_follows_the_truth() {
+        let (s_true, isp_true, isp) = (1.015, 282.0 * 0.995, 282.0);
+        let mut truth = 138_000.0;
+        let mut m = MassEstimate::start(truth, 165.0, 2_750.0);
+        assert!(!m.correct(2.0e6, 0.0, 9.80665));
+        for _ in 0..8000 {
+            let thrust = 2.0e6;
+            let f = s_true * thrust / truth;
+            m.burn(thrust, isp, 0.01);
+            m.correct(thrust, 0.0, f);
+            truth += mass_flow(s_true * thrust, isp_true) * 0.01;
         }
-        assert!((m.mass - truth).abs() < 0.01 * truth, "{}", m.mass);
-        assert_eq!(thrust_to_acceleration_mass(300e3, 5e3, f), None);
-        assert_eq!(thrust_to_acceleration_mass(3e3, 0.0, 0.6), None);
+        assert!((m.scale - s_true).abs() < 0.003, "{m:?}");
+        assert!((m.mass - truth).abs() < 0.003 * truth, "{} against {truth}", m.mass);
+        // no sample with the air beyond 2 % of the thrust (0.1 % on the nose), or an idling engine
+        assert!(!m.correct(300e3, 10e3, 60.0) && !m.correct(300e3, -1e3, 60.0) && !m.correct(3e3, 0.0, 0.6));
     }
 }
