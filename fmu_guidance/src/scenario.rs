@@ -130,8 +130,10 @@ pub const DRL_CORRECTION_BURN: bool = true;
 pub const BOOSTBACK_AIM_DRAG_SCALE: f64 = 1.3;
 /// MECO and separation times [s]. spec/plant.md §8.
 /// `nav.source` (sensing.rs): 0, the truth, until the navigation has held the campaigns
-/// (issue #27: with it the guidance flies on its own mass estimate, which the 60 kN RTLS at
-/// N = 25 does not yet survive: 16 m off for an estimate 8 kg light). −1 is the intended default.
+/// (issue #27; −1 is the intended default). Flown on the navigation the recovery campaigns with
+/// the sensor errors land, but the whole-mission campaigns are not flown at size yet, and the
+/// 60 kN DRL's touchdown moves by 0.6 s between the 0.01 and 0.02 s communication steps (the mass
+/// estimate's ±20 kg between them shifts the ignition), beyond DESIGN.md §7's 0.1 s.
 pub const NAV_SOURCE: i32 = 0;
 pub const MECO_TIME_S: f64 = 110.0;
 pub const SEPARATION_TIME_S: f64 = 112.0;

@@ -132,7 +132,7 @@ impl Onboard {
         if thrust_cmd > 0.0 {
             let thrust = thrust_cmd.max(thrust_min);
             self.mass.burn(thrust, sc::ISP_S, h);
-            self.mass.correct(thrust, aero_axial, x.f_b[0]);
+            self.mass.correct(thrust, aero_axial, x.f_b[0], h);
         }
         if separation_cmd && !self.released {
             self.mass.release(sc::UPPER_STAGES_MASS_KG);

@@ -32,6 +32,11 @@ pub const NOSE_FIRST_AERO_SHARE_MAX: f64 = 0.001;
 pub const MIN_F: f64 = 2.0;
 /// The accelerometer's error on a sample [m/s²]: the HG1700 class's 1 mg bias.
 pub const ACCEL_SIGMA: f64 = 1e-3 * fmu_plant::vehicle::G0;
+/// The correlation time of a sample's error [s]: the accelerometer bias and the drag model's
+/// error change over a second or more, so samples closer together than that are not independent;
+/// each sample's variance is scaled by this over its interval, which makes the information per
+/// second, and the estimate, independent of the communication step. Assumed: 1 s.
+pub const SAMPLE_CORRELATION_S: f64 = 1.0;
 /// The innovation gate of a sample (χ² 99.9 % for one degree of freedom, as the navigation's
 /// scalar updates): beyond it is a transient the model does not know (the stage still on the
 /// pad, the ground carrying it; a throttle step's lag).
@@ -75,9 +80,9 @@ impl MassEstimate {
     /// A sample of the sensed axial specific force `f_axial` [m/s²] at the commanded thrust
     /// `thrust` [N] with the modelled aerodynamic axial force `aero_axial` [N]: the Kalman update
     /// where the engine burns and the air's share is small, gated at GATE_CHI2. Whether it was taken.
-    pub fn correct(&mut self, thrust: f64, aero_axial: f64, f_axial: f64) -> bool {
+    pub fn correct(&mut self, thrust: f64, aero_axial: f64, f_axial: f64, dt: f64) -> bool {
         let share = if aero_axial >= 0.0 { AERO_SHARE_MAX } else { NOSE_FIRST_AERO_SHARE_MAX };
-        if !(thrust > 0.0 && f_axial >= MIN_F && aero_axial.abs() <= share * thrust && f_axial.is_finite()) {
+        if !(thrust > 0.0 && f_axial >= MIN_F && aero_axial.abs() <= share * thrust && f_axial.is_finite() && dt > 0.0) {
             return false;
         }
         let (m, s) = (self.mass, self.scale);
@@ -85,12 +90,13 @@ impl MassEstimate {
         let h = [-predicted / m, thrust / m];
         let [pmm, pms, pss] = self.p;
         let ph = [pmm * h[0] + pms * h[1], pms * h[0] + pss * h[1]];
-        let r = ACCEL_SIGMA.powi(2) + (AERO_SIGMA * aero_axial / m).powi(2);
-        let innovation_var = h[0] * ph[0] + h[1] * ph[1] + r;
+        let r_sample = ACCEL_SIGMA.powi(2) + (AERO_SIGMA * aero_axial / m).powi(2);
         let y = f_axial - predicted;
-        if !(innovation_var > 0.0) || y * y > GATE_CHI2 * innovation_var {
+        // the gate on the sample's own error; the update with it spread over its correlation time
+        if y * y > GATE_CHI2 * (h[0] * ph[0] + h[1] * ph[1] + r_sample) {
             return false;
         }
+        let innovation_var = h[0] * ph[0] + h[1] * ph[1] + r_sample * (SAMPLE_CORRELATION_S / dt).max(1.0);
         let k = [ph[0] / innovation_var, ph[1] / innovation_var];
         self.mass = (m + k[0] * y).max(self.floor);
         self.scale = s + k[1] * y;
@@ -130,17 +136,17 @@ mod tests {
         let (s_true, isp_true, isp) = (1.015, 282.0 * 0.995, 282.0);
         let mut truth = 138_000.0;
         let mut m = MassEstimate::start(truth, 165.0, 2_750.0);
-        assert!(!m.correct(2.0e6, 0.0, 9.80665));
+        assert!(!m.correct(2.0e6, 0.0, 9.80665, 0.01));
         for _ in 0..8000 {
             let thrust = 2.0e6;
             let f = s_true * thrust / truth;
             m.burn(thrust, isp, 0.01);
-            m.correct(thrust, 0.0, f);
+            m.correct(thrust, 0.0, f, 0.01);
             truth += mass_flow(s_true * thrust, isp_true) * 0.01;
         }
         assert!((m.scale - s_true).abs() < 0.003, "{m:?}");
         assert!((m.mass - truth).abs() < 0.003 * truth, "{} against {truth}", m.mass);
         // no sample with the air beyond 2 % of the thrust (0.1 % on the nose), or an idling engine
-        assert!(!m.correct(300e3, 10e3, 60.0) && !m.correct(300e3, -1e3, 60.0) && !m.correct(3e3, 0.0, 0.6));
+        assert!(!m.correct(300e3, 10e3, 60.0, 0.01) && !m.correct(300e3, -1e3, 60.0, 0.01) && !m.correct(3e3, 0.0, 0.6, 0.01));
     }
 }
