@@ -21,6 +21,23 @@ FMUS = {
 }
 
 
+def twenty_run_campaign(spec: dict, tmp_path: Path, runs: int = 20) -> list[dict]:
+    """examples/campaign.py on a spec (a dict, written to tmp_path), `runs` runs on 2 workers:
+    it must exit 0 and fly every run once; returns the runs.csv rows."""
+    import csv
+    import json
+    path = tmp_path / f"{spec['name']}.json"
+    path.write_text(json.dumps(spec))
+    out = tmp_path / "campaign"
+    r = subprocess.run([sys.executable, str(ROOT / "examples" / "campaign.py"), str(path), "--out", str(out), "--runs", str(runs),
+                        "--workers", "2", "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True, timeout=1800, cwd=ROOT)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    with open(out / "runs.csv", newline="") as f:
+        got = list(csv.DictReader(f))
+    assert sorted(int(row["run"]) for row in got) == list(range(runs))
+    return got
+
+
 def fly(scenario: Path, out: Path, *extra: str) -> dict:
     """examples/run_mission.py on a scenario file: it must exit 0 (landed within the DESIGN.md §8
     criteria) and write its outputs; returns the report."""

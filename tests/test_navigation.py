@@ -10,7 +10,7 @@ import sys
 
 import pytest
 
-from conftest import FMU_DIR, ROOT, assert_within_the_touchdown_criteria
+from conftest import FMU_DIR, ROOT, assert_within_the_touchdown_criteria, twenty_run_campaign
 
 sys.path.insert(0, str(ROOT / "examples"))
 from run_mission import SUCCESS, criteria_failures, fly, report  # noqa: E402
@@ -87,23 +87,13 @@ def test_twenty_recovery_runs_on_the_navigation_with_the_sensor_errors_all_succe
     (sensors.errors 1, sensors.seed drawn) and the guidance on its navigation (nav.source −1), 20
     runs of a fresh seed on 2 workers: every run meets spec/plant.md §11's success criterion, and
     the navigation's error at touchdown (judged on the truth) is recorded and under 1 m."""
-    import csv
     import json
-    import subprocess
     shipped = json.loads((ROOT / "examples" / "campaigns" / "rtls_recovery.json").read_text())
     assert shipped["seed"] != SENSOR_SEED
     spec = {**shipped, "name": "rtls_recovery_sensors", "seed": SENSOR_SEED,
             "parameters": {**shipped["parameters"], "sensors.errors": 1, "nav.source": -1},
             "dispersions": {**shipped["dispersions"], "sensors.seed": {"dist": "seed"}}}
-    path = tmp_path / "rtls_recovery_sensors.json"
-    path.write_text(json.dumps(spec))
-    out = tmp_path / "twenty"
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / "campaign.py"), str(path), "--out", str(out), "--runs", "20",
-                        "--workers", "2", "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True, timeout=1800, cwd=ROOT)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
-    with open(out / "runs.csv", newline="") as f:
-        got = list(csv.DictReader(f))
-    assert sorted(int(row["run"]) for row in got) == list(range(20))
+    got = twenty_run_campaign(spec, tmp_path)
     failed = [(row["run"], row["miss_m"], row["success_failures"]) for row in got if row["success"] != "1"]
     assert not failed, failed
     assert all(row["nav_error_td_m"] != "" and float(row["nav_error_td_m"]) < 1.0 for row in got), [row["nav_error_td_m"] for row in got]

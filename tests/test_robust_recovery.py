@@ -6,15 +6,13 @@ rtls_recovery campaign."""
 from __future__ import annotations
 
 import copy
-import csv
 import json
 import re
-import subprocess
 import sys
 
 import pytest
 
-from conftest import FMU_DIR, ROOT, assert_within_the_touchdown_criteria
+from conftest import FMU_DIR, ROOT, assert_within_the_touchdown_criteria, twenty_run_campaign
 
 sys.path.insert(0, str(ROOT / "examples"))
 from campaign_spec import start_from_row  # noqa: E402
@@ -164,16 +162,8 @@ def test_twenty_rtls_recovery_runs_all_succeed(tmp_path):
     """The shipped rtls_recovery campaign on a seed no change was tuned on (FRESH_SEED), 20 runs
     on 2 workers: every run meets spec/plant.md §11's success criterion (within 10 m,
     v_z ∈ [−2, 0] m/s, |v_h| ≤ 1 m/s, tilt ≤ 5°, |ω| ≤ 5°/s, propellant left)."""
-    out = tmp_path / "twenty"
     shipped = json.loads((ROOT / "examples" / "campaigns" / "rtls_recovery.json").read_text())
     assert shipped["seed"] != FRESH_SEED
-    spec = tmp_path / "rtls_recovery_fresh_seed.json"
-    spec.write_text(json.dumps({**shipped, "seed": FRESH_SEED}))
-    r = subprocess.run([sys.executable, str(ROOT / "examples" / "campaign.py"), str(spec), "--out", str(out), "--runs", "20", "--workers", "2", "--fmu-dir", str(FMU_DIR)],
-                       capture_output=True, text=True, timeout=1800, cwd=ROOT)
-    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
-    with open(out / "runs.csv", newline="") as f:
-        got = list(csv.DictReader(f))
-    assert sorted(int(row["run"]) for row in got) == list(range(20))
+    got = twenty_run_campaign({**shipped, "seed": FRESH_SEED}, tmp_path)
     failed = [(row["run"], row["miss_m"], row["success_failures"]) for row in got if row["success"] != "1"]
     assert not failed, failed
