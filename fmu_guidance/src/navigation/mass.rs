@@ -9,6 +9,7 @@
 //! propellant burnt (1.1 % of the ascent's 82 t: over 900 kg at the landing); a mass from f_x
 //! with the nominal thrust errs by the thrust's 1 % of the stack (600 kg at separation).
 
+use super::filter::GATE_CHI2_1DOF;
 use fmu_plant::propulsion::mass_flow;
 
 /// The engine's thrust and Isp tolerances (1σ) the onboard software assumes [-]: those the plant
@@ -30,17 +31,15 @@ pub const AERO_SHARE_MAX: f64 = 0.02;
 pub const NOSE_FIRST_AERO_SHARE_MAX: f64 = 0.001;
 /// Least sensed axial specific force for a sample [m/s²] (an engine at idle is no measurement).
 pub const MIN_F: f64 = 2.0;
-/// The accelerometer's error on a sample [m/s²]: the HG1700 class's 1 mg bias.
-pub const ACCEL_SIGMA: f64 = 1e-3 * fmu_plant::vehicle::G0;
+/// The accelerometer's error on a sample [m/s²]: the HG1700 class's turn-on bias (one source:
+/// fmu_plant's class constant, as the navigation filter's model).
+pub const ACCEL_SIGMA: f64 = fmu_plant::sensors::imu::HG1700_ACCEL.bias;
 /// The correlation time of a sample's error [s]: the accelerometer bias and the drag model's
 /// error change over a second or more, so samples closer together than that are not independent;
 /// each sample's variance is scaled by this over its interval, which makes the information per
 /// second, and the estimate, independent of the communication step. Assumed: 1 s.
 pub const SAMPLE_CORRELATION_S: f64 = 1.0;
-/// The innovation gate of a sample (χ² 99.9 % for one degree of freedom, as the navigation's
-/// scalar updates): beyond it is a transient the model does not know (the stage still on the
-/// pad, the ground carrying it; a throttle step's lag).
-pub const GATE_CHI2: f64 = 10.83;
+
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MassEstimate {
@@ -79,7 +78,7 @@ impl MassEstimate {
 
     /// A sample of the sensed axial specific force `f_axial` [m/s²] at the commanded thrust
     /// `thrust` [N] with the modelled aerodynamic axial force `aero_axial` [N]: the Kalman update
-    /// where the engine burns and the air's share is small, gated at GATE_CHI2. Whether it was taken.
+    /// where the engine burns and the air's share is small, gated as the navigation's scalar updates (χ² 99.9 %, `filter::GATE_CHI2_1DOF`: beyond it is a transient the model does not know, the stage still on the pad, a throttle step's lag). Whether it was taken.
     pub fn correct(&mut self, thrust: f64, aero_axial: f64, f_axial: f64, dt: f64) -> bool {
         let share = if aero_axial >= 0.0 { AERO_SHARE_MAX } else { NOSE_FIRST_AERO_SHARE_MAX };
         if !(thrust > 0.0 && f_axial >= MIN_F && aero_axial.abs() <= share * thrust && f_axial.is_finite() && dt > 0.0) {
@@ -93,7 +92,7 @@ impl MassEstimate {
         let r_sample = ACCEL_SIGMA.powi(2) + (AERO_SIGMA * aero_axial / m).powi(2);
         let y = f_axial - predicted;
         // the gate on the sample's own error; the update with it spread over its correlation time
-        if y * y > GATE_CHI2 * (h[0] * ph[0] + h[1] * ph[1] + r_sample) {
+        if y * y > GATE_CHI2_1DOF * (h[0] * ph[0] + h[1] * ph[1] + r_sample) {
             return false;
         }
         let innovation_var = h[0] * ph[0] + h[1] * ph[1] + r_sample * (SAMPLE_CORRELATION_S / dt).max(1.0);
