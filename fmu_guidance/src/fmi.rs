@@ -20,7 +20,7 @@ use crate::command::Command;
 use crate::phases::{Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
 use crate::air_data::AirData;
-use crate::sensing::{Measured, Onboard, SensorInputs, Source};
+use crate::sensing::{Held, Measured, Onboard, SensorInputs, Source};
 use fmu_plant::environment::earth::{Geodetic, PadFrame};
 use model_description::adapter::ffi::Status;
 use model_description::*;
@@ -369,6 +369,12 @@ pub struct RlvGuidance {
     /// communication point, where the plant reports the attitude it flies (at the first, a
     /// perfect-attitude plant reports its command inputs' start values).
     start_time: f64,
+    /// The outputs the plant holds over the coming interval (visible at the last communication
+    /// point) and those it held over the interval that ended there (sensing::Held): the readings
+    /// at a point sense `flown`, one step older than `command` (the drag, lateral-force and mass
+    /// samples pair with it).
+    held: Held,
+    flown: Held,
 }
 
 impl RlvGuidance {
@@ -467,6 +473,8 @@ impl RlvGuidance {
     /// first step (`stepping`: a doStep, where the connected inputs hold the plant's outputs), the
     /// navigation started from the hand-over or advanced by the step that ended at t.
     fn measure(&mut self, io: &Store, t: f64, stepping: bool, log: &Logger) {
+        let now = self.held_now();
+        self.flown = std::mem::replace(&mut self.held, now);
         let truth = self.truth_inputs(io);
         let sensors = self.sensor_inputs(io);
         if self.source == Source::Automatic && stepping {
@@ -481,13 +489,13 @@ impl RlvGuidance {
             match self.onboard.as_mut() {
                 None => {
                     let (rp, lp) = self.pads.clone();
-                    self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.command.separation));
+                    self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.flown.separation));
                     log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: navigation started from the hand-over at {:.1} m altitude, mass {:.0} kg", truth.altitude, truth.mass));
                 }
                 Some(_) => {
-                    let aero_axial = self.aero_axial_force();
+                    let (aero_axial, flown) = (self.aero_axial_force(), self.flown);
                     let o = self.onboard.as_mut().expect("matched above");
-                    o.step(&sensors, t, self.h_last, self.command.thrust, self.settings.thrust_min, self.command.separation, aero_axial)
+                    o.step(&sensors, t, self.settings.thrust_min, aero_axial, flown)
                 }
             }
             let o = self.onboard.as_mut().expect("started above");
@@ -498,6 +506,11 @@ impl RlvGuidance {
         } else {
             self.measured = truth;
         }
+    }
+
+    /// The outputs visible now, which the plant holds over the coming interval (sensing::Held).
+    fn held_now(&self) -> Held {
+        Held { thrust: self.command.thrust, separation: self.command.separation, interval: self.h_last }
     }
 
     /// The onboard model's aerodynamic force along the thrust axis [N] at the last measured state
@@ -561,7 +574,7 @@ impl RlvGuidance {
         let air = m.air;
         let nav = Nav { t, r: m.r_rp, v: m.v_rp, mass: m.mass };
         if estimation::scheduled(self.seq.phase) {
-            self.estimates.update(&mut self.settings.model, &nav, &air, &m.f_rp, self.command.thrust, &self.c_lr, self.h_last);
+            self.estimates.update(&mut self.settings.model, &nav, &air, &m.f_rp, self.flown.thrust, &self.c_lr, self.h_last);
         }
         if let Some(c) = open_loop {
             let steering = if steered(&self.profile, &self.seq) {
@@ -723,6 +736,8 @@ impl Model for RlvGuidance {
             flip1_auto: sc::FLIP1_DIRECTION == 2,
             mode: ModeLatch::default(),
             source: Source::Automatic,
+            held: Held::default(),
+            flown: Held::default(),
             onboard: None,
             measured: Measured { r_rp: [0.0; 3], v_rp: [0.0; 3], v_lp: [0.0; 3], altitude: 0.0, mass: 0.0, f_rp: [0.0; 3], air: AirData { mach: 0.0, alpha: 0.0, beta: 0.0, roll: PI, pitch: PI / 2.0, yaw: 0.0, angle_sigma: 0.0 } },
             start_time: 0.0,
@@ -806,6 +821,10 @@ impl Model for RlvGuidance {
         w.f64(self.mode.since);
         w.i32(self.source.code());
         w.f64(self.start_time);
+        for c in [self.held, self.flown] {
+            w.f64s(&[c.thrust, c.interval]);
+            w.bool(c.separation);
+        }
         w.bool(self.onboard.is_some());
         if let Some(o) = &self.onboard {
             o.navigator.save(w);
@@ -872,6 +891,14 @@ impl Model for RlvGuidance {
         if !start_time.is_finite() {
             return Err(StateError("start time in state is not finite".into()));
         }
+        let mut held = [Held::default(); 2];
+        for c in held.iter_mut() {
+            let f = r.f64s_exact(2)?;
+            if !(f[0] >= 0.0 && f[0].is_finite() && f[1] >= 0.0 && f[1].is_finite()) {
+                return Err(StateError(format!("held command in state ({} N over {} s) is not a thrust over an interval", f[0], f[1])));
+            }
+            *c = Held { thrust: f[0], interval: f[1], separation: r.bool()? };
+        }
         let onboard = if r.bool()? {
             let navigator = crate::navigation::Navigator::load(r)?;
             let m = r.f64s_exact(6)?;
@@ -916,6 +943,7 @@ impl Model for RlvGuidance {
         self.source = source;
         self.onboard = onboard;
         self.start_time = start_time;
+        [self.held, self.flown] = held;
         self.attitude_loop = AttitudeLoop { recent: recent.chunks(3).map(|c| [c[0], c[1], c[2]]).collect(), points: loop_points, closed: loop_closed };
         self.configured = false;
         Ok(())

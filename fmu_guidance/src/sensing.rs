@@ -111,6 +111,20 @@ pub struct Onboard {
     pub released: bool,
 }
 
+/// Commands as the plant holds them over one communication interval. A co-simulation master
+/// hands the outputs visible at a communication point to the plant there, and the plant holds
+/// them over its step (FMI 2.0 §4.2.2; the guidance writes at t the command for [t + h, t + 2h]),
+/// so the readings at t sense the command written a step earlier than the one the guidance
+/// holds now: the mass burnt and the thrust the accelerometers measure go with that one.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Held {
+    /// Commanded thrust [N].
+    pub thrust: f64,
+    pub separation: bool,
+    /// The interval's length [s].
+    pub interval: f64,
+}
+
 impl Onboard {
     /// Start at time t from the hand-over of the truth inputs there (`x`, the truth's Measured).
     pub fn start(t: f64, x: &Measured, rp: PadFrame, lp: PadFrame, ground_alt: f64, separated: bool) -> Onboard {
@@ -122,19 +136,19 @@ impl Onboard {
     }
 
     /// One communication step: the readings at t, the mass burnt over the interval that ended
-    /// there at the thrust commanded for it (`thrust_cmd`, the engine's minimum `thrust_min`
+    /// there at the thrust the plant held over it (`flown`, the engine's minimum `thrust_min`
     /// applying, at the onboard Isp) and pulled towards the mass its sensed axial specific force
     /// gives (`aero_axial` [N]: the onboard model's aerodynamic force along the thrust axis over
-    /// the interval), the upper stages released at the separation command.
-    #[allow(clippy::too_many_arguments)]
-    pub fn step(&mut self, x: &SensorInputs, t: f64, h: f64, thrust_cmd: f64, thrust_min: f64, separation_cmd: bool, aero_axial: f64) {
+    /// the interval), the upper stages released at the separation command held.
+    pub fn step(&mut self, x: &SensorInputs, t: f64, thrust_min: f64, aero_axial: f64, flown: Held) {
         self.navigator.step(&x.readings(t));
+        let Held { thrust: thrust_cmd, separation, interval } = flown;
         if thrust_cmd > 0.0 {
             let thrust = thrust_cmd.max(thrust_min);
-            self.mass.burn(thrust, sc::ISP_S, h);
-            self.mass.correct(thrust, aero_axial, x.f_b[0], h);
+            self.mass.burn(thrust, sc::ISP_S, interval);
+            self.mass.correct(thrust, aero_axial, x.f_b[0], interval);
         }
-        if separation_cmd && !self.released {
+        if separation && !self.released {
             self.mass.release(sc::UPPER_STAGES_MASS_KG);
             self.released = true;
         }
