@@ -1,5 +1,6 @@
 """The guidance flies on its onboard navigation (issue #27, fmu_guidance/src/navigation/,
-sensing.rs): connected by name to RlvPlant's sensors, `nav.source` −1 takes the navigation; with error-free sensors it follows the truth, with the sensors' class errors the stage
+sensing.rs): connected by name to RlvPlant's sensors, the default `nav.source` −1 takes the
+navigation; with error-free sensors it follows the truth, with the sensors' class errors the stage
 still lands within spec/plant.md §11 (a GNSS outage of 10 s in the last 2 km included) and lands
 where the receiver says the pad is; `nav.source` 0 flies the truth as the paper's scenario does.
 The filter itself is tested against a known trajectory in fmu_guidance/tests/navigation.rs."""
@@ -16,12 +17,11 @@ sys.path.insert(0, str(ROOT / "examples"))
 from run_mission import SUCCESS, criteria_failures, fly, report  # noqa: E402
 
 RTLS = {"name": "rtls", "step_size": 0.01, "stop_time": 450.0, "parameters": {}}
-# the navigation when the sensors are connected (the intended default; today's is 0, the truth)
-AUTO = {"nav.source": -1}
 
 
 def flown(parameters: dict, tmp_path):
-    sc = {**RTLS, "parameters": {**AUTO, **parameters}}
+    """The RTLS on the FMUs' defaults (nav.source −1: the navigation, the sensors connected)."""
+    sc = {**RTLS, "parameters": dict(parameters)}
     with open(tmp_path / "fmu.log", "w") as log:
         f = fly(sc, FMU_DIR, log=log, progress=False)
     return report(f.rows, f.wall_s, sc, f.pads), f.rows, (tmp_path / "fmu.log").read_text()
@@ -48,8 +48,8 @@ def test_connected_sensors_are_flown_on_and_error_free_they_are_the_truth(tmp_pa
     assert_within_the_touchdown_criteria(r["touchdown"])
 
 
-def test_nav_source_0_the_default_flies_the_truth(tmp_path):
-    sc = {**RTLS, "parameters": {}}
+def test_nav_source_0_flies_the_truth(tmp_path):
+    sc = {**RTLS, "parameters": {"nav.source": 0}}
     with open(tmp_path / "fmu.log", "w") as f:
         rows = fly(sc, FMU_DIR, log=f, progress=False).rows
     log = (tmp_path / "fmu.log").read_text()
@@ -84,15 +84,15 @@ SENSOR_SEED = 20261231  # a campaign seed no change was tuned on
 
 def test_twenty_recovery_runs_on_the_navigation_with_the_sensor_errors_all_succeed(tmp_path):
     """Issue #27: the shipped rtls_recovery campaign with the sensors' class errors drawn per run
-    (sensors.errors 1, sensors.seed drawn) and the guidance on its navigation (nav.source −1), 20
+    (sensors.errors 1, sensors.seed drawn: the shipped spec's own) and the guidance on its navigation (the default), 20
     runs of a fresh seed on 2 workers: every run meets spec/plant.md §11's success criterion, and
     the navigation's error at touchdown (judged on the truth) is recorded and under 1 m."""
     import json
     shipped = json.loads((ROOT / "examples" / "campaigns" / "rtls_recovery.json").read_text())
     assert shipped["seed"] != SENSOR_SEED
-    spec = {**shipped, "name": "rtls_recovery_sensors", "seed": SENSOR_SEED,
-            "parameters": {**shipped["parameters"], "sensors.errors": 1, "nav.source": -1},
-            "dispersions": {**shipped["dispersions"], "sensors.seed": {"dist": "seed"}}}
+    assert shipped["parameters"]["sensors.errors"] == 1 and shipped["dispersions"]["sensors.seed"] == {"dist": "seed"}
+    assert "nav.source" not in shipped["parameters"]  # the default flies the navigation
+    spec = {**shipped, "name": "rtls_recovery_sensors", "seed": SENSOR_SEED}
     got = twenty_run_campaign(spec, tmp_path)
     failed = [(row["run"], row["miss_m"], row["success_failures"]) for row in got if row["success"] != "1"]
     assert not failed, failed

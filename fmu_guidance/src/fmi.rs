@@ -157,7 +157,7 @@ fn declare_sensing(d: &mut Declarations) -> Result<SensingVars, DeclError> {
     let gnss_valid = flag("gnss.valid", "a GNSS fix is received")?;
     let radar_valid = flag("radar.valid", "the ground is within the radar altimeter's range")?;
     let air_valid = flag("air.valid", "air data available")?;
-    let nav_source = d.integer_var(d.real("nav.source", Causality::Parameter, Variability::Fixed).start(sc::NAV_SOURCE).range(-1.0, 1.0).describe("what the guidance flies on: 0 (default, for now) = the plant's truth inputs (rp.*, lp.*, altitude, mass, rp.f*, attitude, air data: the idealised benchmark); 1 = the onboard navigation from the sensor inputs (imu.*, gnss.*, radar.*, air.*) and its own mass estimate; −1 = the navigation when the sensor inputs are connected at the first step, else the truth"))?;
+    let nav_source = d.integer_var(d.real("nav.source", Causality::Parameter, Variability::Fixed).start(sc::NAV_SOURCE).range(-1.0, 1.0).describe("what the guidance flies on: −1 (default) = the onboard navigation when the sensor inputs are connected at the first step, else the truth; 1 = the onboard navigation from the sensor inputs (imu.*, gnss.*, radar.*, air.*) and its own mass estimate; 0 = the plant's truth inputs (rp.*, lp.*, altitude, mass, rp.f*, attitude, air data: the idealised benchmark of the paper)"))?;
     let mut o = |n: &str, unit: &str, what: &str| d.real_var(d.real(n, Causality::Output, Variability::Discrete).unit(unit).describe(&format!("{what}, as the guidance flies on it (the navigation's, or the truth inputs with nav.source 0)")));
     let nav = [
         o("nav.x", "m", "navigated position x, RP frame")?,

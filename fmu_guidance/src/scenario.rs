@@ -128,12 +128,13 @@ pub const DRL_CORRECTION_BURN: bool = true;
 /// 2σ more drag than modelled (C_A 15 % and density ±15 %, spec/plant.md §11); 1 aims with the
 /// nominal model (`rtls_paper.json`).
 pub const BOOSTBACK_AIM_DRAG_SCALE: f64 = 1.3;
+/// `nav.source` (sensing.rs): −1 (default, issue #27), the onboard navigation when the plant's
+/// sensor inputs are connected at the first step, else the truth (a guidance loaded alone, or by
+/// a user's master that wires only the truth, flies as before). With the sensors at their
+/// defaults (`sensors.errors` 0: every reading the truth at its instant) the navigation follows the
+/// truth within centimetres and the mass estimate within tens of kilograms; 0 flies the truth
+/// (`rtls_paper.json`: the paper's benchmark has no sensor or navigation model).
+pub const NAV_SOURCE: i32 = -1;
 /// MECO and separation times [s]. spec/plant.md §8.
-/// `nav.source` (sensing.rs): 0, the truth, until the navigation has held the campaigns
-/// (issue #27; −1 is the intended default). Flown on the navigation the recovery campaigns with
-/// the sensor errors land, but the whole-mission campaigns are not flown at size yet, and the
-/// 60 kN DRL's touchdown moves by 0.6 s between the 0.01 and 0.02 s communication steps (the mass
-/// estimate's ±20 kg between them shifts the ignition), beyond DESIGN.md §7's 0.1 s.
-pub const NAV_SOURCE: i32 = 0;
 pub const MECO_TIME_S: f64 = 110.0;
 pub const SEPARATION_TIME_S: f64 = 112.0;
