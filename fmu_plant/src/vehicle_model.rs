@@ -185,8 +185,9 @@ pub struct Plant {
     /// Body rates reported in perfect-attitude mode (`p`, `q`, `r`: the frame's rotation over a
     /// step, the commanded attitude held).
     pub perfect_rates: Vector3<f64>,
-    /// The rates a gyro senses in perfect attitude: the rotation from the attitude held before
-    /// the step (the previous command) to the one held after it, over the step.
+    /// The rates a gyro senses: the rotation from the attitude held before the step to the one
+    /// after it, over the step (perfect attitude: from the previous command's attitude to this
+    /// one's; closed: the body's own motion, an integrating gyro's Δθ/h).
     pub sensed_rates: Vector3<f64>,
     /// The specific force averaged over the last step, body axes [m/s²] (what an integrating
     /// accelerometer outputs: Δv/h; the trapezoid over the integrator's steps); None when the
@@ -401,6 +402,14 @@ impl Plant {
             self.sensed_rates = rotation_rate(&c_held, &c_end, h);
             eom::set_attitude(&mut self.x, &c_end.transpose());
             eom::set_rates(&mut self.x, &self.perfect_rates);
+        } else {
+            // The gyros' rotation increment over the time flown (to the ground contact, if
+            // there was one): an integrating gyro's Δθ/h, exact for any rotation about a fixed
+            // axis, as the accelerometers' Δv/h.
+            let flown = self.touchdown.map_or(h, |(_, _, tc)| tc - t);
+            if flown > 0.0 {
+                self.sensed_rates = rotation_rate(&c_held, &eom::c_ib(&self.x).transpose(), flown);
+            }
         }
         self.last_thrust = cfg.delivered_thrust(cmd.thrust, self.x[13]);
         self.t = t + h;
@@ -452,10 +461,7 @@ impl Plant {
             aero: e.aero,
             specific_force_rp: if self.touchdown.is_some() { Vector3::zeros() } else { cfg.rp.c_pe * c_ei(t) * e.c_bi.transpose() * e.specific_force_b },
             sensed_specific_force_b,
-            sensed_rates_b: match cfg.attitude_mode {
-                AttitudeMode::Perfect => self.sensed_rates,
-                AttitudeMode::Closed => rates,
-            },
+            sensed_rates_b: self.sensed_rates,
             touchdown: self.touchdown.is_some(),
         }
     }
@@ -524,6 +530,30 @@ mod tests {
         let o = p.observe(&cfg, &aero, &Commands { pitch: 1.0 + rate, separation: true, ..Default::default() });
         let w = o.sensed_rates_b;
         assert!((w.y + rate).abs() < 1e-4 && w.x.abs() < 1e-4 && w.z.abs() < 1e-4, "{w}");
+    }
+
+    /// In closed attitude a gyro senses the body's rotation over the step (an integrating
+    /// gyro's Δθ/h), not the rate at its end: under the TVC's constant pitching moment in vacuum
+    /// the body accelerates about y alone, so Δθ/h is the mean of the step's start and end rates
+    /// (uniform acceleration), and the end rate differs from it by half a step's gain.
+    #[test]
+    fn in_closed_attitude_a_gyro_senses_the_rotation_over_the_step() {
+        let cfg = config(AttitudeMode::Closed, 0.001);
+        let aero = AeroData::shipped();
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 2000.0, separated: true };
+        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+        let cmd = Commands { thrust: 300e3, tvc: [0.02, 0.0], ..Default::default() };
+        for k in 0..50 {
+            p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
+        }
+        let (q0, t0) = (p.x[11], p.t);
+        p.step(&cfg, &aero, &cmd, t0, 0.1).unwrap();
+        let q1 = p.x[11];
+        let sensed = p.observe(&cfg, &aero, &cmd).sensed_rates_b;
+        let earth = 7.292_115e-5; // the Earth's rate, within which the inertial and relative rates differ
+        assert!((q1 - q0).abs() > 1e-3, "the body must accelerate: {q0} → {q1}");
+        assert!((sensed.y - 0.5 * (q0 + q1)).abs() < 1e-3 * (q1 - q0).abs() + earth, "{} against {}", sensed.y, 0.5 * (q0 + q1));
+        assert!(sensed.x.abs() < earth && sensed.z.abs() < earth, "{sensed}");
     }
 
     #[test]
