@@ -97,3 +97,30 @@ def test_twenty_recovery_runs_on_the_navigation_with_the_sensor_errors_all_succe
     failed = [(row["run"], row["miss_m"], row["success_failures"]) for row in got if row["success"] != "1"]
     assert not failed, failed
     assert all(row["nav_error_td_m"] != "" and float(row["nav_error_td_m"]) < 1.0 for row in got), [row["nav_error_td_m"] for row in got]
+
+
+def test_the_controller_flies_on_the_navigated_attitude_where_the_guidance_does(libs, unpacked):
+    """RlvControl (issue #27): with ctl.nav_source −1 (the default) its pointing error is the one of
+    the guidance's nav.pitch at every step the guidance reports nav.active = 1, the truth's pitch
+    otherwise; 0 always the truth, 1 always the sensed. The stage is vertical (pitch π/2, the
+    reference's), the navigated pitch 0.1 rad off."""
+    import ctypes as C
+    from fmi2_capi import OK, Instance, vrs
+
+    def pointing_error(nav_source: int, nav_active: int) -> float:
+        inst = Instance(libs["RlvControl"], unpacked["RlvControl"])
+        try:
+            assert inst.setup() == OK and inst.lib.EnterInitializationMode(inst.c) == OK
+            assert inst.lib.SetInteger(inst.c, vrs(inst.vr("ctl.nav_source")), 1, (C.c_int * 1)(nav_source)) == OK
+            assert inst.lib.ExitInitializationMode(inst.c) == OK, str(inst.log)
+            assert inst.set_real(**{"pitch": math.pi / 2, "pitch_cmd": math.pi / 2, "nav.pitch": math.pi / 2 - 0.1, "nav.roll": math.pi, "nav.yaw": 0.0}) == OK
+            assert inst.lib.SetInteger(inst.c, vrs(inst.vr("nav.active")), 1, (C.c_int * 1)(nav_active)) == OK
+            assert inst.step(0.01) == OK, str(inst.log)
+            return inst.get_real("att.error")[0]
+        finally:
+            inst.free()
+
+    assert pointing_error(-1, 1) == pytest.approx(0.1, abs=1e-6)
+    assert pointing_error(-1, 0) == pytest.approx(0.0, abs=1e-9)
+    assert pointing_error(0, 1) == pytest.approx(0.0, abs=1e-9)
+    assert pointing_error(1, 0) == pytest.approx(0.1, abs=1e-6)

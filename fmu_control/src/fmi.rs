@@ -42,6 +42,19 @@ pub struct PlantInputs {
     pub touchdown: BooleanVar,
 }
 
+/// The sensed inputs (issue #27): the guidance's navigated attitude and whether it flies on its
+/// navigation, the plant's gyros and air data (same names as those FMUs' outputs), and
+/// `ctl.nav_source`, which of these or the plant's truth the law flies on.
+#[derive(Clone)]
+pub struct SensedInputs {
+    pub nav_attitude: [RealVar; 3],
+    pub nav_active: IntegerVar,
+    pub imu_rates: [RealVar; 3],
+    pub air_angles: [RealVar; 2],
+    pub air_valid: BooleanVar,
+    pub nav_source: IntegerVar,
+}
+
 /// The plant's actuator inputs (same names) and the controller's diagnostics.
 #[derive(Clone)]
 pub struct Outputs {
@@ -76,6 +89,7 @@ pub struct Vars {
     pub plant: PlantInputs,
     pub outputs: Outputs,
     pub parameters: Parameters,
+    pub sensed: SensedInputs,
 }
 
 /// Start values of the plant inputs: the vehicle on the launch pad (RlvPlant's outputs at t = 0
@@ -93,10 +107,13 @@ const PAD_J_LATERAL: f64 = 5.01e6;
 /// stays finite. An input beyond it is refused at the step (fmi2Discard, named in the log, the
 /// outputs and the controller's memory held). Angles need no bound (they enter through their
 /// sines and cosines).
-const INPUT_DOMAIN: [(&str, f64, &str); 8] = [
+const INPUT_DOMAIN: [(&str, f64, &str); 11] = [
     ("p", 100.0, "rad/s"),
     ("q", 100.0, "rad/s"),
     ("r", 100.0, "rad/s"),
+    ("imu.p", 100.0, "rad/s"),
+    ("imu.q", 100.0, "rad/s"),
+    ("imu.r", 100.0, "rad/s"),
     ("dynamic_pressure", 1e7, "Pa"),
     ("thrust", 1e9, "N"),
     ("x_cg", 1e3, "m"),
@@ -142,6 +159,30 @@ fn declare_plant(d: &mut Declarations) -> Result<PlantInputs, DeclError> {
         touchdown: d.boolean_var(d.real("touchdown", Causality::Input, Variability::Discrete).start(false).describe("ground contact (from the plant): every actuator to neutral"))?,
     })
 }
+
+/// Declared after every other variable, so no earlier value reference moved.
+fn declare_sensed(d: &mut Declarations) -> Result<SensedInputs, DeclError> {
+    let nav = |d: &mut Declarations, n: &str, start: f64, what: &str| input_from(d, "guidance", n, start, "rad", &format!("{what}, navigated (the guidance's onboard navigation)"));
+    let nav_attitude = [nav(d, "nav.roll", PI, "roll φ relative to LP")?, nav(d, "nav.pitch", PI / 2.0, "pitch θ relative to LP")?, nav(d, "nav.yaw", 0.0, "yaw ψ relative to LP")?];
+    let nav_active = d.integer_var(d.real("nav.active", Causality::Input, Variability::Discrete).start(0).describe("1 when the guidance flies on its onboard navigation, so its nav.* are a navigation solution (from the guidance)"))?;
+    let imu = |d: &mut Declarations, n: &str, what: &str| input_from(d, "plant", n, 0.0, "rad/s", &format!("{what}, sensed by the IMU's gyros"));
+    let imu_rates = [imu(d, "imu.p", "body roll rate")?, imu(d, "imu.q", "body pitch rate")?, imu(d, "imu.r", "body yaw rate")?];
+    let air_angles = [
+        input_from(d, "plant", "air.alpha", 0.0, "rad", "angle of attack α, sensed by the air-data system")?,
+        input_from(d, "plant", "air.beta", 0.0, "rad", "sideslip β, sensed by the air-data system")?,
+    ];
+    let air_valid = d.boolean_var(d.real("air.valid", Causality::Input, Variability::Discrete).start(false).describe("the air-data reading is valid (from the plant; false: no air data, the law sees zero incidence)"))?;
+    let nav_source = d.integer_var(
+        d.real("ctl.nav_source", Causality::Parameter, Variability::Fixed)
+            .start(NAV_SOURCE)
+            .range(-1.0, 1.0)
+            .describe("what the law flies on: −1 (default) = the sensed inputs (nav.roll/pitch/yaw from the guidance, imu.p/q/r, air.alpha/beta) at every step the guidance reports nav.active = 1, else the plant's truth; 1 = the sensed inputs always; 0 = the plant's truth (roll, pitch, yaw, p, q, r, alpha, beta). The flight condition and mass properties (dynamic_pressure, thrust, x_cg, x_cp, inertia_lateral) come from the plant either way"),
+    )?;
+    Ok(SensedInputs { nav_attitude, nav_active, imu_rates, air_angles, air_valid, nav_source })
+}
+
+/// `ctl.nav_source`'s default: the navigation where the guidance flies on it (issue #27).
+pub const NAV_SOURCE: i32 = -1;
 
 fn declare_outputs(d: &mut Declarations) -> Result<Outputs, DeclError> {
     let out = |d: &mut Declarations, n: &str, unit: &str, lim: f64, what: &str| {
@@ -206,6 +247,8 @@ pub struct RlvControl {
     controller: Controller,
     last: Option<law::Output>,
     configured: bool,
+    /// The source flown at the last step (logged when it changes).
+    flying_sensed: Option<bool>,
 }
 
 impl RlvControl {
@@ -240,22 +283,43 @@ impl RlvControl {
         Reference { roll: io.real(g.roll_cmd), pitch: io.real(g.pitch_cmd), yaw: io.real(g.yaw_cmd), slew: phase == 2 || phase == 4 }
     }
 
-    /// The inputs the law reads, by name: the guidance's attitude references and the plant's
-    /// measurements.
-    fn law_inputs(&self) -> [(&'static str, RealVar); 16] {
-        let (p, g) = (&self.vars.plant, &self.vars.guidance);
-        [
-            ("roll", p.roll), ("pitch", p.pitch), ("yaw", p.yaw), ("p", p.p), ("q", p.q), ("r", p.r), ("dynamic_pressure", p.dynamic_pressure),
-            ("thrust", p.thrust), ("x_cg", p.x_cg), ("x_cp", p.x_cp), ("inertia_lateral", p.inertia_lateral), ("alpha", p.alpha), ("beta", p.beta),
-            ("roll_cmd", g.roll_cmd), ("pitch_cmd", g.pitch_cmd), ("yaw_cmd", g.yaw_cmd),
-        ]
+    /// Whether the law flies on the sensed inputs at this step (`ctl.nav_source`).
+    fn sensed(&self, io: &Store) -> bool {
+        let s = &self.vars.sensed;
+        match io.integer(s.nav_source) {
+            0 => false,
+            1 => true,
+            _ => io.integer(s.nav_active) == 1,
+        }
     }
 
-    /// The measurements, or the names of the inputs that are not finite or out of the law's
-    /// domain (see [`INPUT_DOMAIN`]).
-    fn measurements(&self, io: &Store) -> Result<Measurements, String> {
+    /// The inputs the law reads, by name: the guidance's attitude references and the attitude,
+    /// rates and incidence of the source flown (`sensed`), the plant's flight condition and mass
+    /// properties. Without valid air data the sensed incidence is zero and not read.
+    fn law_inputs(&self, io: &Store, sensed: bool) -> Vec<(&'static str, RealVar)> {
+        let (p, g, s) = (&self.vars.plant, &self.vars.guidance, &self.vars.sensed);
+        let mut v: Vec<(&'static str, RealVar)> = if sensed {
+            let mut v = vec![("nav.roll", s.nav_attitude[0]), ("nav.pitch", s.nav_attitude[1]), ("nav.yaw", s.nav_attitude[2]), ("imu.p", s.imu_rates[0]), ("imu.q", s.imu_rates[1]), ("imu.r", s.imu_rates[2])];
+            if io.boolean(s.air_valid) {
+                v.extend([("air.alpha", s.air_angles[0]), ("air.beta", s.air_angles[1])]);
+            }
+            v
+        } else {
+            vec![("roll", p.roll), ("pitch", p.pitch), ("yaw", p.yaw), ("p", p.p), ("q", p.q), ("r", p.r), ("alpha", p.alpha), ("beta", p.beta)]
+        };
+        v.extend([
+            ("dynamic_pressure", p.dynamic_pressure), ("thrust", p.thrust), ("x_cg", p.x_cg), ("x_cp", p.x_cp), ("inertia_lateral", p.inertia_lateral),
+            ("roll_cmd", g.roll_cmd), ("pitch_cmd", g.pitch_cmd), ("yaw_cmd", g.yaw_cmd),
+        ]);
+        v
+    }
+
+    /// The measurements of the source flown, or the names of the inputs that are not finite or
+    /// out of the law's domain (see [`INPUT_DOMAIN`]). `h`: the coming step, the age of a
+    /// navigated attitude (computed by the guidance at the previous communication point).
+    fn measurements(&self, io: &Store, sensed: bool, h: f64) -> Result<Measurements, String> {
         let p = &self.vars.plant;
-        let named = self.law_inputs();
+        let named = self.law_inputs(io, sensed);
         let bad: Vec<&str> = named.iter().filter(|(_, v)| !io.real(*v).is_finite()).map(|(n, _)| *n).collect();
         if !bad.is_empty() {
             return Err(format!("non-finite inputs: {}", bad.join(", ")));
@@ -272,14 +336,21 @@ impl RlvControl {
         if !beyond.is_empty() {
             return Err(format!("inputs beyond the law's domain: {}", beyond.join(", ")));
         }
+        let value = |name: &str| named.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, v)| io.real(*v));
+        let (att, rates, air, age) = if sensed {
+            (["nav.roll", "nav.pitch", "nav.yaw"], ["imu.p", "imu.q", "imu.r"], ["air.alpha", "air.beta"], h)
+        } else {
+            (["roll", "pitch", "yaw"], ["p", "q", "r"], ["alpha", "beta"], 0.0)
+        };
         Ok(Measurements {
-            roll: io.real(p.roll),
-            pitch: io.real(p.pitch),
-            yaw: io.real(p.yaw),
-            rates: Vector3::new(io.real(p.p), io.real(p.q), io.real(p.r)),
-            flight: FlightCondition { q: io.real(p.dynamic_pressure), thrust: io.real(p.thrust), x_cg: io.real(p.x_cg), alpha: io.real(p.alpha), beta: io.real(p.beta) },
+            roll: value(att[0]),
+            pitch: value(att[1]),
+            yaw: value(att[2]),
+            rates: Vector3::new(value(rates[0]), value(rates[1]), value(rates[2])),
+            flight: FlightCondition { q: io.real(p.dynamic_pressure), thrust: io.real(p.thrust), x_cg: io.real(p.x_cg), alpha: value(air[0]), beta: value(air[1]) },
             j_lateral: io.real(p.inertia_lateral),
             x_cp: io.real(p.x_cp),
+            attitude_age: age,
         })
     }
 
@@ -344,11 +415,11 @@ impl Model for RlvControl {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { guidance: declare_guidance(d)?, plant: declare_plant(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)? })
+        Ok(Vars { guidance: declare_guidance(d)?, plant: declare_plant(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensed: declare_sensed(d)? })
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
-        Ok(RlvControl { vars: vars.clone(), settings: Settings::default(), controller: Controller::default(), last: None, configured: false })
+        Ok(RlvControl { vars: vars.clone(), settings: Settings::default(), controller: Controller::default(), last: None, configured: false, flying_sensed: None })
     }
 
     fn exit_initialization(&mut self, io: &mut Store, _experiment: &Experiment, _log: &Logger) -> Result<(), String> {
@@ -377,7 +448,16 @@ impl Model for RlvControl {
             self.write_outputs(io);
             return StepResult::Ok;
         }
-        let m = match self.measurements(io) {
+        let sensed = self.sensed(io);
+        if self.flying_sensed != Some(sensed) {
+            log.category("logControl", Status::Ok, &if sensed {
+                format!("t = {t:.2} s: flying on the sensed inputs (nav.roll/pitch/yaw from the guidance's navigation, imu.p/q/r, air.alpha/beta)")
+            } else {
+                format!("t = {t:.2} s: flying on the plant's truth inputs (roll, pitch, yaw, p, q, r, alpha, beta)")
+            });
+            self.flying_sensed = Some(sensed);
+        }
+        let m = match self.measurements(io, sensed, h) {
             Ok(m) => m,
             Err(e) => return StepResult::Discard { message: format!("t = {t}: {e}; commands held"), last_successful_time: t },
         };
@@ -388,7 +468,7 @@ impl Model for RlvControl {
         let reference = self.reference(io);
         let out = next.step(&self.settings, &reference, &m, h);
         if !usable(&out, &next) {
-            let inputs: Vec<String> = self.law_inputs().iter().map(|(n, v)| format!("{n} = {:e}", io.real(*v))).collect();
+            let inputs: Vec<String> = self.law_inputs(io, sensed).iter().map(|(n, v)| format!("{n} = {:e}", io.real(*v))).collect();
             return StepResult::Discard {
                 message: format!("t = {t}: the control law produced a non-finite or out-of-range output from the inputs {}; commands held", inputs.join(", ")),
                 last_successful_time: t,

@@ -33,7 +33,7 @@ pub struct DesignPoint {
 impl DesignPoint {
     /// The point as the controller measures it (level attitude; only the flight condition matters).
     pub fn measurements(&self) -> Measurements {
-        Measurements { roll: 0.0, pitch: 0.0, yaw: 0.0, rates: Vector3::zeros(), flight: self.flight, j_lateral: self.j_lateral, x_cp: self.x_cp }
+        Measurements { roll: 0.0, pitch: 0.0, yaw: 0.0, rates: Vector3::zeros(), flight: self.flight, j_lateral: self.j_lateral, x_cp: self.x_cp, attitude_age: 0.0 }
     }
 
     /// The aerodynamic stiffness per J_N [1/s²] here ([`aero_stiffness`]; positive: unstable).

@@ -139,6 +139,10 @@ pub struct Measurements {
     pub j_lateral: f64,
     /// Centre of pressure from the stage base [m].
     pub x_cp: f64,
+    /// How much older the attitude angles are than the rates [s]: 0 for the plant's outputs of
+    /// one instant; a communication step for a navigation solution that another FMU computed at
+    /// the previous point (the delay compensation predicts over it too).
+    pub attitude_age: f64,
 }
 
 /// The air direction (α, β of eq. 8) seen from the reference attitude: the measured air velocity
@@ -271,7 +275,7 @@ impl Controller {
         let w_ref = c * model.rate();
         let acc_ref = c * acc_l;
         let rate_err = Vector3::new(0.0, w_ref.y - m.rates.y, w_ref.z - m.rates.z);
-        let e_pred = if s.delay_compensation { e + rate_err * (1.5 * h) } else { e };
+        let e_pred = if s.delay_compensation { e + rate_err * (1.5 * h + m.attitude_age) } else { e };
         // outer loop: the rate to close the error, bounded by the braking curve and rate_max
         let mut v = e_pred * (w / (2.0 * zeta));
         let v_max = (g.a_max * e_pred.norm()).sqrt().min(s.rate_max);
@@ -310,7 +314,7 @@ mod tests {
     use std::f64::consts::PI;
 
     fn meas(pitch: f64, q: f64, thrust: f64) -> Measurements {
-        Measurements { roll: PI, pitch, yaw: 0.0, rates: Vector3::zeros(), flight: FlightCondition { q, thrust, x_cg: 4.45, alpha: PI, beta: 0.0 }, j_lateral: 5e4, x_cp: 1.0 }
+        Measurements { roll: PI, pitch, yaw: 0.0, rates: Vector3::zeros(), flight: FlightCondition { q, thrust, x_cg: 4.45, alpha: PI, beta: 0.0 }, j_lateral: 5e4, x_cp: 1.0, attitude_age: 0.0 }
     }
 
     /// eq. (12) against a hand computation: nose first at α = 2° (air from below the axis, v_z > 0),
