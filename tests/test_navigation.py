@@ -70,6 +70,20 @@ def test_with_the_class_errors_the_stage_lands_where_the_receiver_says(seed, tmp
     assert pos < 3.0 * sigma and abs(r["touchdown"]["miss_m"] - pos) < 0.5, (pos, sigma, r["touchdown"]["miss_m"])
 
 
+# RlvPlant's gnss.* set to the GPS SPS class (fmu_plant/src/sensors/gnss.rs GPS_SPS)
+GPS_SPS = {"gnss.sigma_horizontal": 9.0 / 2.45, "gnss.sigma_vertical": 15.0 / 1.96, "gnss.ppm": 0.0, "gnss.sigma_velocity": 0.05}
+
+
+def test_a_gps_sps_receiver_told_to_the_filter_lands_where_it_says(tmp_path):
+    """nav.gnss_class 1: the filter models the plant's GPS SPS receiver (metres): the stage
+    succeeds (spec/plant.md §11: within 10 m, not DESIGN.md §8's 1 m, which needs the
+    differential fix), the miss is the navigation's horizontal error, inside the filter's 3σ."""
+    r, rows, _ = flown({"sensors.errors": 1, "sensors.seed": 7, **GPS_SPS, "nav.gnss_class": 1}, tmp_path)
+    assert criteria_failures(r["touchdown"], SUCCESS) == []
+    t, pos, vel, sigma = navigation_errors(rows)[-1]
+    assert pos < 3.0 * sigma and abs(r["touchdown"]["miss_m"] - pos) < 0.5, (pos, sigma, r["touchdown"]["miss_m"])
+
+
 def test_a_gnss_outage_of_10_s_in_the_last_2_km_is_flown_through_on_the_imu(tmp_path):
     """The nominal RTLS passes 2 km at ≈ 370.6 s: no fix from 370 to 380 s."""
     r, rows, log = flown({"sensors.errors": 1, "sensors.seed": 7, "gnss.outage_start": 370.0, "gnss.outage_duration": 10.0}, tmp_path)

@@ -130,6 +130,7 @@ pub struct SensingVars {
     /// nav.sigma_position, nav.sigma_velocity.
     pub nav: [RealVar; 13],
     pub nav_active: IntegerVar,
+    pub gnss_class: IntegerVar,
 }
 
 fn declare_sensing(d: &mut Declarations) -> Result<SensingVars, DeclError> {
@@ -175,7 +176,13 @@ fn declare_sensing(d: &mut Declarations) -> Result<SensingVars, DeclError> {
         o("nav.sigma_velocity", "m/s", "the navigation filter's 1σ velocity uncertainty (0 on the truth)")?,
     ];
     let nav_active = d.integer_var(d.real("nav.active", Causality::Output, Variability::Discrete).describe("the source flown: 0 the truth inputs, 1 the onboard navigation (nav.source resolved)"))?;
-    Ok(SensingVars { imu, gnss, gnss_valid, radar_altitude, radar_valid, air, air_valid, nav_source, nav, nav_active })
+    let gnss_class = d.integer_var(
+        d.real("nav.gnss_class", Causality::Parameter, Variability::Fixed)
+            .start(0)
+            .range(0.0, (crate::navigation::GNSS_CLASSES.len() - 1) as f64)
+            .describe("the GNSS receiver class the navigation filter models: 0 (default) an RTK receiver with its reference station at the recovery pad (1 cm + 1 ppm horizontal, 2 cm + 1 ppm vertical, 0.03 m/s: RlvPlant's default gnss.*), 1 a single-frequency receiver to the GPS SPS Performance Standard (3.7 m horizontal, 7.7 m vertical, 0.05 m/s); set it to the class RlvPlant's gnss.* describe"),
+    )?;
+    Ok(SensingVars { imu, gnss, gnss_valid, radar_altitude, radar_valid, air, air_valid, nav_source, nav, nav_active, gnss_class })
 }
 
 /// Switches of the robust-recovery mechanisms (issue #12), declared after every other variable
@@ -489,7 +496,8 @@ impl RlvGuidance {
             match self.onboard.as_mut() {
                 None => {
                     let (rp, lp) = self.pads.clone();
-                    self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.flown.separation));
+                    let gnss = crate::navigation::GNSS_CLASSES[(io.integer(self.vars.sensing.gnss_class).max(0) as usize).min(crate::navigation::GNSS_CLASSES.len() - 1)];
+                    self.onboard = Some(Onboard::start(t, &truth, rp, lp, self.settings.model.pad_alt, self.flown.separation, gnss));
                     log.category("logGuidance", Status::Ok, &format!("t = {t:.2} s: navigation started from the hand-over at {:.1} m altitude, mass {:.0} kg", truth.altitude, truth.mass));
                 }
                 Some(_) => {

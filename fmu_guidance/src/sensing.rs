@@ -18,6 +18,7 @@
 use crate::air_data::AirData;
 use crate::navigation::mass::MassEstimate;
 use crate::navigation::{Navigator, Readings, class_model};
+use fmu_plant::sensors::gnss::GnssErrors;
 use crate::scenario as sc;
 use fmu_plant::environment::earth::{PadFrame, angles_from_c_bl};
 use nalgebra::{Matrix3, Vector3};
@@ -126,12 +127,13 @@ pub struct Held {
 }
 
 impl Onboard {
-    /// Start at time t from the hand-over of the truth inputs there (`x`, the truth's Measured).
-    pub fn start(t: f64, x: &Measured, rp: PadFrame, lp: PadFrame, ground_alt: f64, separated: bool) -> Onboard {
+    /// Start at time t from the hand-over of the truth inputs there (`x`, the truth's Measured),
+    /// the filter modelling the receiver class `gnss`.
+    pub fn start(t: f64, x: &Measured, rp: PadFrame, lp: PadFrame, ground_alt: f64, separated: bool, gnss: &GnssErrors) -> Onboard {
         let c_bl = fmu_plant::environment::earth::c_bl(x.air.roll, x.air.pitch, x.air.yaw);
         let c_rl = rp.c_pe * lp.c_pe.transpose();
         let c_rb = c_rl * c_bl.transpose();
-        let navigator = Navigator::start(t, &Vector3::from(x.r_rp), &Vector3::from(x.v_rp), &c_rb, rp, lp, ground_alt, class_model());
+        let navigator = Navigator::start(t, &Vector3::from(x.r_rp), &Vector3::from(x.v_rp), &c_rb, rp, lp, ground_alt, class_model(gnss));
         Onboard { navigator, mass: MassEstimate::start(x.mass, HAND_OVER_MASS_SIGMA_KG, sc::DRY_MASS_KG), released: separated }
     }
 

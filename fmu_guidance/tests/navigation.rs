@@ -9,6 +9,7 @@ use fmu_plant::aerodynamics::tables::AeroData;
 use fmu_plant::environment::earth::c_bl;
 use fmu_plant::environment::wind::{MeanWind, Turbulence, WindField};
 use fmu_plant::random::Rng;
+use fmu_plant::sensors::gnss::{GPS_SPS, GnssErrors, RTK_PAD_REFERENCE};
 use fmu_plant::sensors::{SensorConfig, Sensors};
 use fmu_plant::vehicle_model::{AttitudeMode, Commands, Initial, Plant, PlantConfig};
 use nalgebra::{Matrix3, Vector3};
@@ -19,8 +20,14 @@ struct Run {
     nav: Navigator,
 }
 
-/// Fly `seconds` from 8 km up, falling at 250 m/s, base first with 150 kN, sensors of `seed`.
+/// Fly `seconds` from 8 km up, falling at 250 m/s, base first with 150 kN, sensors of `seed`, the
+/// filter modelling the receiver class the sensors have.
 fn fly(seed: u64, seconds: f64, sensors: SensorConfig, tamper: impl Fn(f64, &mut Readings)) -> Run {
+    fly_modelling(seed, seconds, sensors, &sensors.gnss, tamper)
+}
+
+/// As `fly`, the filter modelling the receiver class `gnss_model`.
+fn fly_modelling(seed: u64, seconds: f64, sensors: SensorConfig, gnss_model: &GnssErrors, tamper: impl Fn(f64, &mut Readings)) -> Run {
     let start_error = if sensors.errors { 1.0 } else { 0.0 };
     let cfg = PlantConfig::nominal_rtls(AttitudeMode::Perfect, 0.01, WindField::new(MeanWind::None, Turbulence::None, 1));
     let aero = AeroData::shipped();
@@ -37,7 +44,7 @@ fn fly(seed: u64, seconds: f64, sensors: SensorConfig, tamper: impl Fn(f64, &mut
     let c_lr = cfg.lp.c_pe * cfg.rp.c_pe.transpose();
     let c_rb = c_lr.transpose() * c_bl(roll, pitch, 0.0).transpose();
     let tilt = nalgebra::Rotation3::from_scaled_axis(n3(1e-3)).into_inner();
-    let mut nav = Navigator::start(0.0, &(o.r_rp + n3(5.0)), &(o.v_rp + n3(0.1)), &(tilt * c_rb), cfg.rp.clone(), cfg.lp.clone(), cfg.ground_alt, class_model());
+    let mut nav = Navigator::start(0.0, &(o.r_rp + n3(5.0)), &(o.v_rp + n3(0.1)), &(tilt * c_rb), cfg.rp.clone(), cfg.lp.clone(), cfg.ground_alt, class_model(gnss_model));
     s.sample(&o.sensor_truth(0.0, cfg.ground_alt));
     let mut samples = Vec::new();
     let h = 0.01;
@@ -77,6 +84,20 @@ fn the_navigation_error_is_of_the_size_its_covariance_says() {
         assert!(e.norm() < 4.0 * sigma && e.norm() < 30.0, "error {e} σ {sigma}");
         assert!(r.nav.counts[0] > 250, "GNSS fixes used: {:?}", r.nav.counts);
     }
+}
+
+/// The receiver class the filter models is the one it must be told (`nav.gnss_class`): with a
+/// GPS SPS receiver (metres, 60 s correlated) the filter modelling SPS is consistent (mean NEES
+/// in the band of the RTK case above); the filter modelling the default RTK class against those
+/// fixes trusts them a hundredfold too much, and its NEES is far outside.
+#[test]
+fn the_filter_is_consistent_with_the_receiver_class_it_models() {
+    let sps = SensorConfig { gnss: GPS_SPS, ..on() };
+    let mean_nees = |model: &GnssErrors| (0..20).map(|seed| fly_modelling(seed, 30.0, sps, model, |_, _| {}).samples.last().unwrap().3).sum::<f64>() / 20.0;
+    let (right, wrong) = (mean_nees(&GPS_SPS), mean_nees(&RTK_PAD_REFERENCE));
+    eprintln!("mean NEES after 30 s over 20 draws of a GPS SPS receiver: modelled as SPS {right:.2}, as RTK {wrong:.1}");
+    assert!((1.0..6.0).contains(&right), "modelled as SPS: mean NEES {right}");
+    assert!(wrong > 30.0, "modelled as RTK: mean NEES {wrong}");
 }
 
 /// Error-free sensors and an exact hand-over: the navigation follows the truth to the

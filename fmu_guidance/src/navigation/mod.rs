@@ -17,19 +17,23 @@ pub mod mass;
 pub mod state;
 pub mod strapdown;
 
+use fmu_plant::sensors::gnss::GnssErrors;
 use filter::{Filter, Refusal, SensorModel};
 use fmu_plant::environment::earth::{PadFrame, ecef_to_geodetic};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::collections::VecDeque;
 use strapdown::Kinematics;
 
+/// The GNSS receiver classes the filter can model (`nav.gnss_class`): 0 an RTK receiver with its
+/// reference station at the recovery pad (RlvPlant's default), 1 GPS SPS.
+pub const GNSS_CLASSES: [&GnssErrors; 2] = [&fmu_plant::sensors::gnss::RTK_PAD_REFERENCE, &fmu_plant::sensors::gnss::GPS_SPS];
+
 /// The filter's knowledge of its sensors: the data sheets of the vehicle's classes, the ones the
-/// plant's sensors default to (fmu_plant::sensors: the Honeywell HG1700 IMU, an RTK receiver with
-/// its reference station at the recovery pad, the terminal radar altimeter; one source for the
-/// figures). The filter models each bias as one
-/// Markov process of the turn-on bias and the drift together.
-pub fn class_model() -> SensorModel {
-    use fmu_plant::sensors::{gnss::RTK_PAD_REFERENCE as GNSS, imu::{HG1700_ACCEL, HG1700_GYRO}, radar_altimeter::TERMINAL_RADAR};
+/// plant's sensors default to (fmu_plant::sensors: the Honeywell HG1700 IMU, the terminal radar
+/// altimeter; one source for the figures) and the receiver class `gnss` (GNSS_CLASSES). The
+/// filter models each bias as one Markov process of the turn-on bias and the drift together.
+pub fn class_model(gnss: &GnssErrors) -> SensorModel {
+    use fmu_plant::sensors::{imu::{HG1700_ACCEL, HG1700_GYRO}, radar_altimeter::TERMINAL_RADAR};
     SensorModel {
         accel_noise: HG1700_ACCEL.noise_density,
         accel_bias: HG1700_ACCEL.bias.hypot(HG1700_ACCEL.bias_drift),
@@ -37,11 +41,11 @@ pub fn class_model() -> SensorModel {
         gyro_noise: HG1700_GYRO.noise_density,
         gyro_bias: HG1700_GYRO.bias.hypot(HG1700_GYRO.bias_drift),
         gyro_bias_tau: HG1700_GYRO.bias_tau,
-        gnss_horizontal: GNSS.sigma_horizontal,
-        gnss_vertical: GNSS.sigma_vertical,
-        gnss_ppm: GNSS.ppm,
-        gnss_tau: GNSS.position_tau,
-        gnss_velocity: GNSS.sigma_velocity,
+        gnss_horizontal: gnss.sigma_horizontal,
+        gnss_vertical: gnss.sigma_vertical,
+        gnss_ppm: gnss.ppm,
+        gnss_tau: gnss.position_tau,
+        gnss_velocity: gnss.sigma_velocity,
         radar_sigma: TERMINAL_RADAR.sigma,
         radar_fraction: TERMINAL_RADAR.sigma_fraction,
     }
