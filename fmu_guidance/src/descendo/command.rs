@@ -46,6 +46,21 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
     recovery_command_in_mode(s, plan, landing_burn, nav, t_cmd, v_lp, c_lr, previous, Mode::Inactive).0
 }
 
+/// The free-fall impact speed [m/s] of a stage whose engine is cut `lead` seconds from now [s]
+/// (the next communication point, where a command decided now takes effect; the command is for
+/// the middle of its hold, t_cmd = t + 1.5 h), the thrust `thrust` [N] held until then, upright:
+/// the stage's state there carried by the energy of the fall, √(v² + 2 g z). Judged at the
+/// decision's own instant instead, the cut came a step late, later the longer the communication
+/// step (the 60 kN DRL met the ground 0.1 m/s faster at 0.01 s than at 0.02 s, DESIGN.md §7's
+/// tolerance).
+pub fn cut_impact_speed(nav: &Nav, thrust: f64, lead: f64) -> f64 {
+    let a = if nav.mass > 0.0 { thrust / nav.mass - onboard::G0 } else { -onboard::G0 };
+    let lead = lead.max(0.0);
+    let v = nav.v[2] + a * lead;
+    let z = (nav.r[2] + nav.v[2] * lead + 0.5 * a * lead * lead).max(0.0);
+    (v * v + 2.0 * onboard::G0 * z).sqrt()
+}
+
 /// [`recovery_command`] and the command mode it flies (descendo::modes, `gui.mode`), given the
 /// mode flown so far `held`: the terminal modes and the engine cut are latched (`Mode::latches`),
 /// so once the terminal law has taken the stage it keeps it to touchdown, and a cut engine stays
@@ -61,9 +76,11 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
     // weight): once a free fall from here meets the ground at ≤ CUTOFF_IMPACT_SPEED, the engine
     // is shut down, as a landing-leg contact switch would (at its minimum thrust the stage would
     // otherwise climb away from a burn that stops it just above the pad). The impact speed of the
-    // fall stays the same as it falls, so the command holds.
+    // fall stays the same as it falls, so the command holds. It is judged where the cut takes
+    // effect: the command decided now is held from the next communication point on, until which
+    // the previous one burns (`cut_impact_speed`).
     let ignition_logic = s.thrust_min >= IGNITION_LOGIC_THRUST_MIN;
-    let impact_speed = (nav.v[2] * nav.v[2] + 2.0 * onboard::G0 * nav.r[2].max(0.0)).sqrt();
+    let impact_speed = cut_impact_speed(nav, previous.thrust, (t_cmd - nav.t) / 1.5);
     if held == Mode::EngineCut || (ignition_logic && landing_burn && impact_speed <= CUTOFF_IMPACT_SPEED) {
         return (Command { thrust: 0.0, ..*previous }, Mode::EngineCut);
     }
@@ -186,6 +203,20 @@ fn burn_command(c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, dir: [f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The cut judged where it takes effect: 0.02 s ahead at twice the weight's thrust (a net
+    /// +g), a stage 0.1 m up sinking at 1 m/s is at −0.80387 m/s and 0.081961 m there (by hand:
+    /// v = −1 + g·0.02, z = 0.1 − 0.02 + g·0.02²/2), and falls to the ground at
+    /// √(0.80387² + 2g·0.081961) = 1.50124 m/s; judged now it would be √(1 + 2g·0.1) = 1.72085 m/s.
+    #[test]
+    fn the_cut_is_judged_where_it_takes_effect() {
+        let g = onboard::G0;
+        let nav = Nav { t: 0.0, r: [0.0, 0.0, 0.1], v: [0.0, 0.0, -1.0], mass: 1000.0 };
+        assert!((cut_impact_speed(&nav, 2.0 * 1000.0 * g, 0.02) - 1.50124).abs() < 1e-5);
+        assert!((cut_impact_speed(&nav, 2.0 * 1000.0 * g, 0.0) - 1.72085).abs() < 1e-5);
+        // a lead past the ground contact: the fall's energy from the ground up, not a negative height
+        assert!(cut_impact_speed(&Nav { r: [0.0, 0.0, 0.001], ..nav }, 0.0, 0.1) >= 1.0);
+    }
     use crate::descendo::socp::Trajectory;
     use crate::descendo::modes::Mode;
     use crate::descendo::terminal::TERMINAL_KVZ;
