@@ -105,10 +105,11 @@ def master_touchdown(fmu_paths):
 
 
 def test_libcosim_touchdown_agrees_with_the_master(fmu_paths, master_touchdown):
-    """Same stepping (Jacobi, fixed step): the same touchdown step. libcosim's communication points
+    """Same stepping (Jacobi, fixed step): the same touchdown. libcosim's communication points
     are integer nanoseconds, the master's k·h in floating point; the last-bit time differences pass
-    through ≈ 440 interior-point solves to ≈ 1e-4 m at touchdown: tolerance 1 mm
-    and 1 mm/s."""
+    through ≈ 440 interior-point solves and the navigation filter to ≈ 1e-4 m at touchdown:
+    tolerance 1 mm and 1 mm/s, and the touchdown step the same or the next (the nominal RTLS
+    meets the ground 1 ms after the 394.00 s communication point, within that spread of it)."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -127,7 +128,7 @@ def test_libcosim_touchdown_agrees_with_the_master(fmu_paths, master_touchdown):
         assert ex.step(1)
         steps += 1
     td = touchdown_of(steps * H, *obs.last_real_values(idx, refs))
-    assert td["time"] == pytest.approx(master_touchdown["time"], abs=1e-9)
+    assert td["time"] == pytest.approx(master_touchdown["time"], abs=H + 1e-9)
     for k in ("miss", "vz", "vh"):
         assert td[k] == pytest.approx(master_touchdown[k], abs=1e-3), k
 
