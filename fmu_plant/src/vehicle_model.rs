@@ -532,20 +532,31 @@ mod tests {
         assert!((w.y + rate).abs() < 1e-4 && w.x.abs() < 1e-4 && w.z.abs() < 1e-4, "{w}");
     }
 
+    /// The separated stage at rest in vacuum, 300 km up, pitch 1 rad, 2000 kg of propellant.
+    fn vacuum_stage() -> Initial {
+        Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 2000.0, separated: true }
+    }
+
+    /// That stage in closed attitude (1 ms integrator steps) after 0.5 s under `cmd`: the TVC
+    /// actuator settled on its command.
+    fn settled_under_tvc(cmd: &Commands) -> (PlantConfig, AeroData, Plant) {
+        let cfg = config(AttitudeMode::Closed, 0.001);
+        let aero = AeroData::shipped();
+        let mut p = Plant::new(&cfg, vacuum_stage(), 0.0).unwrap();
+        for k in 0..50 {
+            p.step(&cfg, &aero, cmd, k as f64 * 0.01, 0.01).unwrap();
+        }
+        (cfg, aero, p)
+    }
+
     /// In closed attitude a gyro senses the body's rotation over the step (an integrating
     /// gyro's Δθ/h), not the rate at its end: under the TVC's constant pitching moment in vacuum
     /// the body accelerates about y alone, so Δθ/h is the mean of the step's start and end rates
     /// (uniform acceleration), and the end rate differs from it by half a step's gain.
     #[test]
     fn in_closed_attitude_a_gyro_senses_the_rotation_over_the_step() {
-        let cfg = config(AttitudeMode::Closed, 0.001);
-        let aero = AeroData::shipped();
-        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 2000.0, separated: true };
-        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
         let cmd = Commands { thrust: 300e3, tvc: [0.02, 0.0], ..Default::default() };
-        for k in 0..50 {
-            p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
-        }
+        let (cfg, aero, mut p) = settled_under_tvc(&cmd);
         let (q0, t0) = (p.x[11], p.t);
         p.step(&cfg, &aero, &cmd, t0, 0.1).unwrap();
         let q1 = p.x[11];
@@ -578,16 +589,10 @@ mod tests {
 
     #[test]
     fn closed_attitude_tvc_gives_the_lever_arm_acceleration() {
-        let cfg = config(AttitudeMode::Closed, 0.001);
-        let aero = AeroData::shipped();
-        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 300e3), v_rp: Vector3::zeros(), roll: 0.0, pitch: 1.0, yaw: 0.0, propellant: 2000.0, separated: true };
-        let mut p = Plant::new(&cfg, init, 0.0).unwrap();
-        let w0 = eom::rates(&p.x);
         let cmd = Commands { thrust: 300e3, tvc: [0.02, 0.0], ..Default::default() };
         // Let the actuator settle (0.5 s), then measure the pitch acceleration over 0.1 s.
-        for k in 0..50 {
-            p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
-        }
+        let (cfg, aero, mut p) = settled_under_tvc(&cmd);
+        let w0 = Plant::new(&cfg, vacuum_stage(), 0.0).map(|p| eom::rates(&p.x)).unwrap();
         let (q0, t0) = (p.x[11], p.t);
         let mp = crate::mass_properties::mass_properties(p.x[13], false);
         for k in 0..10 {
