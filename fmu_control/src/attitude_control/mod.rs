@@ -28,8 +28,9 @@
 //!   √(a_max |e|) (a braking curve at half the authority) and `rate_max`, so a large error (the
 //!   flips) is closed at a rate the actuators can stop;
 //! - **integral action with anti-windup**: conditional integration, only while |e| is within the
-//!   integral band (0.2 e_lin) and the allocation gave the whole commanded moment; the integral
-//!   term is bounded by half the linear range;
+//!   integral band (0.2 e_lin) and the allocation gave the whole commanded moment, except that an
+//!   error of the integral's opposite sign always unwinds it; the integral term is bounded by half
+//!   the linear range;
 //! - **delay compensation**: the master's Jacobi exchange applies a command computed from the
 //!   attitude at t over [t + h, t + 2h]; the error is predicted 1.5 h ahead from the rates.
 //!
@@ -295,12 +296,17 @@ impl Controller {
             j * (2.0 * zeta * w * (rate_err.z + v.z) + acc_ref.z) + k_i * self.integral[1] - s.aero_compensation * aero[1],
         ];
         let allocation = allocate(moment, &m.flight);
-        // conditional integration (anti-windup), the integral term within half the linear range
-        if e.norm() < INTEGRAL_BAND * s.linear_range && !allocation.short_of(moment) {
-            // no integral action (ratio 0, either sign of zero): the integral stays at zero
-            let corner = s.integral_ratio * w;
-            let bound = if corner > 0.0 { 0.5 * s.linear_range / corner } else { 0.0 };
-            for (i, ei) in [e.y, e.z].into_iter().enumerate() {
+        // conditional integration (anti-windup), the integral term within half the linear range;
+        // an integral the error would unwind (the error of the other sign) always unwinds:
+        // frozen outside the band, an integral wound by a moment since gone held the body off its
+        // reference by more than the band for good (seen: 1.3° through the DRL's terminal hover,
+        // the moment commanded ≈ 0, the stage pushed 2.5 m off the pad)
+        let integrating = e.norm() < INTEGRAL_BAND * s.linear_range && !allocation.short_of(moment);
+        // no integral action (ratio 0, either sign of zero): the integral stays at zero
+        let corner = s.integral_ratio * w;
+        let bound = if corner > 0.0 { 0.5 * s.linear_range / corner } else { 0.0 };
+        for (i, ei) in [e.y, e.z].into_iter().enumerate() {
+            if integrating || ei * self.integral[i] < 0.0 {
                 self.integral[i] = (self.integral[i] + ei * h).clamp(-bound, bound);
             }
         }
@@ -409,5 +415,38 @@ mod tests {
         assert!((m.pitch - r.pitch).abs() < 1e-4, "residual error {}°", (m.pitch - r.pitch).to_degrees());
         assert!(theta_rate.abs() < 1e-4);
         assert!(overshoot < 0.3f64.to_radians(), "overshoot {}°", overshoot.to_degrees());
+    }
+
+    /// A disturbance the integral has learnt (a trim moment that built up over 15 s to 15 kN m, a
+    /// 0.8° TVC misalignment, the error kept within the integral band) and then loses at once
+    /// (the moment flown out of): the wound integral pushes the body off its reference by ≈ 1.9°,
+    /// beyond the band; there it must still unwind, and the body return to the reference (frozen
+    /// outside the band, it held the error for good).
+    #[test]
+    fn an_integral_whose_disturbance_is_gone_unwinds_from_outside_the_band() {
+        let s = Settings::default();
+        let mut ctl = Controller::default();
+        let r = Reference { roll: PI, pitch: 80f64.to_radians(), yaw: 0.0, slew: false };
+        let (j, h) = (5e4, 0.01);
+        let mut m = meas(80f64.to_radians(), 0.0, 300e3);
+        let disturbance = 300e3 * 0.8f64.to_radians().sin() * (4.45 - 0.8);
+        let mut applied = 0.0;
+        let mut worst_after: f64 = 0.0;
+        for k in 0..6000 {
+            let o = ctl.step(&s, &r, &m, h);
+            let my = applied + if k < 2000 { disturbance * (k as f64 / 1500.0).min(1.0) } else { 0.0 };
+            applied = o.allocation.moment[0];
+            m.rates.y += my / j * h;
+            let c = c_bl(m.roll, m.pitch, m.yaw);
+            let axis_l = c.transpose() * Vector3::new(0.0, 1.0, 0.0);
+            let i_b = c.transpose() * Vector3::x();
+            let turned = i_b + axis_l.cross(&i_b) * (m.rates.y * h);
+            m.pitch = (turned / turned.norm()).z.asin();
+            if k > 2000 {
+                worst_after = worst_after.max((m.pitch - r.pitch).abs());
+            }
+        }
+        assert!(worst_after > INTEGRAL_BAND * s.linear_range, "the case must leave the band: {}°", worst_after.to_degrees());
+        assert!((m.pitch - r.pitch).abs() < 0.01f64.to_radians(), "residual error {}°", (m.pitch - r.pitch).to_degrees());
     }
 }
