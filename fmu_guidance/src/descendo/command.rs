@@ -5,12 +5,12 @@
 //! `recovery_command`.
 
 use super::model::Nav;
-use super::settings::{Settings, plan_frozen};
+use super::settings::{FROZEN_HEIGHT_M, Settings, plan_frozen};
 use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
 use super::modes::Mode;
 use super::socp::COAST_THRUST_FACTOR;
-use super::terminal::{LANDING_UPRIGHT_HEIGHT, TERMINAL_THRUST_FACTOR, must_brake, overruns_braking, terminal_acceleration, terminal_hover, terminal_thrust};
+use super::terminal::{LANDING_UPRIGHT_HEIGHT, TERMINAL_THRUST_FACTOR, longest_time_to_go, must_brake, stopping_time, zem_zev_acceleration, overruns_braking, terminal_acceleration, terminal_hover, terminal_thrust};
 use crate::vec3::norm;
 use crate::onboard;
 use crate::command::{Command, retrograde_pitch};
@@ -25,6 +25,9 @@ use std::f64::consts::PI;
 pub const FROZEN_TAU_S: f64 = 0.5;
 pub const FROZEN_TRACK_MAX_M: f64 = 10.0;
 pub const FROZEN_TRACK_TILT_MAX: f64 = 2.0 * PI / 180.0;
+/// The shortest time-to-go the vertical feedback of an engine that cannot hover is computed with
+/// [s] (its gains go as 1/t_go²): assumed 0.1 s, five communication steps of 0.02 s.
+pub const ZEM_ZEV_T_GO_MIN_S: f64 = 0.1;
 
 /// Below LANDING_UPRIGHT_HEIGHT (`terminal`) the commanded thrust tilt is capped at this [rad],
 /// so the stage touches down upright: inside the 2° criterion of DESIGN.md §8 with room for the
@@ -54,11 +57,18 @@ pub fn recovery_command(s: &Settings, plan: Option<&Plan>, landing_burn: bool, n
 /// step (the 60 kN DRL met the ground 0.1 m/s faster at 0.01 s than at 0.02 s, DESIGN.md §7's
 /// tolerance).
 pub fn cut_impact_speed(nav: &Nav, thrust: f64, lead: f64) -> f64 {
+    let (z, v) = vertical_state_ahead(nav, thrust, lead);
+    (v * v + 2.0 * onboard::G0 * z).sqrt()
+}
+
+/// The height above the pad [m, ≥ 0] and the vertical speed [m/s] of the stage `lead` seconds from
+/// now [s], the thrust `thrust` [N] held until then, upright: where a command decided now takes
+/// effect.
+pub fn vertical_state_ahead(nav: &Nav, thrust: f64, lead: f64) -> (f64, f64) {
     let a = if nav.mass > 0.0 { thrust / nav.mass - onboard::G0 } else { -onboard::G0 };
     let lead = lead.max(0.0);
-    let v = nav.v[2] + a * lead;
     let z = (nav.r[2] + nav.v[2] * lead + 0.5 * a * lead * lead).max(0.0);
-    (v * v + 2.0 * onboard::G0 * z).sqrt()
+    (z, nav.v[2] + a * lead)
 }
 
 /// [`recovery_command`] and the command mode it flies (descendo::modes, `gui.mode`), given the
@@ -145,6 +155,33 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
                     let (kp, kv) = (1.0 / (FROZEN_TAU_S * FROZEN_TAU_S), 2.0 / FROZEN_TAU_S);
                     track = std::array::from_fn(|i| kp * dr[i] + kv * (v_p[i] - nav.v[i]));
                 }
+            }
+            if ignition_logic && frozen && nav.r[2] < FROZEN_HEIGHT_M {
+                // An engine that cannot hover, below the freeze height: the vertical force is the
+                // feedback that brings the stage to the pad sinking at v_td at the plan's
+                // touchdown time (`terminal::zem_zev_acceleration`), from the state where the
+                // command takes effect, not the PD towards the plan's state; the horizontal
+                // force stays the plan's and its tracking. Tracking the plan's state, a stage that
+                // decelerated a little harder than planned (its mass estimate 7 kg, 0.15 %, high)
+                // stopped 8 cm above the pad on the last, hardest braking, and the fall from there
+                // met the ground at 1.2 m/s. The time-to-go is the plan's, held between the
+                // constant-acceleration reach of the pad (`terminal::stopping_time`) and the
+                // longest whose path ends braking at the engine's least acceleration
+                // (`terminal::longest_time_to_go`): the plan's own time can be one the state no
+                // longer fits (the 50-node 60 kN RTLS: 2.2 s from 20 m at 36 m/s, where the
+                // constant deceleration takes 1.1 s), and a fixed-time path given it either dips
+                // below the pad or asks, at its end, for less thrust than the engine's least,
+                // which stops the stage above the pad. The engine cut follows from
+                // `cut_impact_speed`.
+                let lead = (t_cmd - nav.t) / 1.5;
+                let (z, v_z) = vertical_state_ahead(nav, previous.thrust, lead);
+                let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
+                let longest = longest_time_to_go(z, v_z, s.v_td, s.thrust_min / nav.mass - onboard::G0 + d[2]);
+                let reach = stopping_time(z, v_z, s.v_td).min(longest);
+                let t_go = (plan.touchdown_time() - nav.t - lead).min(longest).max(reach).max(ZEM_ZEV_T_GO_MIN_S);
+                // never a thrust pointing down: at most the engine's least (the cut decides the rest)
+                let up = (onboard::G0 + zem_zev_acceleration(z, v_z, t_go, -s.v_td) - d[2]).max(0.0);
+                track[2] = up - thrust * dir_rp[2] / nav.mass - lift[2];
             }
             // Its horizontal part tilts the force by at most FROZEN_TRACK_TILT_MAX (near the
             // ground, and where the engine cannot throttle below the force asked for, a position

@@ -19,11 +19,14 @@ pub fn first_step_passes(passes: usize) -> usize {
     passes.max(5)
 }
 
-/// spec/descendo.md §8: the plan is frozen (no more solves) once t_go < 2 s or h < 20 m, where
-/// re-solving with Δt → 0 is ill-conditioned.
+/// spec/descendo.md §8: the plan is frozen (no more solves) once t_go < 2 s or h < FROZEN_HEIGHT_M,
+/// where re-solving with Δt → 0 is ill-conditioned.
 pub fn plan_frozen(s: &Settings, nav: &Nav) -> bool {
-    s.t_f - nav.t < 2.0 || nav.r[2] < 20.0
+    s.t_f - nav.t < 2.0 || nav.r[2] < FROZEN_HEIGHT_M
 }
+
+/// The height above the pad below which the plan is frozen [m] (spec/descendo.md §8).
+pub const FROZEN_HEIGHT_M: f64 = 20.0;
 
 /// Tunable settings; the defaults are RlvGuidance's start values (`scenario`).
 #[derive(Debug, Clone, PartialEq)]

@@ -175,6 +175,43 @@ pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
     s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
 }
 
+/// The acceleration [m/s²] along one axis that brings a stage at `x` [m] moving at `v` [m/s] to
+/// 0 in `t_go` [s], moving at `v_final` [m/s] there: the zero-effort-miss / zero-effort-velocity
+/// feedback a = 6 ZEM/t_go² − 2 ZEV/t_go, ZEM = −x − v t_go, ZEV = v_final − v (the energy-
+/// optimal law for a fixed final time; Guo, Hawkins & Wie 2011). On a constant-acceleration path
+/// to the target it is that acceleration; a stage above its path is asked for less.
+pub fn zem_zev_acceleration(x: f64, v: f64, t_go: f64, v_final: f64) -> f64 {
+    let zem = -x - v * t_go;
+    let zev = v_final - v;
+    6.0 * zem / (t_go * t_go) - 2.0 * zev / t_go
+}
+
+/// The time [s] a constant acceleration takes to bring a stage at the height `z` [m], vertical
+/// speed `v_z` [m/s], to the pad sinking at `v_aim` [m/s]: 2 z / (sink + v_aim), a deceleration
+/// for a stage sinking faster than `v_aim`, a gentle push down for one slower (zero at or below
+/// the pad, or for a stage climbing at `v_aim` or faster). With it as t_go the ZEM/ZEV feedback is
+/// that acceleration, and never takes the stage below the pad on the way (a t_go beyond 1.5 times
+/// it would).
+pub fn stopping_time(z: f64, v_z: f64, v_aim: f64) -> f64 {
+    let closing = -v_z + v_aim;
+    if closing <= 0.0 || z <= 0.0 { 0.0 } else { 2.0 * z / closing }
+}
+
+/// The longest time-to-go [s] the ZEM/ZEV feedback may be given from the height `z` [m] and
+/// vertical speed `v_z` [m/s] to the pad at the sink `v_aim` [m/s] for an engine whose least
+/// upward acceleration over gravity is `a_min` [m/s²]: the fixed-time path's acceleration is
+/// linear in time and ends at a₁ = 6 z/T² − (2 s + 4 v_aim)/T (s = −v_z), which falls as T grows;
+/// a₁ ≥ max(a_min, 0) gives T ≤ 12 z / (b + √(b² + 24 z a)), b = 2 s + 4 v_aim. With a = 0 this is
+/// the bound past which the path dips below the pad before its end (1.5 times the constant-
+/// acceleration time at v_aim = 0); an engine that cannot throttle below its weight (a_min > 0)
+/// must end braking at a_min at least, or it stops above the pad.
+pub fn longest_time_to_go(z: f64, v_z: f64, v_aim: f64, a_min: f64) -> f64 {
+    let b = 2.0 * (-v_z) + 4.0 * v_aim;
+    let a = a_min.max(0.0);
+    let d = b + (b * b + 24.0 * z.max(0.0) * a).sqrt();
+    if d > 0.0 { 12.0 * z.max(0.0) / d } else { 0.0 }
+}
+
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)), with its
 /// own deceleration −v_z/τ fed forward; the horizontal velocity towards −r_h/τ_p capped at
@@ -308,5 +345,36 @@ mod tests {
         assert!((terminal_thrust(&s, &nav, &a) - 4600.0 * 9.0 / TERMINAL_SIZING_TILT_MAX.cos()).abs() < 1e-6);
         let perfect = Settings { attitude_tau: 0.0, ..s };
         assert!((terminal_thrust(&perfect, &nav, &a) - 4600.0 * norm(&a)).abs() < 1e-9);
+    }
+
+    /// The ZEM/ZEV feedback against constant-deceleration kinematics: a stage 9 m up sinking at
+    /// 8.5 m/s meets the pad at 0.5 m/s in 2 s at exactly 4 m/s² up (9 − 8.5·2 + 4·2²/2 = 0,
+    /// −8.5 + 4·2 = −0.5); the same stage 8 cm higher is asked for less, 8 cm lower for more, and
+    /// flown with it from 8 cm high meets the pad at the aim speed.
+    #[test]
+    fn the_zem_zev_feedback_flies_a_constant_deceleration_path_and_corrects_off_it() {
+        let on = zem_zev_acceleration(9.0, -8.5, 2.0, -0.5);
+        assert!((on - 4.0).abs() < 1e-12, "{on}");
+        let (high, low) = (zem_zev_acceleration(9.08, -8.5, 2.0, -0.5), zem_zev_acceleration(8.92, -8.5, 2.0, -0.5));
+        assert!(high < on && low > on, "{high} {low}");
+        // flown with it to the end (0.01 s steps), from 8 cm above the path
+        let (mut z, mut v, mut t): (f64, f64, f64) = (9.08, -8.5, 0.0);
+        while t < 2.0 - 1e-9 {
+            let a = zem_zev_acceleration(z, v, (2.0 - t).max(0.01), -0.5);
+            z += v * 0.01 + 0.5 * a * 1e-4;
+            v += a * 0.01;
+            t += 0.01;
+        }
+        assert!(z.abs() < 1e-3 && (v + 0.5).abs() < 0.02, "{z} {v}");
+        // the longest time-to-go: at v_aim = 0 and no least acceleration 1.5 times the constant
+        // deceleration's 2 z/s; and a path given it ends at the least acceleration asked
+        assert!((longest_time_to_go(9.0, -8.5, 0.0, 0.0) - 1.5 * 2.0 * 9.0 / 8.5).abs() < 1e-12);
+        let t = longest_time_to_go(9.0, -8.5, 0.5, 3.0);
+        let (zem, zev) = (-9.0 + 8.5 * t, -0.5 + 8.5);
+        let a1 = -6.0 * zem / (t * t) + 4.0 * zev / t;
+        assert!((a1 - 3.0).abs() < 1e-9, "{a1}");
+        // the stopping time of that path is its 2 s; a stage slower than the aim 12 cm up is
+        // pushed down over 0.25 s; a climbing one has none
+        assert!((stopping_time(9.0, -8.5, 0.5) - 2.0).abs() < 1e-12 && (stopping_time(0.12, -0.46, 0.5) - 0.25).abs() < 1e-12 && stopping_time(9.0, 0.6, 0.5) == 0.0);
     }
 }
