@@ -836,7 +836,8 @@ impl Model for RlvGuidance {
         w.bool(self.onboard.is_some());
         if let Some(o) = &self.onboard {
             o.navigator.save(w);
-            w.f64s(&[o.mass.mass, o.mass.scale, o.mass.p[0], o.mass.p[1], o.mass.p[2], o.mass.floor]);
+            let (m, p) = (&o.mass, &o.mass.p);
+            w.f64s(&[m.mass, m.scale, m.flow, m.floor, p[(0, 0)], p[(0, 1)], p[(0, 2)], p[(1, 1)], p[(1, 2)], p[(2, 2)]]);
             w.bool(o.released);
         }
     }
@@ -909,11 +910,14 @@ impl Model for RlvGuidance {
         }
         let onboard = if r.bool()? {
             let navigator = crate::navigation::Navigator::load(r)?;
-            let m = r.f64s_exact(6)?;
-            if !m.iter().all(|x| x.is_finite()) || m[0] < 0.0 || m[5] < 0.0 || !(m[1] > 0.0) || m[2] < 0.0 || m[4] < 0.0 {
-                return Err(StateError("mass estimate in state is not a mass, a thrust scale and their covariance".into()));
+            use crate::navigation::mass::{FACTOR_MAX, FACTOR_MIN, MassEstimate};
+            let m = r.f64s_exact(10)?;
+            let p = nalgebra::Matrix3::new(m[4], m[5], m[6], m[5], m[7], m[8], m[6], m[8], m[9]);
+            let factors = (FACTOR_MIN..=FACTOR_MAX).contains(&m[1]) && (FACTOR_MIN..=FACTOR_MAX).contains(&m[2]);
+            if !m.iter().all(|x| x.is_finite()) || m[0] < 0.0 || m[3] < 0.0 || !factors || p[(0, 0)] < 0.0 || p[(1, 1)] < 0.0 || p[(2, 2)] < 0.0 {
+                return Err(StateError("mass estimate in state is not a mass, a thrust scale, a flow factor and their covariance".into()));
             }
-            Some(Onboard { navigator, mass: crate::navigation::mass::MassEstimate { mass: m[0], scale: m[1], p: [m[2], m[3], m[4]], floor: m[5] }, released: r.bool()? })
+            Some(Onboard { navigator, mass: MassEstimate { mass: m[0], scale: m[1], flow: m[2], floor: m[3], p }, released: r.bool()? })
         } else {
             None
         };
