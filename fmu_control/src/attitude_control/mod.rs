@@ -378,6 +378,17 @@ mod tests {
         assert!((aero_stiffness(&m) - (body + fins)).abs() < 0.01 * body, "{} vs {}", aero_stiffness(&m), body + fins);
     }
 
+    /// The rigid body J q̇ = M about y_B over one step `h`: the rate, and the body axis it turns
+    /// (a body rate q about y_B turns i_B about y_B).
+    fn turn_about_y(m: &mut Measurements, moment: f64, j: f64, h: f64) {
+        m.rates.y += moment / j * h;
+        let c = c_bl(m.roll, m.pitch, m.yaw);
+        let axis_l = c.transpose() * Vector3::new(0.0, 1.0, 0.0);
+        let i_b = c.transpose() * Vector3::x();
+        let turned = i_b + axis_l.cross(&i_b) * (m.rates.y * h);
+        m.pitch = (turned / turned.norm()).z.asin();
+    }
+
     /// The rigid body J θ̈ = M about one axis under the law and the allocation, from a 3° error:
     /// with the master's one-step delay it settles with < 10 % overshoot, and the integral holds a
     /// constant disturbance moment (a 0.1° TVC misalignment) to zero error.
@@ -398,15 +409,8 @@ mod tests {
             // for (the master's exchange delay)
             let my = applied + if k > 1000 { disturbance } else { 0.0 };
             applied = o.allocation.moment[0];
-            m.rates.y += my / j * h;
+            turn_about_y(&mut m, my, j, h);
             theta_rate = m.rates.y;
-            // a body rate q about y_B turns i_B about y_B
-            let c = c_bl(m.roll, m.pitch, m.yaw);
-            let axis_l = c.transpose() * Vector3::new(0.0, 1.0, 0.0);
-            let i_b = c.transpose() * Vector3::x();
-            let turned = i_b + axis_l.cross(&i_b) * (m.rates.y * h);
-            let turned = turned / turned.norm();
-            m.pitch = turned.z.asin();
             let err = m.pitch - r.pitch;
             if k > 200 && k < 1000 {
                 overshoot = overshoot.max(-err);
@@ -436,12 +440,7 @@ mod tests {
             let o = ctl.step(&s, &r, &m, h);
             let my = applied + if k < 2000 { disturbance * (k as f64 / 1500.0).min(1.0) } else { 0.0 };
             applied = o.allocation.moment[0];
-            m.rates.y += my / j * h;
-            let c = c_bl(m.roll, m.pitch, m.yaw);
-            let axis_l = c.transpose() * Vector3::new(0.0, 1.0, 0.0);
-            let i_b = c.transpose() * Vector3::x();
-            let turned = i_b + axis_l.cross(&i_b) * (m.rates.y * h);
-            m.pitch = (turned / turned.norm()).z.asin();
+            turn_about_y(&mut m, my, j, h);
             if k > 2000 {
                 worst_after = worst_after.max((m.pitch - r.pitch).abs());
             }
