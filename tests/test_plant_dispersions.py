@@ -17,7 +17,11 @@ from fmi2_capi import DISCARD, OK, Instance
 DISPERSIONS = {"disp.thrust": ("1", 1.0), "disp.dry_mass": ("kg", 0.0), "disp.ca": ("1", 1.0), "disp.cn": ("1", 1.0),
                "disp.x_cp": ("m", 0.0), "disp.fin": ("1", 1.0), "disp.density": ("1", 1.0),
                "disp.tvc_y": ("rad", 0.0), "disp.tvc_z": ("rad", 0.0), "wind.scale": ("1", 1.0),
-               "wind.direction": ("deg", 270.0)}
+               "wind.direction": ("deg", 270.0),
+               # what only the closed-attitude loop feels (issue #28)
+               "disp.inertia": ("1", 1.0), "disp.x_cg": ("m", 0.0), "disp.cg_y": ("m", 0.0), "disp.cg_z": ("m", 0.0),
+               "disp.fin_1": ("rad", 0.0), "disp.fin_2": ("rad", 0.0), "disp.fin_3": ("rad", 0.0), "disp.fin_4": ("rad", 0.0),
+               "disp.tvc_rate": ("1", 1.0), "disp.fin_rate": ("1", 1.0), "disp.actuator_delay": ("s", 0.0)}
 
 
 def test_declared_fixed_parameters_with_nominal_start_values_and_documented(fmu_paths):
@@ -30,8 +34,9 @@ def test_declared_fixed_parameters_with_nominal_start_values_and_documented(fmu_
         assert float(v.start) == start, name
         assert v.min is not None and v.max is not None and float(v.min) <= start <= float(v.max), name
         assert f"<code>{name}</code>" in doc, f"{name} not documented"
-    guidance = {v.name for v in read_model_description(str(fmu_paths["RlvGuidance"])).modelVariables}
-    assert not guidance & set(DISPERSIONS), "the guidance must never see the plant's truth"
+    for other in ("RlvGuidance", "RlvControl"):
+        names = {v.name for v in read_model_description(str(fmu_paths[other])).modelVariables}
+        assert not names & set(DISPERSIONS), f"{other} must never see the plant's truth"
 
 
 class Plant:
@@ -85,6 +90,14 @@ def test_each_parameter_reaches_the_physics(fmu_paths):
     assert outputs(path, {"disp.x_cp": 0.3})["x_cp"] == pytest.approx(nom["x_cp"] + 0.3, abs=1e-12)
     lit = {"thrust_cmd": 250e3}
     assert outputs(path, {"disp.thrust": 1.02}, commands=lit)["thrust"] == pytest.approx(1.02 * 250e3, rel=1e-15)
+    # the rigid body's: the CG moved along the axis, both inertias scaled (fmu_plant's Rust tests
+    # check the lever arms, the rate limits, the delay and the fins in the dynamics)
+    rb = ("x_cg", "inertia_axial", "inertia_lateral", "mass")
+    n6 = outputs(path, {}, names=rb)
+    d = outputs(path, {"disp.x_cg": -0.05, "disp.inertia": 1.05}, names=rb)
+    assert d["x_cg"] == pytest.approx(n6["x_cg"] - 0.05, abs=1e-12) and d["mass"] == n6["mass"]
+    assert d["inertia_lateral"] == pytest.approx(1.05 * n6["inertia_lateral"], rel=1e-12)
+    assert d["inertia_axial"] == pytest.approx(1.05 * n6["inertia_axial"], rel=1e-12)
 
 
 def test_wind_direction_and_scale_through_the_fmu(fmu_paths):
@@ -105,7 +118,8 @@ def test_wind_direction_and_scale_through_the_fmu(fmu_paths):
 def test_out_of_range_values_are_refused(libs, unpacked):
     inst = Instance(libs["RlvPlant"], unpacked["RlvPlant"])
     try:
-        for name, bad in (("disp.thrust", 2.0), ("disp.density", 0.1), ("wind.scale", -1.0), ("disp.tvc_y", 0.5)):
+        for name, bad in (("disp.thrust", 2.0), ("disp.density", 0.1), ("wind.scale", -1.0), ("disp.tvc_y", 0.5),
+                          ("disp.inertia", 0.0), ("disp.actuator_delay", -0.01), ("disp.tvc_rate", 0.0)):
             assert inst.set_real(**{name: bad}) == DISCARD, name
             assert inst.log.has(DISCARD, f"'{name}'"), (name, str(inst.log))
         assert inst.set_real(**{"disp.thrust": 1.01}) == OK

@@ -112,3 +112,33 @@ def test_fmu_state_round_trip_mid_flight_is_bit_exact(plant):
     for _ in range(300):
         assert plant.step(0.01) == OK
     assert plant.get_real("altitude", "rp.vz", "mass") == ref
+
+
+def test_a_state_with_commands_in_the_actuator_delay_line_restores_bit_exact(plant):
+    """Closed attitude with a 50 ms actuator delay (disp.actuator_delay, issue #28): a state saved
+    while commands are on their way through the delay line, serialised and restored, continues
+    exactly as the first flight did under the same commands."""
+    for name, value in (("init.mode", 1), ("attitude_mode", 1)):
+        assert plant.lib.SetInteger(plant.c, vrs(plant.vr(name)), 1, (C.c_int * 1)(value)) == OK
+    assert plant.set_boolean(**{"init.separated": True}) == OK
+    assert plant.set_real(**{"init.rp.z": 3000.0, "init.rp.vz": -150.0, "init.pitch": -math.pi / 2, "init.roll": 0.0,
+                             "init.propellant_mass": 2000.0, "disp.actuator_delay": 0.05, "thrust_cmd": 4e5}) == OK
+    plant.init()
+
+    def fly(k0, n):
+        out = []
+        for k in range(k0, k0 + n):
+            plant.set_real(tvc_y=0.02 * math.sin(0.7 * k), tvc_z=-0.01 * math.cos(0.3 * k), fin_1=0.05 * math.sin(0.2 * k))
+            assert plant.step(0.01) == OK, str(plant.log)
+            out.append(plant.get_real("pitch", "yaw", "q", "r"))
+        return out
+
+    fly(0, 20)
+    data = plant.serialize(plant.get_state())
+    t_saved = plant.t
+    first = fly(20, 30)
+    status, h = plant.deserialize(data)
+    assert status == OK
+    assert plant.lib.SetFMUstate(plant.c, h) == OK, str(plant.log)
+    plant.t = t_saved
+    assert fly(20, 30) == first

@@ -10,7 +10,7 @@ use crate::propulsion::actuators::SecondOrder;
 use crate::scenario as sc;
 use crate::sensor_variables::{self, SensorVars};
 use crate::sensors::Sensors;
-use crate::vehicle_model::{AttitudeMode, Commands, Gravity, Initial, Observation, Plant, PlantConfig};
+use crate::vehicle_model::{ActuatorCommands, AttitudeMode, Commands, DelayLine, Gravity, Initial, Observation, Plant, PlantConfig};
 use model_description::adapter::ffi::Status;
 use model_description::*;
 use nalgebra::Vector3;
@@ -132,6 +132,48 @@ pub struct Vars {
     pub sensors: SensorOutputs,
     /// The sensors block's parameters and outputs (issue #27, crate::sensor_variables).
     pub sensing: SensorVars,
+    /// What only the closed-attitude loop feels (issue #28): declared last, so no value
+    /// reference moved when they came.
+    pub rigid_body: RigidBodyDispersionParameters,
+}
+
+/// The plant truth of the 6-DoF loop's dispersions (crate::dispersions): inertia, CG offset,
+/// fin misalignment, actuator rate limits and delay.
+#[derive(Clone)]
+pub struct RigidBodyDispersionParameters {
+    pub inertia: RealVar,
+    pub x_cg: RealVar,
+    pub cg_y: RealVar,
+    pub cg_z: RealVar,
+    pub fins: [RealVar; 4],
+    pub tvc_rate: RealVar,
+    pub fin_rate: RealVar,
+    pub actuator_delay: RealVar,
+}
+
+/// The `disp.*` parameters of [`RigidBodyDispersionParameters`]: start values the nominal
+/// vehicle, ranges generous bounds many σ beyond issue #28's table (assumed, as for the others).
+fn declare_rigid_body_dispersions(d: &mut Declarations) -> Result<RigidBodyDispersionParameters, DeclError> {
+    let n = Dispersions::NOMINAL;
+    let mut p = |name: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| {
+        d.real_var(d.parameter(name).start(start).unit(unit).range(lo, hi).describe(&format!("{what} (plant truth for dispersion campaigns; the guidance and the controller never see it)")))
+    };
+    let fin = 3.0f64.to_radians();
+    Ok(RigidBodyDispersionParameters {
+        inertia: p("disp.inertia", n.inertia, "1", 0.5, 2.0, "factor on both moments of inertia about the CG (after eqs. 28–30)")?,
+        x_cg: p("disp.x_cg", n.cg[0], "m", -1.0, 1.0, "offset of the CG along the body axis from the mass model's (eq. 27); inertias follow disp.inertia")?,
+        cg_y: p("disp.cg_y", n.cg[1], "m", -0.2, 0.2, "lateral offset of the CG along body y: every force on the axis (thrust, aerodynamics, fins, cold gas) gets its lever arm")?,
+        cg_z: p("disp.cg_z", n.cg[2], "m", -0.2, 0.2, "lateral offset of the CG along body z: every force on the axis (thrust, aerodynamics, fins, cold gas) gets its lever arm")?,
+        fins: [
+            p("disp.fin_1", n.fins[0], "rad", -fin, fin, "misalignment of fin 1, added to its deflection (eq. 19; closed attitude)")?,
+            p("disp.fin_2", n.fins[1], "rad", -fin, fin, "misalignment of fin 2, added to its deflection (eq. 19; closed attitude)")?,
+            p("disp.fin_3", n.fins[2], "rad", -fin, fin, "misalignment of fin 3, added to its deflection (eq. 20; closed attitude)")?,
+            p("disp.fin_4", n.fins[3], "rad", -fin, fin, "misalignment of fin 4, added to its deflection (eq. 20; closed attitude)")?,
+        ],
+        tvc_rate: p("disp.tvc_rate", n.tvc_rate, "1", 0.1, 2.0, "factor on the TVC rate limit (20 deg/s, spec/plant.md §4)")?,
+        fin_rate: p("disp.fin_rate", n.fin_rate, "1", 0.1, 2.0, "factor on the fin rate limit (40 deg/s, spec/plant.md §4)")?,
+        actuator_delay: p("disp.actuator_delay", n.actuator_delay, "s", 0.0, 0.2, "transport delay of the TVC, fin and cold-gas commands (closed attitude)")?,
+    })
 }
 
 /// Inertial sensing for the guidance's disturbance estimate (issue #12), declared after every
@@ -316,6 +358,7 @@ fn pad(io: &Store, p: &Pad) -> Result<(PadFrame, f64, f64), String> {
 impl RlvPlant {
     fn config(&self, io: &Store) -> Result<PlantConfig, String> {
         let p = &self.vars.parameters;
+        let rb = &self.vars.rigid_body;
         let (lp, lp_az, lp_alt) = pad(io, &p.lp)?;
         let (rp, _, rp_alt) = pad(io, &p.rp)?;
         let (t_min, t_max) = (io.real(p.engine_thrust_min), io.real(p.engine_thrust_max));
@@ -356,6 +399,12 @@ impl RlvPlant {
                 fin: io.real(p.disp.fin),
                 density: io.real(p.disp.density),
                 tvc: [io.real(p.disp.tvc_y), io.real(p.disp.tvc_z)],
+                inertia: io.real(rb.inertia),
+                cg: [io.real(rb.x_cg), io.real(rb.cg_y), io.real(rb.cg_z)],
+                fins: [io.real(rb.fins[0]), io.real(rb.fins[1]), io.real(rb.fins[2]), io.real(rb.fins[3])],
+                tvc_rate: io.real(rb.tvc_rate),
+                fin_rate: io.real(rb.fin_rate),
+                actuator_delay: io.real(rb.actuator_delay),
             },
         })
     }
@@ -436,7 +485,7 @@ impl Model for RlvPlant {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)?, sensing: sensor_variables::declare(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)?, sensing: sensor_variables::declare(d)?, rigid_body: declare_rigid_body_dispersions(d)? })
     }
 
     fn instantiate(ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -547,6 +596,12 @@ impl Model for RlvPlant {
             w.bool(p.mean_specific_force.is_some());
             w.f64s(p.mean_specific_force.unwrap_or_default().as_slice());
             w.f64(p.last_thrust);
+            w.f64s(&p.delay_line.in_effect.to_array());
+            w.u32(p.delay_line.pending.len() as u32);
+            for (tr, c) in &p.delay_line.pending {
+                w.f64(*tr);
+                w.f64s(&c.to_array());
+            }
         }
         w.bool(self.sensors.is_some());
         if let Some(s) = &self.sensors {
@@ -573,6 +628,23 @@ impl Model for RlvPlant {
         let has_mean_force = r.bool()?;
         let mean_force = r.f64s_exact(3)?;
         let last_thrust = r.f64()?;
+        let in_effect = r.f64s_exact(8)?;
+        let pending_len = r.u32()? as usize;
+        if pending_len > DelayLine::CAPACITY {
+            return Err(StateError(format!("RlvPlant state: {pending_len} delayed actuator commands, more than a delay line holds ({})", DelayLine::CAPACITY)));
+        }
+        let mut pending = std::collections::VecDeque::with_capacity(pending_len);
+        for _ in 0..pending_len {
+            let tr = r.f64()?;
+            let c = r.f64s_exact(8)?;
+            if !tr.is_finite() || !c.iter().all(|v| v.is_finite()) {
+                return Err(StateError("RlvPlant state: a delayed actuator command is not finite".into()));
+            }
+            pending.push_back((tr, ActuatorCommands::from_array(&c)));
+        }
+        if !in_effect.iter().all(|v| v.is_finite()) {
+            return Err(StateError("RlvPlant state: the actuator command in effect is not finite".into()));
+        }
         let sensors = if r.bool()? { Some(Sensors::load(r)?) } else { None };
         if !x.iter().chain(&td).chain(&act).chain(&fins).chain(&rates).chain(&sensed_rates).chain(&mean_force).chain([t, last_thrust].iter()).all(|v| v.is_finite()) {
             return Err(StateError("RlvPlant state holds non-finite values".into()));
@@ -593,6 +665,7 @@ impl Model for RlvPlant {
             sensed_rates: Vector3::new(sensed_rates[0], sensed_rates[1], sensed_rates[2]),
             mean_specific_force: has_mean_force.then(|| Vector3::new(mean_force[0], mean_force[1], mean_force[2])),
             last_thrust,
+            delay_line: DelayLine { pending, in_effect: ActuatorCommands::from_array(&in_effect) },
         });
         self.sensors = sensors;
         self.thrust_warned = warned;

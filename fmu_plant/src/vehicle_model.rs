@@ -15,7 +15,7 @@ use crate::mass_properties::{MassProperties, mass_properties_with_dry_stage};
 use crate::propulsion::actuators::{SecondOrder, advance_fin};
 use crate::sensors::Truth;
 use crate::propulsion::{Wrench, engine_thrust, fins_wrench, mass_flow, rcs_wrench, tvc_wrench};
-use crate::vehicle::{DRY_STAGE, FIN_C_MAX, PROPELLANT_0};
+use crate::vehicle::{DRY_STAGE, FIN_C_MAX, FIN_RATE_MAX, PROPELLANT_0, TVC_RATE_MAX};
 use nalgebra::{Matrix3, Vector3};
 
 /// How the attitude evolves (DESIGN.md §4 `attitude_mode`).
@@ -90,9 +90,10 @@ impl PlantConfig {
         }
     }
 
-    /// Eqs. (25)–(30) for the flown (dispersed) dry stage.
+    /// Eqs. (25)–(30) for the flown (dispersed) dry stage, then the flown vehicle's CG offset
+    /// and inertia factor (crate::dispersions).
     pub fn mass_properties(&self, m_prop: f64, with_payload: bool) -> MassProperties {
-        mass_properties_with_dry_stage(m_prop, with_payload, &self.dispersions.dry_stage(&DRY_STAGE))
+        self.dispersions.mass_properties(mass_properties_with_dry_stage(m_prop, with_payload, &self.dispersions.dry_stage(&DRY_STAGE)))
     }
 
     /// The thrust the engine delivers for a command: the limits of DESIGN.md §6, then the
@@ -113,6 +114,69 @@ pub struct Commands {
     pub tvc: [f64; 2],
     pub fins: [f64; 4],
     pub rcs: [f64; 2],
+}
+
+/// The closed-attitude actuators' commands: TVC (β_y, β_z), fins 1–4, cold gas (β_y, β_z).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ActuatorCommands {
+    pub tvc: [f64; 2],
+    pub fins: [f64; 4],
+    pub rcs: [f64; 2],
+}
+
+impl ActuatorCommands {
+    pub fn of(cmd: &Commands) -> ActuatorCommands {
+        ActuatorCommands { tvc: cmd.tvc, fins: cmd.fins, rcs: cmd.rcs }
+    }
+
+    /// `cmd` with these actuator commands in place of its own.
+    pub fn applied_to(&self, cmd: &Commands) -> Commands {
+        Commands { tvc: self.tvc, fins: self.fins, rcs: self.rcs, ..*cmd }
+    }
+
+    pub fn to_array(&self) -> [f64; 8] {
+        [self.tvc[0], self.tvc[1], self.fins[0], self.fins[1], self.fins[2], self.fins[3], self.rcs[0], self.rcs[1]]
+    }
+
+    pub fn from_array(a: &[f64]) -> ActuatorCommands {
+        ActuatorCommands { tvc: [a[0], a[1]], fins: [a[2], a[3], a[4], a[5]], rcs: [a[6], a[7]] }
+    }
+}
+
+/// The actuator commands on their way through a transport delay (`disp.actuator_delay`): the
+/// commands received, with their times, and the one in effect.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DelayLine {
+    pub pending: std::collections::VecDeque<(f64, ActuatorCommands)>,
+    pub in_effect: ActuatorCommands,
+}
+
+impl DelayLine {
+    /// The most commands a line holds: a delay spans at most this many communication steps
+    /// (0.2 s, `disp.actuator_delay`'s upper end, at a 0.1 ms step); a restored state longer than
+    /// this is refused.
+    pub const CAPACITY: usize = 2_000;
+
+    /// Receive `cmd` at time `t` (a later command at the same time replaces it).
+    pub fn receive(&mut self, t: f64, cmd: ActuatorCommands) {
+        if self.pending.back().is_some_and(|(tb, _)| *tb >= t) {
+            self.pending.pop_back();
+        }
+        if self.pending.len() >= Self::CAPACITY {
+            // the oldest takes effect early rather than the line growing without bound
+            self.in_effect = self.pending.pop_front().map_or(self.in_effect, |(_, c)| c);
+        }
+        self.pending.push_back((t, cmd));
+    }
+
+    /// The command in effect at time `t` for a transport delay `delay`: the latest received at
+    /// or before t − delay (before any, the actuators' rest command, zero).
+    pub fn at(&mut self, t: f64, delay: f64) -> ActuatorCommands {
+        while self.pending.front().is_some_and(|(tr, _)| *tr + delay <= t + 1e-9) {
+            self.in_effect = self.pending.pop_front().unwrap().1;
+        }
+        self.in_effect
+    }
 }
 
 /// Where the run starts (DESIGN.md §4 `init.mode`).
@@ -194,6 +258,8 @@ pub struct Plant {
     /// step held the vehicle on the ground (the support is then sensed, `observe`).
     pub mean_specific_force: Option<Vector3<f64>>,
     pub last_thrust: f64,
+    /// The actuator commands through their transport delay (used when `disp.actuator_delay` > 0).
+    pub delay_line: DelayLine,
 }
 
 /// The body rate [rad/s] of the rotation from C_BI `c_start` to `c_end` over h seconds. In body
@@ -241,7 +307,7 @@ impl Plant {
         eom::set_attitude(&mut x, &c_bi.transpose());
         // Start rotating with the Earth: ω_B = C_BI Ω (spec/plant.md §7).
         eom::set_rates(&mut x, &(c_bi * omega_vec()));
-        let p = Plant { x, t: t0, separated, on_pad, airborne, touchdown: None, tvc: [SecondOrder::default(); 2], fins: [0.0; 4], perfect_rates: c_bi * omega_vec(), sensed_rates: c_bi * omega_vec(), mean_specific_force: None, last_thrust: 0.0 };
+        let p = Plant { x, t: t0, separated, on_pad, airborne, touchdown: None, tvc: [SecondOrder::default(); 2], fins: [0.0; 4], perfect_rates: c_bi * omega_vec(), sensed_rates: c_bi * omega_vec(), mean_specific_force: None, last_thrust: 0.0, delay_line: DelayLine::default() };
         if !x.iter().all(|v| v.is_finite()) {
             return Err("initial state is not finite".into());
         }
@@ -279,11 +345,15 @@ impl Plant {
         let thrust = cfg.delivered_thrust(cmd.thrust, x[13]);
         let closed = cfg.attitude_mode == AttitudeMode::Closed;
         let (tvc_y, tvc_z) = if closed { (self.tvc[0].position, self.tvc[1].position) } else { (0.0, 0.0) };
-        let (tvc_y, tvc_z) = (tvc_y + cfg.dispersions.tvc[0], tvc_z + cfg.dispersions.tvc[1]);
+        let d = &cfg.dispersions;
+        let (tvc_y, tvc_z) = (tvc_y + d.tvc[0], tvc_z + d.tvc[1]);
         let mut w = tvc_wrench(thrust, tvc_y, tvc_z, mass.x_cg) + Wrench { force: a.force_b, moment: a.moment_b };
         if closed {
-            w = w + fins_wrench(self.fins, a.alpha, a.beta, a.q, mass.x_cg, FIN_C_MAX * cfg.dispersions.fin) + rcs_wrench(cmd.rcs[0], cmd.rcs[1], mass.x_cg);
+            let fins = std::array::from_fn(|i| self.fins[i] + d.fins[i]);
+            w = w + fins_wrench(fins, a.alpha, a.beta, a.q, mass.x_cg, FIN_C_MAX * d.fin) + rcs_wrench(cmd.rcs[0], cmd.rcs[1], mass.x_cg);
         }
+        // every force above acts on the body axis: the lateral CG offset's lever arm
+        w.moment = d.moment_about_offset_cg(w.moment, &w.force);
         let g_i = cei.transpose() * cfg.gravity.ecef(&r_e); // eq. (4)
         let accel = c_ib * w.force / mass.mass + g_i;
         Evaluated { accel, moment: w.moment, m_dot: mass_flow(thrust, cfg.isp), aero: a, mass, thrust, c_bi, geodetic: geo, specific_force_b: w.force / mass.mass }
@@ -326,6 +396,11 @@ impl Plant {
             self.separated = true; // payload mass and full-vehicle aero dropped (eq. 25)
         }
         let saved = self.clone();
+        let delay = cfg.dispersions.actuator_delay;
+        if delay > 0.0 {
+            self.delay_line.receive(t, ActuatorCommands::of(cmd));
+        }
+        let cmd_received = *cmd;
         let n = ((h / cfg.dt) - 1e-9).ceil().max(1.0) as usize;
         let dt = h / n as f64;
         let c_start = self.body_to_eci(cfg, t, &self.x, cmd).transpose();
@@ -335,13 +410,17 @@ impl Plant {
         // the specific force integrated over the step (None once the ground held the vehicle)
         let mut sensed: Option<(Vector3<f64>, f64)> = Some((Vector3::zeros(), 0.0));
         let mut f_carried: Option<Vector3<f64>> = None;
+        let (tvc_rate, fin_rate) = (TVC_RATE_MAX * cfg.dispersions.tvc_rate, FIN_RATE_MAX * cfg.dispersions.fin_rate);
         for k in 0..n {
             let tk = t + k as f64 * dt;
+            // the commands the actuators act on: those received, or through the delay line
+            let applied = if delay > 0.0 { self.delay_line.at(tk, delay).applied_to(&cmd_received) } else { cmd_received };
+            let cmd = &applied;
             if cfg.attitude_mode == AttitudeMode::Closed {
-                self.tvc[0].advance(cmd.tvc[0], dt);
-                self.tvc[1].advance(cmd.tvc[1], dt);
+                self.tvc[0].advance(cmd.tvc[0], dt, tvc_rate);
+                self.tvc[1].advance(cmd.tvc[1], dt, tvc_rate);
                 for i in 0..4 {
-                    self.fins[i] = advance_fin(self.fins[i], cmd.fins[i], dt);
+                    self.fins[i] = advance_fin(self.fins[i], cmd.fins[i], dt, fin_rate);
                 }
             }
             if self.on_pad {
@@ -418,6 +497,8 @@ impl Plant {
 
     /// Outputs at the current state (t = self.t) for the commands just applied.
     pub fn observe(&self, cfg: &PlantConfig, aero: &AeroData, cmd: &Commands) -> Observation {
+        let delayed = if cfg.dispersions.actuator_delay > 0.0 { self.delay_line.in_effect.applied_to(cmd) } else { *cmd };
+        let cmd = &delayed;
         let t = self.t;
         let mut x = self.x;
         if let Some((r_e, v_e, _)) = self.touchdown {
@@ -606,6 +687,106 @@ mod tests {
         let got = (p.x[11] - q0) / 0.1;
         assert!(((got - want) / want).abs() < 0.01, "q̇ = {got}, lever arm gives {want}");
         assert!(w0.norm() < 1e-3);
+    }
+
+    /// The stage of `vacuum_stage` in closed attitude, 1 ms integrator steps, with `d`.
+    fn dispersed(d: Dispersions) -> (PlantConfig, AeroData, Plant) {
+        let cfg = PlantConfig { dispersions: d, ..config(AttitudeMode::Closed, 0.001) };
+        let p = Plant::new(&cfg, vacuum_stage(), 0.0).unwrap();
+        (cfg, AeroData::shipped(), p)
+    }
+
+    /// A transport delay shifts the actuators' response in time and changes nothing else: the
+    /// nozzle of a stage with 50 ms of delay stays put for 50 ms, then moves as the undelayed
+    /// one did 50 ms before (the delay a whole number of communication and integrator steps).
+    #[test]
+    fn an_actuator_delay_shifts_the_tvc_response_by_the_delay() {
+        let (cfg0, aero, mut p0) = dispersed(Dispersions::NOMINAL);
+        let (cfg1, _, mut p1) = dispersed(Dispersions { actuator_delay: 0.05, ..Dispersions::NOMINAL });
+        let cmd = Commands { thrust: 300e3, tvc: [0.02, -0.01], fins: [0.1, 0.0, 0.0, 0.0], ..Default::default() };
+        let mut undelayed = Vec::new();
+        for k in 0..30 {
+            let t = k as f64 * 0.01;
+            p0.step(&cfg0, &aero, &cmd, t, 0.01).unwrap();
+            p1.step(&cfg1, &aero, &cmd, t, 0.01).unwrap();
+            undelayed.push((p0.tvc[0].position, p0.tvc[1].position, p0.fins[0]));
+            if k < 5 {
+                assert_eq!((p1.tvc[0].position, p1.tvc[1].position, p1.fins[0]), (0.0, 0.0, 0.0), "moved at t = {}", t + 0.01);
+            } else {
+                let (y, z, f) = undelayed[k - 5];
+                assert!((p1.tvc[0].position - y).abs() < 1e-12 && (p1.tvc[1].position - z).abs() < 1e-12 && (p1.fins[0] - f).abs() < 1e-12, "k = {k}");
+            }
+        }
+        assert!(p0.tvc[0].position > 0.015, "the undelayed nozzle must have moved: {}", p0.tvc[0].position);
+    }
+
+    /// A lateral CG offset gives the undeflected thrust a lever arm: with the CG 5 cm off
+    /// towards body +z, T along the axis pitches the body at q̇ = −z_CG T / J_N (r × F with the
+    /// thrust line 5 cm on −z of the CG), the sign and size of the hand computation.
+    #[test]
+    fn a_lateral_cg_offset_pitches_the_stage_under_straight_thrust() {
+        let (cfg, aero, mut p) = dispersed(Dispersions { cg: [0.0, 0.0, 0.05], ..Dispersions::NOMINAL });
+        let cmd = Commands { thrust: 300e3, ..Default::default() };
+        let w0 = eom::rates(&p.x);
+        let mp = cfg.mass_properties(p.x[13], false);
+        for k in 0..10 {
+            p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
+        }
+        let mp1 = cfg.mass_properties(p.x[13], false);
+        let want = -0.05 * 300e3 / (0.5 * (mp.j_lateral + mp1.j_lateral));
+        let got = (p.x[11] - w0.y) / 0.1;
+        assert!(((got - want) / want).abs() < 0.01, "q̇ = {got}, hand {want}");
+        assert!((p.x[12] - w0.z).abs() < 1e-6, "no yaw: {}", p.x[12] - w0.z);
+    }
+
+    /// The axial CG offset moves the TVC's lever arm and the inertia factor divides the
+    /// angular acceleration: q̇ ∝ (x_CG + Δx − x_PVP) / (k_J J_N), against the nominal stage.
+    #[test]
+    fn the_cg_offset_and_inertia_factor_scale_the_tvc_pitch_acceleration() {
+        let pitch_accel = |d: Dispersions| {
+            let cmd = Commands { thrust: 300e3, tvc: [0.02, 0.0], ..Default::default() };
+            let (cfg, aero, mut p) = dispersed(d);
+            for k in 0..50 {
+                p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
+            }
+            let (q0, t0) = (p.x[11], p.t);
+            let mp = cfg.mass_properties(p.x[13], false);
+            for k in 0..10 {
+                p.step(&cfg, &aero, &cmd, t0 + k as f64 * 0.01, 0.01).unwrap();
+            }
+            ((p.x[11] - q0) / 0.1, mp)
+        };
+        let (nominal, m0) = pitch_accel(Dispersions::NOMINAL);
+        let (moved, m1) = pitch_accel(Dispersions { cg: [-0.3, 0.0, 0.0], inertia: 1.2, ..Dispersions::NOMINAL });
+        assert!((m1.x_cg - (m0.x_cg - 0.3)).abs() < 1e-9 && (m1.j_lateral - 1.2 * m0.j_lateral).abs() < 1e-6 * m0.j_lateral);
+        let lever = |x: f64| x - crate::vehicle::X_PIVOT;
+        let want = nominal * lever(m1.x_cg) / lever(m0.x_cg) / 1.2;
+        assert!(((moved - want) / want).abs() < 0.01, "q̇ = {moved}, scaled nominal {want}");
+    }
+
+    /// A fin misalignment is a deflection the fin holds with no command: in the air it turns
+    /// the stage as the same commanded deflection does.
+    #[test]
+    fn a_fin_misalignment_acts_as_a_held_deflection() {
+        let init = Initial::State { r_rp: Vector3::new(0.0, 0.0, 5_000.0), v_rp: Vector3::new(0.0, 0.0, -250.0), roll: 0.0, pitch: -std::f64::consts::FRAC_PI_2, yaw: 0.0, propellant: 2000.0, separated: true };
+        let aero = AeroData::shipped();
+        let run = |d: Dispersions, fins: [f64; 4]| {
+            let cfg = PlantConfig { dispersions: d, ..config(AttitudeMode::Closed, 0.001) };
+            let mut p = Plant::new(&cfg, init, 0.0).unwrap();
+            // the commanded fin starts where the misaligned one is (no servo travel to compare)
+            p.fins = fins;
+            let cmd = Commands { fins, separation: true, ..Default::default() };
+            for k in 0..20 {
+                p.step(&cfg, &aero, &cmd, k as f64 * 0.01, 0.01).unwrap();
+            }
+            eom::rates(&p.x)
+        };
+        let a = 2f64.to_radians();
+        let held = run(Dispersions { fins: [a, 0.0, 0.0, 0.0], ..Dispersions::NOMINAL }, [0.0; 4]);
+        let commanded = run(Dispersions::NOMINAL, [a, 0.0, 0.0, 0.0]);
+        let straight = run(Dispersions::NOMINAL, [0.0; 4]);
+        assert!((held - straight).norm() > 1e-3, "the misaligned fin must turn the stage: {}", held - straight);
+        assert!((held - commanded).norm() < 1e-12, "{held} against {commanded}");
     }
 
     #[test]
