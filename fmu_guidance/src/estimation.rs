@@ -9,6 +9,7 @@ use crate::air_data::{AirData, WindEstimate, wind_sample};
 use crate::descendo::model::{Nav, OnboardModel, nominal_lateral_force};
 use crate::drag_estimate::{AeroScale, drag_scale_sample, lateral_scale_sample, model_drag};
 use crate::phases::Phase;
+use crate::unmodelled_acceleration::UnmodelledAcceleration;
 use crate::vec3::norm;
 
 /// The estimates and which of them are flown (`gui.wind_estimation`, `gui.drag_estimation`,
@@ -18,6 +19,9 @@ pub struct Estimates {
     pub wind: WindEstimate,
     pub drag: AeroScale,
     pub lift: AeroScale,
+    /// What the onboard model leaves out of the sensed specific force, for the terminal law in
+    /// closed attitude (crate::unmodelled_acceleration); sampled in the recovery burn.
+    pub unmodelled: UnmodelledAcceleration,
     pub wind_on: bool,
     pub drag_on: bool,
     pub lift_on: bool,

@@ -21,6 +21,7 @@ use crate::phases::{Mission, Phase, Profile, Sequencer};
 use crate::scenario as sc;
 use crate::air_data::AirData;
 use crate::sensing::{Held, Measured, Onboard, SensorInputs, Source};
+use crate::unmodelled_acceleration::{UnmodelledAcceleration, unmodelled_sample};
 use fmu_plant::environment::earth::{Geodetic, PadFrame};
 use model_description::adapter::ffi::Status;
 use model_description::*;
@@ -584,6 +585,17 @@ impl RlvGuidance {
         if estimation::scheduled(self.seq.phase) {
             self.estimates.update(&mut self.settings.model, &nav, &air, &m.f_rp, self.flown.thrust, &self.c_lr, self.h_last);
         }
+        // The terminal law's unmodelled acceleration, in closed attitude (a perfect plant's thrust
+        // is along the command and its loops are stiff): sampled through the recovery burn, so it
+        // has settled when the terminal law takes the stage.
+        if self.settings.attitude_tau > 0.0 && self.seq.phase == Phase::RecoveryBurn {
+            let axis = onboard::apply_transposed(&self.c_lr, &air_data::c_bl(air.roll, air.pitch, air.yaw)[0]);
+            let model = self.settings.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
+            self.estimates.unmodelled.update(unmodelled_sample(&m.f_rp, self.flown.thrust, nav.mass, &axis, &model), self.h_last);
+            self.settings.unmodelled = self.estimates.unmodelled.accel;
+        } else {
+            self.settings.unmodelled = [0.0; 3];
+        }
         if let Some(c) = open_loop {
             let steering = if steered(&self.profile, &self.seq) {
                 let (impact, mass) = self.predicted_impact(0.0);
@@ -762,6 +774,7 @@ impl Model for RlvGuidance {
         self.seq = Sequencer::new(phase, t0);
         self.descendo = Descendo::default();
         self.estimates.wind = WindEstimate::default();
+        self.estimates.unmodelled = UnmodelledAcceleration::default();
         self.settings.model.wind = self.estimates.wind.wind;
         self.report = idle_report();
         self.next_solve = f64::NEG_INFINITY;
@@ -840,6 +853,8 @@ impl Model for RlvGuidance {
             w.f64s(&[m.mass, m.scale, m.flow, m.floor, p[(0, 0)], p[(0, 1)], p[(0, 2)], p[(1, 1)], p[(1, 2)], p[(2, 2)]]);
             w.bool(o.released);
         }
+        w.f64s(&self.estimates.unmodelled.accel);
+        w.bool(self.estimates.unmodelled.initialised);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -921,6 +936,11 @@ impl Model for RlvGuidance {
         } else {
             None
         };
+        let unmodelled = r.f64s_exact(3)?;
+        let unmodelled = UnmodelledAcceleration { accel: [unmodelled[0], unmodelled[1], unmodelled[2]], initialised: r.bool()? };
+        if !unmodelled.is_valid() {
+            return Err(StateError(format!("unmodelled-acceleration estimate {:?} m/s² in state is not finite or beyond its bound", unmodelled.accel)));
+        }
         if !mode_since.is_finite() {
             return Err(StateError(format!("mode entry time {mode_since} in state is not finite")));
         }
@@ -951,6 +971,7 @@ impl Model for RlvGuidance {
         self.descendo = Descendo { plan, solves, steps, burns, t_f_shift, socp1_first_steps };
         self.estimates.drag = AeroScale { scale: drag_scale, initialised: drag_initialised };
         self.estimates.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
+        self.estimates.unmodelled = unmodelled;
         self.mode = ModeLatch { mode, since: mode_since };
         self.source = source;
         self.onboard = onboard;

@@ -22,6 +22,7 @@ pub mod onboard;
 pub mod phases;
 pub mod scenario;
 pub mod sensing;
+pub mod unmodelled_acceleration;
 pub mod vec3;
 
 pub use fmi::RlvGuidance;

@@ -88,6 +88,10 @@ pub struct Settings {
     /// The body axis as measured (RP frame, unit), where the attitude is not perfect
     /// (attitude_tau > 0): the direction the thrust actually has.
     pub body_axis: Option<[f64; 3]>,
+    /// The acceleration the onboard model leaves out [m/s², RP] (crate::unmodelled_acceleration),
+    /// which the terminal law compensates in its horizontal channel: the estimate in closed
+    /// attitude, zero in perfect attitude (whose stiffer loops leave a few decimetres of it).
+    pub unmodelled: [f64; 3],
     /// Correct the SOCP 2 passes' discretisation by the defects of the nonlinear dynamics along
     /// the iterate (`discretisation_defects`); false: the paper's trapezoidal rule alone.
     pub defect_correction: bool,
@@ -134,6 +138,7 @@ impl Default for Settings {
             sink_tau: SINK_TAU_S,
             attitude_tau: 0.0,
             body_axis: None,
+            unmodelled: [0.0; 3],
             defect_correction: sc::GUI_DEFECT_CORRECTION,
             touchdown_latest: sc::GUI_TOUCHDOWN_LATEST_S,
         }

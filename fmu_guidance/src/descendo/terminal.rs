@@ -58,7 +58,11 @@ pub const BRAKING_ONSET: f64 = 0.8;
 /// it as it can); and in time: until HOVER_MIN_S after t_f [s] (room for 20 m at the descent's
 /// 2 m/s), on to HOVER_MAX_S [s] while the stage still closes on the pad at HOVER_CLOSING_M_S
 /// [m/s] or more (a quarter of the speed cap: a stage the law holds off the pad, its horizontal
-/// loop having no integral action, descends after HOVER_MIN_S), and never within the terminal
+/// loop having no integral action, descends after HOVER_MIN_S), the threshold slowed with the
+/// position loop (`hover_closing_speed`: a stage on the loop's exponential approach closes at
+/// r_h/τ_p, so the threshold ends the hover at τ_p · HOVER_CLOSING_M_S = 0.75 m off the pad in
+/// perfect attitude; unscaled it ended it 2.6 m off with the closed attitude loop's τ_p of 5.1 s,
+/// and the closed-attitude RTLS campaign landed there), and never within the terminal
 /// margin (`ladder::T_F_TERMINAL_S`, twice the ≈ 4 s descent from the hover height) of the
 /// mission's latest touchdown. An engine that cannot hover (the ignition logic) does not; nor does
 /// a stage below LANDING_UPRIGHT_HEIGHT (`command`), committed to touch down there.
@@ -165,13 +169,22 @@ pub fn terminal_thrust(s: &Settings, nav: &Nav, a: &[f64; 3]) -> f64 {
     }
 }
 
+/// The closing speed on the pad [m/s] past HOVER_MIN_S at which the hover goes on:
+/// HOVER_CLOSING_M_S at the terminal law's own position time constant (perfect attitude, τ_p =
+/// TERMINAL_POSITION_TAU_S), slowed as the loop is for a closed attitude loop (see
+/// HOVER_RADIUS_M), so the hover ends at the same distance from the pad either way.
+pub fn hover_closing_speed(s: &Settings) -> f64 {
+    let (_, position_tau) = terminal_horizontal_gains(s);
+    HOVER_CLOSING_M_S * TERMINAL_POSITION_TAU_S / position_tau
+}
+
 /// Whether the terminal law hovers at HOVER_HEIGHT_M to fly out a horizontal error (the bounded
 /// hover's policy, see HOVER_RADIUS_M).
 pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
     let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
-    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && closing >= HOVER_CLOSING_M_S)) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
+    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && closing >= hover_closing_speed(s))) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
     s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
 }
 
@@ -216,7 +229,8 @@ pub fn longest_time_to_go(z: f64, v_z: f64, v_aim: f64, a_min: f64) -> f64 {
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)), with its
 /// own deceleration −v_z/τ fed forward; the horizontal velocity towards −r_h/τ_p capped at
 /// TERMINAL_VH_PER_M · h (the hover's speed while it hovers); gravity and the onboard drag
-/// compensated; the tilt at most TERMINAL_TILT_MAX.
+/// compensated, and horizontally the estimated unmodelled acceleration (`Settings::unmodelled`:
+/// closed attitude); the tilt at most TERMINAL_TILT_MAX.
 pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
@@ -236,7 +250,8 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
     let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
     let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
-    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0], kv * (v_ref[1] - nav.v[1]) - d[1], (onboard::G0 + a_z - d[2]).max(0.0)];
+    let u = s.unmodelled;
+    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0] - u[0], kv * (v_ref[1] - nav.v[1]) - d[1] - u[1], (onboard::G0 + a_z - d[2]).max(0.0)];
     let side = a[0].hypot(a[1]);
     let side_max = a[2] * TERMINAL_TILT_MAX.tan();
     let k = if side > side_max { side_max / side } else { 1.0 };
@@ -287,6 +302,59 @@ mod tests {
         let at_end = |t: f64| terminal_acceleration(&ending, &Nav { t, r: [5.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4600.0 });
         assert!((at_end(s.t_f + 1.0)[2] - onboard::G0).abs() < 1e-9, "{:?}", at_end(s.t_f + 1.0));
         assert!(at_end(s.t_f + 6.0)[2] < onboard::G0 - 1.0, "{:?}", at_end(s.t_f + 6.0));
+    }
+
+    /// Past HOVER_MIN_S the hover goes on while the stage closes on the pad at HOVER_CLOSING_M_S
+    /// scaled with the position loop: in perfect attitude 0.5 m/s (τ_p = 1.5 s); in closed attitude
+    /// (τ_p = 1.5 (1 + 3 · 2 · 0.4) = 5.1 s) 0.5 · 1.5/5.1 = 0.147 m/s, so a stage 2 m off closing at
+    /// 0.2 m/s still hovers there, at 0.1 m/s it descends.
+    #[test]
+    fn past_its_minimum_the_hover_goes_on_while_the_stage_closes_at_its_loops_pace() {
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let (_, tau_p) = terminal_horizontal_gains(&closed);
+        assert!((tau_p - 5.1).abs() < 1e-12, "{tau_p}");
+        let hovers = |s: &Settings, x: f64, vx: f64| terminal_hover(s, &Nav { t: s.t_f + HOVER_MIN_S + 5.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass: 4600.0 });
+        assert!((hover_closing_speed(&closed) - 0.5 * 1.5 / 5.1).abs() < 1e-12);
+        assert!(hovers(&closed, 2.0, -0.2) && !hovers(&closed, 2.0, -0.1));
+        // perfect attitude: the threshold as it was, exactly
+        let perfect = Settings::default();
+        assert_eq!(hover_closing_speed(&perfect), HOVER_CLOSING_M_S);
+        assert!(hovers(&perfect, 2.0, -0.55) && !hovers(&perfect, 2.0, -0.45));
+        // within the radius it never hovers
+        assert!(!hovers(&closed, 0.4, -0.3));
+    }
+
+    /// A steady push δ the model leaves out holds the closed-attitude hover off the pad by
+    /// δ τ_p / K_v (the horizontal loops have no integral action): 0.3 m/s² along x, the
+    /// horizontal acceleration lagging its command by the attitude loop's 0.4 s, the hover (held
+    /// at its height) settles 0.3 · 5.1 / 0.588 = 2.60 m off and never reaches the hover radius;
+    /// with the estimate compensated (`Settings::unmodelled`) it flies into the radius, where the
+    /// descent takes the stage down.
+    #[test]
+    fn a_compensated_unmodelled_push_no_longer_holds_the_hover_off_the_pad() {
+        let delta = 0.3;
+        // (where it rests after 120 s, or the time it reaches the hover radius) and the gains
+        let fly = |u: f64| {
+            let s = Settings { attitude_tau: 0.4, unmodelled: [u, 0.0, 0.0], ..Settings::default() };
+            let (mut x, mut v, mut a): (f64, f64, f64) = (8.0, 0.0, 0.0);
+            let h = 0.01;
+            for k in 0..(120.0 / h) as usize {
+                if x.abs() <= HOVER_RADIUS_M {
+                    return (None, Some(k as f64 * h));
+                }
+                let cmd = terminal_acceleration(&s, &Nav { t: s.t_f + 1.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [v, 0.0, 0.0], mass: 3_900.0 })[0];
+                a += (cmd - a) * h / 0.4;
+                v += (a + delta) * h;
+                x += v * h;
+            }
+            (Some(x), None)
+        };
+        let (kv, tau_p) = terminal_horizontal_gains(&Settings { attitude_tau: 0.4, ..Settings::default() });
+        let (held, _) = fly(0.0);
+        let held = held.expect("the uncompensated hover must not reach the radius");
+        assert!((held - delta * tau_p / kv).abs() < 0.02, "{held} against {}", delta * tau_p / kv);
+        let (_, reached) = fly(delta);
+        assert!(reached.is_some_and(|t| t < 20.0), "{reached:?}");
     }
 
     /// Below the upright height the stage is committed to touch down: 0.6 m off the pad's axis
