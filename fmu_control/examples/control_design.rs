@@ -13,4 +13,6 @@ fn main() {
         let hi = design::margins(&p, &s, 0.01, 1.5 * a);
         println!("{}: stiffness ×0.5 PM {:.1}° GM {:.1} dB; ×1.5 PM {:.1}° GM {:.1} dB", p.name, lo.phase_margin_deg, lo.gain_margin_db, hi.phase_margin_deg, hi.gain_margin_db);
     }
+    println!("\n{}", design::dispersed_table(&s, 0.01));
 }
+

@@ -407,10 +407,11 @@ impl Model for RlvControl {
             stop_time: 450.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[("logControl", "Saturation onsets and ends, phase changes, bad inputs")],
-            documentation: include_str!("../doc/control.html").replace(
-                "<!-- design table: written by fmu_control::attitude_control::design::design_table_html -->",
-                &law::design::design_table_html(&Settings::default(), Self::info_step()),
-            ),
+            documentation: || {
+                include_str!("../doc/control.html")
+                    .replace("<!-- design table: written by fmu_control::attitude_control::design::design_table_html -->", &law::design::design_table_html(&Settings::default(), RlvControl::info_step()))
+                    .replace("<!-- dispersed margins: written by fmu_control::attitude_control::design::dispersed_table_html -->", &law::design::dispersed_table_html(&Settings::default(), RlvControl::info_step()))
+            },
         }
     }
 

@@ -727,7 +727,7 @@ impl Model for RlvGuidance {
                 ("logGuidance", "Phase changes and guidance events"),
                 ("logSolver", "DESCENDO solves: status, iterations, rejected solutions and why"),
             ],
-            documentation: include_str!("../doc/guidance.html").into(),
+            documentation: || include_str!("../doc/guidance.html").into(),
         }
     }
 

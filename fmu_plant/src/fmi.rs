@@ -480,7 +480,7 @@ impl Model for RlvPlant {
             stop_time: 450.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[("logPlant", "Plant events: separation, lift-off, touchdown")],
-            documentation: include_str!("../doc/plant.html").into(),
+            documentation: || include_str!("../doc/plant.html").into(),
         }
     }
 

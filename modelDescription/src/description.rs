@@ -31,8 +31,10 @@ pub struct ModelInfo {
     pub can_handle_variable_communication_step_size: bool,
     /// Model-specific log categories, beyond [`STANDARD_CATEGORIES`].
     pub log_categories: &'static [(&'static str, &'static str)],
-    /// HTML fragment for documentation/index.html: what it models, sources, assumptions.
-    pub documentation: String,
+    /// HTML fragment for documentation/index.html: what it models, sources, assumptions. A
+    /// function, called only when the page is written (build_fmu), so a page with computed
+    /// figures costs a running FMU nothing.
+    pub documentation: fn() -> String,
 }
 
 /// A complete, validated model description.
@@ -301,7 +303,7 @@ mod tests {
             stop_time: 1.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[("logProbe", "probe")],
-            documentation: String::new(),
+            documentation: String::new,
         }
     }
 

@@ -21,7 +21,7 @@ pub fn index_html(d: &Description) -> String {
         escape(&d.guid),
         escape(i.version)
     ));
-    h.push_str(&i.documentation);
+    h.push_str(&(i.documentation)());
     h.push_str("\n<h2>Capabilities</h2>\n<ul>");
     h.push_str(&format!(
         "<li>canHandleVariableCommunicationStepSize: {}</li><li>canGetAndSetFMUstate, canSerializeFMUstate: true (versioned, checksummed byte format; restores in another process)</li><li>canNotUseMemoryManagementFunctions: true</li><li>providesDirectionalDerivative, canInterpolateInputs: false</li>",

@@ -14,10 +14,10 @@
 //!   ascent (+2.4 s⁻² at max Q) and base first as well (+12.6 s⁻² at the DRL's 58 kPa, where
 //!   the scheduled bandwidth rises to √(2 a)).
 
-use super::{Measurements, Settings, aero_stiffness, schedule};
+use super::{Measurements, Settings, aero_stiffness, body_aero_moment, schedule, stiffness_per_axis, undeflected_fins_moment};
 use nalgebra::Vector3;
 use crate::allocation::{FlightCondition, authority};
-use crate::onboard::{TVC_OMEGA_N, TVC_ZETA};
+use crate::onboard::{TVC_OMEGA_N, TVC_ZETA, X_FIN, X_PIVOT, X_RCS};
 use std::f64::consts::PI;
 
 /// A point of the flight at which the law is designed.
@@ -77,8 +77,24 @@ pub struct Margins {
     pub tvc_loop: bool,
 }
 
-/// |L(jw)| and its (continuous) phase [rad].
+/// |L(jw)| and its (continuous) phase [rad], for the nominal loop.
 fn loop_response(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, a_res: f64) -> (f64, f64) {
+    loop_response_of(w, omega, s, h, tvc, &FlownLoop { gain: 1.0, stiffness: a_res, delay: 0.0 })
+}
+
+/// The flown vehicle's side of the loop: the moment it realises per moment commanded over the
+/// inertia ratio (`gain`), its aerodynamic stiffness per its own J_N [1/s²], and an actuator
+/// transport delay [s] on top of the master's 1.5 h.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlownLoop {
+    pub gain: f64,
+    pub stiffness: f64,
+    pub delay: f64,
+}
+
+/// |L(jw)| and its phase [rad] with the flown vehicle `f`.
+fn loop_response_of(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, f: &FlownLoop) -> (f64, f64) {
+    let a_res = f.stiffness;
     let kd = 2.0 * s.damping * omega + if s.delay_compensation { 1.5 * h * omega * omega } else { 0.0 };
     let (re, im) = (omega * omega, kd * w - omega * omega * s.integral_ratio * omega / w);
     let mut mag = re.hypot(im);
@@ -88,8 +104,9 @@ fn loop_response(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, a_res: f64
         mag *= wa * wa / ((wa * wa - w * w).hypot(2.0 * za * wa * w));
         phase -= (2.0 * za * wa * w).atan2(wa * wa - w * w);
     }
-    phase -= w * 1.5 * h;
+    phase -= w * (1.5 * h + f.delay);
     let p = -w * w - a_res;
+    mag *= f.gain;
     mag /= p.abs();
     phase += if p < 0.0 { -PI } else { 0.0 };
     (mag, phase)
@@ -101,9 +118,14 @@ pub fn margins(p: &DesignPoint, s: &Settings, h: f64, a_res: f64) -> Margins {
     let g = schedule(s, &p.measurements());
     let a = authority(&p.flight);
     let tvc = a.tvc > a.fins;
+    margins_of_response(g.omega, tvc, |w| loop_response(w, g.omega, s, h, tvc, a_res))
+}
+
+/// The crossover, phase margin and (upper) gain margin of a loop response `resp(w)` = (|L|, ∠L).
+fn margins_of_response(omega: f64, tvc: bool, resp: impl Fn(f64) -> (f64, f64)) -> Margins {
     let n = 20_000;
     let ws: Vec<f64> = (0..=n).map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / n as f64)).collect();
-    let resp: Vec<(f64, f64)> = ws.iter().map(|&w| loop_response(w, g.omega, s, h, tvc, a_res)).collect();
+    let resp: Vec<(f64, f64)> = ws.iter().map(|&w| resp(w)).collect();
     // the highest gain crossover
     let mut crossover = f64::NAN;
     let mut pm = f64::NAN;
@@ -121,8 +143,131 @@ pub fn margins(p: &DesignPoint, s: &Settings, h: f64, a_res: f64) -> Margins {
             break;
         }
     }
-    Margins { omega: g.omega, crossover, phase_margin_deg: pm, gain_margin_db: gm, tvc_loop: tvc }
+    Margins { omega, crossover, phase_margin_deg: pm, gain_margin_db: gm, tvc_loop: tvc }
 }
+
+/// How the flown vehicle departs from the one the law is scheduled on, at a design point: factors
+/// on J_N, on the body's normal force and on the fins' slope, offsets of x_CG and x_CP [m], and an
+/// actuator transport delay [s]. The law is taken to know none of it (its gains, allocation and
+/// trim on the nominal mass properties and the onboard aerodynamics), the harder case: RlvControl
+/// as connected in the examples reads x_CG, J_N and x_CP from the plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Departure {
+    pub inertia: f64,
+    pub cn: f64,
+    pub fin: f64,
+    pub x_cg: f64,
+    pub x_cp: f64,
+    pub delay: f64,
+}
+
+impl Departure {
+    pub const NONE: Departure = Departure { inertia: 1.0, cn: 1.0, fin: 1.0, x_cg: 0.0, x_cp: 0.0, delay: 0.0 };
+}
+
+/// The dispersions' 3σ at which the margins are required (issue #28 item 4): the inertia's 5 %,
+/// the axial CG's 0.05 m, spec/plant.md §11's CN and fin slope 15 % and x_CP 0.3 m, each three
+/// times; the actuator delay to ACTUATOR_DELAY_MAX_S.
+pub const THREE_SIGMA: Departure = Departure { inertia: 0.15, cn: 0.45, fin: 0.45, x_cg: 0.15, x_cp: 0.9, delay: ACTUATOR_DELAY_MAX_S };
+/// The largest actuator transport delay the margins are required with [s]: 20 ms (assumed: a
+/// servo electronics' and valve's delay, twice the 10 ms the campaigns draw at most).
+pub const ACTUATOR_DELAY_MAX_S: f64 = 0.02;
+
+/// Every corner of the ±`spread` box (the delay at 0 and at its end): 2⁶ departures.
+pub fn corners(spread: &Departure) -> Vec<Departure> {
+    (0..64u32)
+        .map(|k| {
+            let sign = |bit: u32| if k & (1 << bit) != 0 { 1.0 } else { -1.0 };
+            Departure {
+                inertia: 1.0 + sign(0) * spread.inertia,
+                cn: 1.0 + sign(1) * spread.cn,
+                fin: 1.0 + sign(2) * spread.fin,
+                x_cg: sign(3) * spread.x_cg,
+                x_cp: sign(4) * spread.x_cp,
+                delay: if k & (1 << 5) != 0 { spread.delay } else { 0.0 },
+            }
+        })
+        .collect()
+}
+
+/// Each dispersion alone at ±`spread` (the others nominal), every one with the delay at its end:
+/// 10 departures.
+pub fn single_extremes(spread: &Departure) -> Vec<Departure> {
+    let mut out = Vec::new();
+    for sign in [-1.0, 1.0] {
+        let base = Departure { delay: spread.delay, ..Departure::NONE };
+        out.push(Departure { inertia: 1.0 + sign * spread.inertia, ..base });
+        out.push(Departure { cn: 1.0 + sign * spread.cn, ..base });
+        out.push(Departure { fin: 1.0 + sign * spread.fin, ..base });
+        out.push(Departure { x_cg: sign * spread.x_cg, ..base });
+        out.push(Departure { x_cp: sign * spread.x_cp, ..base });
+    }
+    out
+}
+
+/// The flown vehicle's side of the loop at `p` under `d`: the actuator that carries the moment
+/// (the largest authority) realises (arm at the flown CG)/(arm at the nominal) of the moment
+/// commanded, times the fin-slope factor for the fins, over the inertia factor; the stiffness is
+/// the dispersed vehicle's, CN scaling the body's part and the fin slope the fins', about the
+/// flown CG and CP, per the flown J_N.
+pub fn flown_loop(p: &DesignPoint, d: &Departure) -> FlownLoop {
+    let a = authority(&p.flight);
+    let (x_cg, flown_cg) = (p.flight.x_cg, p.flight.x_cg + d.x_cg);
+    let ratio = |x: f64| (x - flown_cg).abs() / (x - x_cg).abs().max(1e-9);
+    let realised = if a.tvc > a.fins && a.tvc > a.rcs {
+        ratio(X_PIVOT)
+    } else if a.fins > a.rcs {
+        d.fin * ratio(X_FIN)
+    } else {
+        ratio(X_RCS)
+    };
+    let m = Measurements { flight: FlightCondition { x_cg: flown_cg, ..p.flight }, x_cp: p.x_cp + d.x_cp, j_lateral: p.j_lateral * d.inertia, ..p.measurements() };
+    let (body, fins) = (stiffness_per_axis(&m, body_aero_moment), stiffness_per_axis(&m, undeflected_fins_moment));
+    let stiffness = (d.cn * body[0] + d.fin * fins[0]).max(d.cn * body[1] + d.fin * fins[1]);
+    FlownLoop { gain: realised / d.inertia, stiffness, delay: d.delay }
+}
+
+/// Margins of one loop with the flown vehicle departing by `d`: as [`Margins`], with the lower
+/// gain margin (the gain factor below 1, in dB, at which a loop around an unstable stiffness goes
+/// unstable: ∞ where there is none) and the delay margin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobustMargins {
+    pub margins: Margins,
+    pub gain_margin_low_db: f64,
+    pub delay_margin_s: f64,
+}
+
+/// The margins at `p` for communication step `h` with the flown vehicle departing by `d`.
+pub fn dispersed_margins(p: &DesignPoint, s: &Settings, h: f64, d: &Departure) -> RobustMargins {
+    margins_with(p, s, h, &flown_loop(p, d))
+}
+
+/// The margins at `p` for communication step `h` with the flown vehicle's side of the loop `f`.
+pub fn margins_with(p: &DesignPoint, s: &Settings, h: f64, f: &FlownLoop) -> RobustMargins {
+    let g = schedule(s, &p.measurements());
+    let a = authority(&p.flight);
+    let tvc = a.tvc > a.fins;
+    let resp = |w: f64| loop_response_of(w, g.omega, s, h, tvc, f);
+    let margins = margins_of_response(g.omega, tvc, resp);
+    // the lower gain margin: the highest phase crossover below the gain crossover
+    let n = 20_000;
+    let ws: Vec<f64> = (0..=n).map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / n as f64)).collect();
+    let mut low = f64::INFINITY;
+    for i in (1..ws.len()).rev() {
+        if ws[i] >= margins.crossover {
+            continue;
+        }
+        let (m0, p0) = resp(ws[i - 1]);
+        let (_, p1) = resp(ws[i]);
+        if ((p0 + PI) < 0.0) != ((p1 + PI) < 0.0) && m0 > 1.0 {
+            low = 20.0 * m0.log10();
+            break;
+        }
+    }
+    let delay_margin_s = margins.phase_margin_deg.to_radians() / margins.crossover;
+    RobustMargins { margins, gain_margin_low_db: low, delay_margin_s }
+}
+
 
 /// The design table's column headings.
 const DESIGN_COLUMNS: [&str; 8] = ["point", "a_max [rad/s²]", "aero stiffness a [1/s²]", "ω [rad/s]", "loop", "crossover [rad/s]", "PM [°]", "GM [dB]"];
@@ -146,6 +291,119 @@ fn design_rows(s: &Settings, h: f64) -> Vec<[String; 8]> {
             ]
         })
         .collect()
+}
+
+/// The dispersed margins table's column headings.
+const DISPERSED_COLUMNS: [&str; 8] = ["point", "nominal PM [°] / GM [dB]", "worst PM [°]", "at", "worst GM up [dB]", "worst GM down [dB]", "worst delay margin [ms]", "meets 30° / 6 dB"];
+
+/// A departure, briefly: "J +15 %, CN −45 %, fin +45 %, x_CG −0.15 m, x_CP +0.9 m, delay 20 ms",
+/// its nominal parts left out.
+fn departure_name(d: &Departure) -> String {
+    let mut parts = Vec::new();
+    let pct = |x: f64| format!("{:+.0} %", (x - 1.0) * 100.0);
+    if d.inertia != 1.0 {
+        parts.push(format!("J {}", pct(d.inertia)));
+    }
+    if d.cn != 1.0 {
+        parts.push(format!("CN {}", pct(d.cn)));
+    }
+    if d.fin != 1.0 {
+        parts.push(format!("fin {}", pct(d.fin)));
+    }
+    if d.x_cg != 0.0 {
+        parts.push(format!("x_CG {:+.2} m", d.x_cg));
+    }
+    if d.x_cp != 0.0 {
+        parts.push(format!("x_CP {:+.1} m", d.x_cp));
+    }
+    if d.delay != 0.0 {
+        parts.push(format!("delay {:.0} ms", d.delay * 1e3));
+    }
+    if parts.is_empty() { "nominal".into() } else { parts.join(", ") }
+}
+
+/// The floor the margins are required to keep (issue #28 item 4): phase ≥ 30°, gain ≥ 6 dB
+/// either way.
+pub const PHASE_MARGIN_FLOOR_DEG: f64 = 30.0;
+pub const GAIN_MARGIN_FLOOR_DB: f64 = 6.0;
+
+/// The worst margins at `p` over `departures`: (least phase margin and its departure, least
+/// upper gain margin, least lower gain margin, least delay margin).
+pub fn worst_margins_over(p: &DesignPoint, s: &Settings, h: f64, departures: &[Departure]) -> (f64, Departure, f64, f64, f64) {
+    let mut w = (f64::INFINITY, Departure::NONE, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let low = |x: f64| if x.is_nan() { f64::NEG_INFINITY } else { x };
+    for d in departures {
+        let m = dispersed_margins(p, s, h, d);
+        if low(m.margins.phase_margin_deg) < w.0 {
+            (w.0, w.1) = (low(m.margins.phase_margin_deg), *d);
+        }
+        w.2 = w.2.min(low(m.margins.gain_margin_db));
+        w.3 = w.3.min(low(m.gain_margin_low_db));
+        w.4 = w.4.min(low(m.delay_margin_s));
+    }
+    w
+}
+
+/// The dispersed margins' rows: per scheduling point the nominal margins and the worst over
+/// `departures`.
+fn dispersed_rows(s: &Settings, h: f64, departures: &[Departure]) -> Vec<[String; 8]> {
+    scheduling_points()
+        .iter()
+        .map(|p| {
+            let nominal = margins(p, s, h, p.aero_stiffness());
+            let (pm, at, up, down, delay) = worst_margins_over(p, s, h, departures);
+            let meets = pm >= PHASE_MARGIN_FLOOR_DEG && up >= GAIN_MARGIN_FLOOR_DB && down >= GAIN_MARGIN_FLOOR_DB;
+            [
+                p.name.to_string(),
+                format!("{:.1} / {:.1}", nominal.phase_margin_deg, nominal.gain_margin_db),
+                format!("{:.1}", pm),
+                departure_name(&at),
+                format!("{:.1}", up),
+                format!("{:.1}", down),
+                if delay.is_finite() { format!("{:.0}", delay * 1e3) } else { "–".into() },
+                (if meets { "yes" } else { "no" }).to_string(),
+            ]
+        })
+        .collect()
+}
+
+/// The two dispersed cases the tables show: each dispersion alone at ±3σ with the delay at its
+/// end, and every corner of ±3σ together.
+fn dispersed_cases() -> [(String, Vec<Departure>); 2] {
+    let t = THREE_SIGMA;
+    let what = format!("J ±{:.0} %, CN ±{:.0} %, fin slope ±{:.0} %, x_CG ±{} m, x_CP ±{} m", t.inertia * 100.0, t.cn * 100.0, t.fin * 100.0, t.x_cg, t.x_cp);
+    [
+        (format!("each dispersion alone at ±3σ ({what}), with an actuator delay of {:.0} ms", t.delay * 1e3), single_extremes(&t)),
+        (format!("all 64 corners of ±3σ together ({what}; delay 0 or {:.0} ms)", t.delay * 1e3), corners(&t)),
+    ]
+}
+
+/// The margins at the dispersed extremes as text (`cargo run --release -p fmu_control --example
+/// control_design`).
+pub fn dispersed_table(s: &Settings, h: f64) -> String {
+    let mut out = String::new();
+    for (what, departures) in dispersed_cases() {
+        out.push_str(&format!("margins with {what}; h = {h} s\n"));
+        out.push_str(&format!("| {} |\n|{}\n", DISPERSED_COLUMNS.join(" | "), "---|".repeat(DISPERSED_COLUMNS.len())));
+        for row in dispersed_rows(s, h, &departures) {
+            out.push_str(&format!("| {} |\n", row.join(" | ")));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The margins at the dispersed extremes as HTML, for the FMU's documentation page.
+pub fn dispersed_table_html(s: &Settings, h: f64) -> String {
+    let mut out = String::new();
+    for (what, departures) in dispersed_cases() {
+        out.push_str(&format!("<p>Margins with {what}, h = {h} s:</p>\n<table border=\"1\" cellpadding=\"3\">\n<tr><th>{}</th></tr>\n", DISPERSED_COLUMNS.join("</th><th>")));
+        for row in dispersed_rows(s, h, &departures) {
+            out.push_str(&format!("<tr><td>{}</td></tr>\n", row.join("</td><td>")));
+        }
+        out.push_str("</table>\n");
+    }
+    out
 }
 
 /// The design table as text (`cargo run -p fmu_control --example control_design`).
@@ -196,6 +454,50 @@ mod tests {
             let m = margins(&p, &s, 0.01, 1.5 * p.aero_stiffness());
             assert!(m.phase_margin_deg > 30.0 && m.gain_margin_db > 4.0, "{}: {m:?}", p.name);
         }
+    }
+
+    /// The lower gain margin against Routh's criterion: the PID (no delay, no actuator lag) on
+    /// θ̈ = a θ + k u has the characteristic polynomial s³ + k K_d s² + (k K_p − a) s + k K_i,
+    /// stable iff k > (a + K_i/K_d)/K_p (K_p = ω², K_i = ω² ω_i, K_d = 2ζω); so the gain may fall
+    /// by 20 log10(K_p / (a + K_i/K_d)) dB. And a gain factor g in the loop moves the crossover as
+    /// the loop's |L| = 1 says: the phase margin of the loop with g is the nominal loop's at
+    /// stiffness a evaluated with its gain g.
+    #[test]
+    fn the_lower_gain_margin_is_rouths_bound() {
+        let s = Settings { delay_compensation: false, ..Settings::default() };
+        let p = DesignPoint { name: "t", flight: FlightCondition { q: 0.0, thrust: 0.0, x_cg: 4.5, alpha: 0.0, beta: 0.0 }, j_lateral: 1e9, x_cp: 4.5 };
+        let w = schedule(&s, &p.measurements()).omega;
+        let (kp, ki, kd) = (w * w, w * w * s.integral_ratio * w, 2.0 * s.damping * w);
+        for a in [0.2 * w * w, 0.5 * w * w] {
+            let m = margins_with(&p, &s, 0.0, &FlownLoop { gain: 1.0, stiffness: a, delay: 0.0 });
+            let want = 20.0 * (kp / (a + ki / kd)).log10();
+            assert!((m.gain_margin_low_db - want).abs() < 0.02, "a = {a}: {} dB against {want} dB", m.gain_margin_low_db);
+        }
+        // a stable, stiff plant has no lower bound on the gain
+        let stiff = margins_with(&p, &s, 0.0, &FlownLoop { gain: 1.0, stiffness: -0.5 * w * w, delay: 0.0 });
+        assert!(stiff.gain_margin_low_db.is_infinite());
+        // the delay margin is the phase margin over the crossover
+        let d = margins_with(&p, &s, 0.01, &FlownLoop { gain: 1.0, stiffness: 0.0, delay: 0.0 });
+        assert!((d.delay_margin_s - d.margins.phase_margin_deg.to_radians() / d.margins.crossover).abs() < 1e-12);
+    }
+
+    /// A departure moves the loop as its physics says: J +15 % alone divides the realised
+    /// acceleration (gain 1/1.15) and the stiffness per J_N; the fins' slope −45 % alone, at a
+    /// point the fins carry, takes 45 % of the realised moment; the nominal departure is the
+    /// nominal loop.
+    #[test]
+    fn a_departure_scales_the_flown_loop() {
+        let points = scheduling_points();
+        let drl = points.iter().find(|p| p.name.starts_with("DRL recovery")).unwrap();
+        let nominal = flown_loop(drl, &Departure::NONE);
+        assert!((nominal.gain - 1.0).abs() < 1e-12 && (nominal.stiffness - drl.aero_stiffness()).abs() < 1e-9 * drl.aero_stiffness().abs());
+        let heavy = flown_loop(drl, &Departure { inertia: 1.15, ..Departure::NONE });
+        assert!((heavy.gain - 1.0 / 1.15).abs() < 1e-12 && (heavy.stiffness - nominal.stiffness / 1.15).abs() < 1e-9 * nominal.stiffness.abs());
+        let weak = flown_loop(drl, &Departure { fin: 0.55, ..Departure::NONE });
+        assert!((weak.gain - 0.55).abs() < 1e-12, "{weak:?}");
+        let (m, n) = (dispersed_margins(drl, &Settings::default(), 0.01, &Departure::NONE).margins, margins(drl, &Settings::default(), 0.01, drl.aero_stiffness()));
+        assert!((m.phase_margin_deg - n.phase_margin_deg).abs() < 1e-6 && (m.gain_margin_db - n.gain_margin_db).abs() < 1e-6, "{m:?} {n:?}");
+        assert_eq!(corners(&THREE_SIGMA).len(), 64);
     }
 
     /// The margin computation against a case solvable by hand: a pure double integrator under

@@ -162,20 +162,31 @@ pub fn air_angles_at(alpha: f64, beta: f64, e: &Vector3<f64>) -> (f64, f64) {
 /// (v̂_y, v̂_z) = (sin β, cos β sin α) normalised; the normal force −Q S CN ê_c acts at x_CP:
 /// M = (x_CP − x_CG) i_B × F.
 pub fn aero_moment(m: &Measurements) -> [f64; 2] {
+    let (body, fins) = (body_aero_moment(m), undeflected_fins_moment(m));
+    [body[0] + fins[0], body[1] + fins[1]]
+}
+
+/// The body's part of [`aero_moment`]: eq. (12) with the onboard normal force [N m].
+pub fn body_aero_moment(m: &Measurements) -> [f64; 2] {
     let f = &m.flight;
     let (vy, vz) = (f.beta.sin(), f.beta.cos() * f.alpha.sin());
     let n = vy.hypot(vz);
-    if !(f.q > 0.0) {
+    if !(f.q > 0.0) || n < 1e-12 {
         return [0.0; 2];
-    }
-    let fins = fins_moment([0.0; 2], f.q, f.alpha, f.beta, f.x_cg);
-    if n < 1e-12 {
-        return fins;
     }
     let alpha_eff = (f.alpha.cos() * f.beta.cos()).clamp(-1.0, 1.0).acos();
     let force = f.q * S_REF * normal_force_coefficient(alpha_eff);
     let arm = m.x_cp - f.x_cg;
-    [arm * force * vz / n + fins[0], -arm * force * vy / n + fins[1]]
+    [arm * force * vz / n, -arm * force * vy / n]
+}
+
+/// The undeflected fins' part of [`aero_moment`]: eqs. (18)–(22) at b = 0 [N m].
+pub fn undeflected_fins_moment(m: &Measurements) -> [f64; 2] {
+    let f = &m.flight;
+    if !(f.q > 0.0) {
+        return [0.0; 2];
+    }
+    fins_moment([0.0; 2], f.q, f.alpha, f.beta, f.x_cg)
 }
 
 /// The scheduled gains at one flight condition.
@@ -193,18 +204,25 @@ pub struct Gains {
 /// Base first the stage body is unstable too (its CP 0.3–1.5 m above the leading base, the CG
 /// at 4.5 m); the undeflected fins at the trailing top give back part of it.
 pub fn aero_stiffness(m: &Measurements) -> f64 {
+    let per_axis = stiffness_per_axis(m, aero_moment);
+    per_axis[0].max(per_axis[1])
+}
+
+/// The stiffness per J_N [1/s²] about body y and z of a moment `moment` of the attitude (as
+/// [`aero_stiffness`] for the whole aerodynamic moment), by central differences.
+pub fn stiffness_per_axis(m: &Measurements, moment: impl Fn(&Measurements) -> [f64; 2]) -> [f64; 2] {
     let d = 1e-4;
-    let mut worst = f64::NEG_INFINITY;
+    let mut out = [0.0; 2];
     for axis in [1, 2] {
         let turned = |sign: f64| {
             let mut e = Vector3::zeros();
             e[axis] = sign * d;
             let (alpha, beta) = air_angles_at(m.flight.alpha, m.flight.beta, &e);
-            aero_moment(&Measurements { flight: FlightCondition { alpha, beta, ..m.flight }, ..*m })[axis - 1]
+            moment(&Measurements { flight: FlightCondition { alpha, beta, ..m.flight }, ..*m })[axis - 1]
         };
-        worst = worst.max((turned(1.0) - turned(-1.0)) / (2.0 * d) / m.j_lateral.max(1.0));
+        out[axis - 1] = (turned(1.0) - turned(-1.0)) / (2.0 * d) / m.j_lateral.max(1.0);
     }
-    worst
+    out
 }
 
 /// The bandwidth: ω = √(a_max / e_lin) clamped to [ω_min, ω_max], and at least

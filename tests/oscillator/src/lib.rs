@@ -80,7 +80,7 @@ impl Model for Oscillator {
             stop_time: 10.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[],
-            documentation: "<h2>Model</h2><p>ẍ = −ω²(x − u) − 2ζωẋ, RK4 on sub-steps ≤ max_dt. \
+            documentation: || "<h2>Model</h2><p>ẍ = −ω²(x − u) − 2ζωẋ, RK4 on sub-steps ≤ max_dt. \
                 Analytic solution for constant u and ζ &lt; 1: x(t) = u + e^{−ζωτ}[(x0−u) cos ω_dτ + \
                 (v0 + ζω(x0−u))/ω_d sin ω_dτ]. Test hooks: <code>test.inject_nan</code>, \
                 <code>test.inject_panic</code>.</p>"
