@@ -40,7 +40,7 @@ SCENARIOS = ROOT / "examples" / "scenarios"
 STARTS = ("lift-off", "h_s")
 # The plant state at h_s a run starts from (init.mode = 1); dispersions of these are offsets there.
 INIT_STATE = [*(f"init.rp.{n}" for n in ("x", "y", "z", "vx", "vy", "vz")), "init.roll", "init.pitch", "init.yaw",
-              "init.propellant_mass"]
+              "init.propellant_mass", "init.p", "init.q", "init.r"]
 # set by the runner for an h_s start, never dispersed
 INIT_FIXED = ("init.mode", "init.phase", "init.separated")
 RECOVERY_PHASE = 6
@@ -233,4 +233,7 @@ def start_from_row(row: dict) -> dict:
     state = {f"init.rp.{n}": row[f"plant.rp.{n}"] for n in ("x", "y", "z", "vx", "vy", "vz")}
     state.update({"init.roll": row["plant.roll"], "init.pitch": row["plant.pitch"], "init.yaw": row["plant.yaw"],
                   "init.propellant_mass": row["plant.propellant_mass"]})
+    # the body rates (closed attitude; a perfect plant follows its commands and ignores them): the
+    # row's are inertial and init.p/q/r relative to the Earth, 7.3e-5 rad/s apart at most
+    state.update({f"init.{k}": row[f"plant.{k}"] for k in ("p", "q", "r")})
     return {"time_s": row["time"], "state": state}

@@ -135,6 +135,8 @@ pub struct Vars {
     /// What only the closed-attitude loop feels (issue #28): declared last, so no value
     /// reference moved when they came.
     pub rigid_body: RigidBodyDispersionParameters,
+    /// `init.p`, `init.q`, `init.r`: the body rates at the start (init.mode = 1, closed attitude).
+    pub init_rates: [RealVar; 3],
 }
 
 /// The plant truth of the 6-DoF loop's dispersions (crate::dispersions): inertia, CG offset,
@@ -149,6 +151,15 @@ pub struct RigidBodyDispersionParameters {
     pub tvc_rate: RealVar,
     pub fin_rate: RealVar,
     pub actuator_delay: RealVar,
+}
+
+/// `init.p`, `init.q`, `init.r` [rad/s]: the body rates relative to the Earth at the start of an
+/// init.mode = 1 run in closed attitude (a tumble or a slew the run starts in); declared last.
+fn declare_init_rates(d: &mut Declarations) -> Result<[RealVar; 3], DeclError> {
+    let rate = |d: &mut Declarations, name: &str, axis: &str| {
+        d.real_var(d.parameter(name).start(0.0).unit("rad/s").range(-1.0, 1.0).describe(&format!("body rate about body {axis} at the start, relative to the Earth (init.mode = 1, closed attitude; perfect attitude follows the commands)")))
+    };
+    Ok([rate(d, "init.p", "x")?, rate(d, "init.q", "y")?, rate(d, "init.r", "z")?])
 }
 
 /// The `disp.*` parameters of [`RigidBodyDispersionParameters`]: start values the nominal
@@ -485,7 +496,7 @@ impl Model for RlvPlant {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)?, sensing: sensor_variables::declare(d)?, rigid_body: declare_rigid_body_dispersions(d)? })
+        Ok(Vars { inputs: declare_inputs(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensors: declare_sensors(d)?, sensing: sensor_variables::declare(d)?, rigid_body: declare_rigid_body_dispersions(d)?, init_rates: declare_init_rates(d)? })
     }
 
     fn instantiate(ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -513,7 +524,8 @@ impl Model for RlvPlant {
         } else {
             Initial::OnPad
         };
-        let plant = Plant::new(&cfg, init, t0)?;
+        let w0 = if io.integer(p.init_mode) == 1 { Vector3::new(io.real(self.vars.init_rates[0]), io.real(self.vars.init_rates[1]), io.real(self.vars.init_rates[2])) } else { Vector3::zeros() };
+        let plant = Plant::new(&cfg, init, t0)?.with_body_rates(&cfg, w0);
         let o = plant.observe(&cfg, &self.aero, &self.commands(io));
         self.write_outputs(io, &o);
         let sensor_config = sensor_variables::config(io, &self.vars.sensing.parameters);

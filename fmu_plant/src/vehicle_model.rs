@@ -314,6 +314,18 @@ impl Plant {
         Ok(p)
     }
 
+    /// The stage turning at `w` [rad/s, body axes] relative to the Earth at the start (closed
+    /// attitude; `init.p`, `init.q`, `init.r`): added to the Earth's rotation it starts with. In
+    /// perfect attitude the rates follow the commands and this changes nothing.
+    pub fn with_body_rates(mut self, cfg: &PlantConfig, w: Vector3<f64>) -> Plant {
+        if cfg.attitude_mode == AttitudeMode::Closed && w != Vector3::zeros() {
+            let rates = eom::rates(&self.x) + w;
+            eom::set_rates(&mut self.x, &rates);
+            self.sensed_rates = rates;
+        }
+        self
+    }
+
     fn body_to_eci(&self, cfg: &PlantConfig, t: f64, x: &State, cmd: &Commands) -> Matrix3<f64> {
         match cfg.attitude_mode {
             AttitudeMode::Perfect => (c_bl(cmd.roll, cmd.pitch, cmd.yaw) * cfg.lp.c_pe * c_ei(t)).transpose(),
@@ -787,6 +799,22 @@ mod tests {
         let straight = run(Dispersions::NOMINAL, [0.0; 4]);
         assert!((held - straight).norm() > 1e-3, "the misaligned fin must turn the stage: {}", held - straight);
         assert!((held - commanded).norm() < 1e-12, "{held} against {commanded}");
+    }
+
+    /// Initial body rates: a closed-attitude stage started at q = 0.1 rad/s in vacuum turns at it
+    /// (plus the Earth's share), and its gyro reads it from the first instant; in perfect
+    /// attitude the rates stay the commanded frame's.
+    #[test]
+    fn initial_body_rates_start_the_closed_attitude_stage_turning() {
+        let aero = AeroData::shipped();
+        let cfg = config(AttitudeMode::Closed, 0.002);
+        let p0 = Plant::new(&cfg, vacuum_stage(), 0.0).unwrap();
+        let p = Plant::new(&cfg, vacuum_stage(), 0.0).unwrap().with_body_rates(&cfg, Vector3::new(0.0, 0.1, 0.0));
+        assert!((eom::rates(&p.x) - eom::rates(&p0.x) - Vector3::new(0.0, 0.1, 0.0)).norm() < 1e-15);
+        assert!((p.observe(&cfg, &aero, &Commands::default()).sensed_rates_b.y - eom::rates(&p.x).y).abs() < 1e-15);
+        let perfect = config(AttitudeMode::Perfect, 0.01);
+        let q = Plant::new(&perfect, vacuum_stage(), 0.0).unwrap();
+        assert_eq!(q.clone().with_body_rates(&perfect, Vector3::new(0.0, 0.1, 0.0)).x, q.x);
     }
 
     #[test]
