@@ -166,9 +166,7 @@ fn declare_init_rates(d: &mut Declarations) -> Result<[RealVar; 3], DeclError> {
 /// vehicle, ranges generous bounds many σ beyond issue #28's table (assumed, as for the others).
 fn declare_rigid_body_dispersions(d: &mut Declarations) -> Result<RigidBodyDispersionParameters, DeclError> {
     let n = Dispersions::NOMINAL;
-    let mut p = |name: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| {
-        d.real_var(d.parameter(name).start(start).unit(unit).range(lo, hi).describe(&format!("{what} (plant truth for dispersion campaigns; the guidance and the controller never see it)")))
-    };
+    let mut p = |name: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| truth_parameter(d, name, start, unit, (lo, hi), what);
     let fin = 3.0f64.to_radians();
     Ok(RigidBodyDispersionParameters {
         inertia: p("disp.inertia", n.inertia, "1", 0.5, 2.0, "factor on both moments of inertia about the CG (after eqs. 28–30)")?,
@@ -322,14 +320,17 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
     })
 }
 
+/// One parameter of the plant's truth for dispersion campaigns, described as such.
+fn truth_parameter(d: &mut Declarations, name: &str, start: f64, unit: &str, (lo, hi): (f64, f64), what: &str) -> Result<RealVar, DeclError> {
+    d.real_var(d.parameter(name).start(start).unit(unit).range(lo, hi).describe(&format!("{what} (plant truth for dispersion campaigns; the guidance and the controller never see it)")))
+}
+
 /// The `disp.*`, `wind.scale` and `wind.direction` parameters: start values the nominal vehicle
 /// ([`Dispersions::NOMINAL`], [`MEAN_WIND_HEADING_DEG`]); ranges generous bounds, many σ beyond
 /// spec/plant.md §11 (assumed: wide enough for any study, narrow enough to refuse a typo).
 fn declare_dispersions(d: &mut Declarations) -> Result<DispersionParameters, DeclError> {
     let n = Dispersions::NOMINAL;
-    let mut p = |name: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| {
-        d.real_var(d.parameter(name).start(start).unit(unit).range(lo, hi).describe(&format!("{what} (plant truth for dispersion campaigns; the guidance never sees it)")))
-    };
+    let mut p = |name: &str, start: f64, unit: &str, lo: f64, hi: f64, what: &str| truth_parameter(d, name, start, unit, (lo, hi), what);
     let tvc = 3.0f64.to_radians();
     Ok(DispersionParameters {
         thrust: p("disp.thrust", n.thrust, "1", 0.5, 1.5, "factor on the delivered thrust magnitude (mass flow follows at the same Isp, eq. 17)")?,
