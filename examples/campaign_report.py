@@ -18,6 +18,14 @@ QUANTITIES = [("miss_m", "miss [m]"), ("vz_m_s", "v_z [m/s]"), ("vh_m_s", "v_h [
 # the navigation's errors (runs flown on the onboard navigation only): (column, label)
 NAV_QUANTITIES = [("nav_error_hs_m", "navigation position error at h_s [m]"), ("nav_error_td_m", "navigation position error at touchdown [m]"),
                   ("nav_error_td_horizontal_m", "its horizontal part [m]"), ("nav_mass_error_td_kg", "mass estimate error at touchdown [kg]")]
+# closed attitude (runs with RlvControl in the loop only): (column, label)
+ATTITUDE_QUANTITIES = [("pointing_rms_deg_flip", "pointing error RMS, flip [deg]"), ("pointing_rms_deg_boostback", "pointing error RMS, boostback [deg]"),
+                       ("pointing_rms_deg_second_flip", "pointing error RMS, second flip [deg]"),
+                       ("pointing_rms_deg_ballistic_coast", "pointing error RMS, ballistic coast [deg]"),
+                       ("pointing_rms_deg_recovery_burn", "pointing error RMS, recovery burn [deg]"),
+                       ("pointing_max_deg_recovery_burn", "pointing error max, recovery burn [deg]"),
+                       ("saturated_s_tvc", "TVC at a limit [s]"), ("saturated_s_fins", "fins at a limit [s]"),
+                       ("saturated_s_cold_gas", "cold gas at a limit [s]"), ("cold_gas_impulse_kN_s", "cold-gas impulse [kN s]")]
 PERCENTILES = (50, 95, 99)
 WORST = 10
 Z95 = 1.959963984540054  # two-sided 95 % normal quantile
@@ -123,6 +131,10 @@ def summarise(spec: dict, rows: list[dict], replay_cmd: str, elapsed_s: float | 
     out["navigation_percentiles"] = {} if not navigated else {
         col: {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None, "max": max(xs) if xs else None}
         for col, _ in NAV_QUANTITIES for xs in [[r[col] for r in navigated if r.get(col) is not None]]}
+    closed = [r for r in ok if r.get("cold_gas_impulse_kN_s") is not None]
+    out["attitude_percentiles"] = {} if not closed else {
+        col: {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None, "max": max(xs) if xs else None}
+        for col, _ in ATTITUDE_QUANTITIES for xs in [[r[col] for r in closed if r.get(col) is not None]]}
     out["guidance_step_solve_time_ms"] = {**{f"p{q}": percentile(step_times, q) for q in PERCENTILES},
                                           "max": max(step_times) if step_times else None, "steps": len(step_times)}
     groups: dict[str, list[int]] = {}
@@ -179,6 +191,12 @@ def markdown(s: dict) -> str:
         for col, label in NAV_QUANTITIES:
             p = s["navigation_percentiles"][col]
             L.append(f"| {label} | {fmt(p['min'], 3)} | {fmt(p['p50'], 3)} | {fmt(p['p95'], 3)} | {fmt(p['p99'], 3)} | {fmt(p['max'], 3)} |")
+    if s.get("attitude_percentiles"):
+        L += ["", "Closed attitude (RlvControl in the loop), over the runs flown (to touchdown or the end):", "",
+              "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
+        for col, label in ATTITUDE_QUANTITIES:
+            p = s["attitude_percentiles"][col]
+            L.append(f"| {label} | {fmt(p['min'])} | {fmt(p['p50'])} | {fmt(p['p95'])} | {fmt(p['p99'])} | {fmt(p['max'])} |")
     g = s["guidance_step_solve_time_ms"]
     L += ["", f"Guidance step solve time over all {g['steps']} steps: median {fmt(g['p50'], 1)} ms, p95 {fmt(g['p95'], 1)} ms, "
           f"p99 {fmt(g['p99'], 1)} ms, max {fmt(g['max'], 1)} ms (DESIGN.md §9 budget: median ≤ 50 ms, p99 ≤ 150 ms).", ""]

@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from campaign_spec import run_scenario
-from run_mission import REPORT_COLUMNS, fly, report
+from run_mission import ACTUATORS, REPORT_COLUMNS, fly, report
 
 # Row columns before the drawn values; `step_times_ms` (every guidance step's solve time) is last.
 OUTCOME = ["run", "error", "touchdown", "success", "precision", "success_failures", "precision_failures",
@@ -18,13 +18,22 @@ OUTCOME = ["run", "error", "touchdown", "success", "precision", "success_failure
            "propellant_left_kg", "max_q_Pa", "max_q_descent_Pa", "steps", "failed_or_rejected_steps",
            "solve_median_ms", "solve_max_ms", "nav_error_hs_m", "nav_error_td_m", "nav_error_td_horizontal_m",
            "nav_mass_error_td_kg", "wall_s", "dostep_s"]
+# Closed attitude (RlvControl in the loop; empty otherwise): the pointing error per phase of the
+# recovery (RMS, and the recovery burn's largest), the time each actuator spent at a position limit,
+# the cold-gas impulse (run_mission.attitude_report).
+ATTITUDE_PHASES = {"flip": "flip", "boostback": "boostback", "second flip": "second_flip", "ballistic coast": "ballistic_coast",
+                   "recovery burn": "recovery_burn"}
+ATTITUDE = [*(f"pointing_rms_deg_{k}" for k in ATTITUDE_PHASES.values()), "pointing_max_deg_recovery_burn",
+            *(f"saturated_s_{k.replace(' ', '_')}" for k in ACTUATORS), "cold_gas_impulse_kN_s"]
+# the controller's outputs the attitude columns are computed from
+ATTITUDE_SOURCES = ["control.att.error", *ACTUATORS.values(), "control.rcs_y", "control.rcs_z"]
 STEP_TIMES = "step_times_ms"
 TRACK_EVERY_S = 0.5  # the recovery track keeps one point per this much flight time
 
 
 def columns(spec: dict) -> list[str]:
     """The runs.csv header of a campaign."""
-    return [*OUTCOME, *sorted(spec.get("dispersions", {})), STEP_TIMES]
+    return [*OUTCOME, *ATTITUDE, *sorted(spec.get("dispersions", {})), STEP_TIMES]
 
 
 class WarningsOnly:
@@ -65,7 +74,7 @@ def run(spec: dict, index: int, fmus) -> dict:
     try:
         scenario, drawn = run_scenario(spec, index)
         row.update(drawn)
-        f = fly(scenario, materialise(fmus), log=log, columns=REPORT_COLUMNS, progress=False)
+        f = fly(scenario, materialise(fmus), log=log, columns=[*REPORT_COLUMNS, *ATTITUDE_SOURCES], progress=False)
         r = report(f.rows, f.wall_s, scenario, f.pads)
         td = r["touchdown"]
         g = r["guidance"]
@@ -89,6 +98,15 @@ def run(spec: dict, index: int, fmus) -> dict:
             hs, at_td = nav["at_h_s"], nav["at_touchdown"]
             row.update({"nav_error_hs_m": "" if hs is None else hs["position_m"], "nav_error_td_m": at_td["position_m"],
                         "nav_error_td_horizontal_m": at_td["horizontal_m"], "nav_mass_error_td_kg": at_td["mass_kg"]})
+        att = r.get("attitude_control")
+        if att:
+            for phase, key in ATTITUDE_PHASES.items():
+                if phase in att["error_by_phase"]:
+                    row[f"pointing_rms_deg_{key}"] = att["error_by_phase"][phase]["rms_deg"]
+            if "recovery burn" in att["error_by_phase"]:
+                row["pointing_max_deg_recovery_burn"] = att["error_by_phase"]["recovery burn"]["max_deg"]
+            row.update({f"saturated_s_{k.replace(' ', '_')}": v for k, v in att["saturated_s"].items()})
+            row["cold_gas_impulse_kN_s"] = att["cold_gas_impulse_N_s"] / 1e3
         end = f.rows[-1]
         if td is not None:
             row.update({"touchdown_time_s": td["time_s"], "miss_m": td["miss_m"], "vz_m_s": td["vz_m_s"],

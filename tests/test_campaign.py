@@ -232,3 +232,22 @@ def test_wilson_interval_against_published_values():
 def test_a_spec_error_is_a_spec_error():
     with pytest.raises(SpecError, match="cannot read"):
         load_spec(ROOT / "examples" / "campaigns" / "no_such.json")
+
+
+def test_a_closed_attitude_run_records_its_pointing_errors_and_actuator_use(six, tmp_path):
+    """A closed-attitude campaign's row (issue #28's closing figures) carries the pointing error per
+    phase flown, the time each actuator spent at a limit and the cold-gas impulse, as the mission
+    report computes them; a perfect-attitude row leaves them empty."""
+    out = tmp_path / "closed"
+    r = campaign(ROOT / "examples" / "campaigns" / "rtls_6dof_recovery.json", "--out", out, "--runs", 1, "--workers", 1)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-3000:]
+    row = rows(out)[0]
+    rms, worst = float(row["pointing_rms_deg_recovery_burn"]), float(row["pointing_max_deg_recovery_burn"])
+    assert 0.0 < rms <= worst < 180.0, row
+    assert row["pointing_rms_deg_flip"] == "" and row["pointing_rms_deg_boostback"] == "", "an h_s start flies no flip"
+    for k in ("saturated_s_tvc", "saturated_s_fins", "saturated_s_cold_gas", "cold_gas_impulse_kN_s"):
+        assert float(row[k]) >= 0.0, (k, row[k])
+    assert "Closed attitude (RlvControl in the loop)" in (out / "report.md").read_text()
+    perfect = rows(six)[0]
+    assert all(perfect[k] == "" for k in ("pointing_rms_deg_recovery_burn", "saturated_s_fins", "cold_gas_impulse_kN_s"))
+    assert "Closed attitude" not in (six / "report.md").read_text()
