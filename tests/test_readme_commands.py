@@ -2,6 +2,7 @@
 does not already run."""
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -59,11 +60,25 @@ def test_control_design_prints_the_margins_at_every_scheduling_point():
     gain margin [dB] at each of the eleven scheduling points per table."""
     r = cargo_example("fmu_control", "control_design")
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
-    rows = [line.strip("|").split("|") for line in r.stdout.splitlines() if line.startswith("| ") and not line.startswith("| point")]
+    # the tables by their headings: the design tables (… | PM [°] | GM [dB] |) and the dispersed
+    # margins' (issue #28: the worst over the dispersed extremes, and whether the floor is met)
+    tables, header = {}, None
+    for line in r.stdout.splitlines():
+        if line.startswith("| point"):
+            header = line
+            tables.setdefault(header, [])
+        elif line.startswith("| ") and header:
+            tables[header].append([c.strip() for c in line.strip("|").split("|")])
+    design = [rows for h, rows in tables.items() if h.rstrip(" |").endswith("GM [dB]")]
+    dispersed = [rows for h, rows in tables.items() if "meets 30° / 6 dB" in h]
+    assert design and dispersed, r.stdout[-2000:]
+    rows = [row for t in design for row in t]
     assert len(rows) >= 11, r.stdout[-2000:]
     for row in rows:
         pm, gm = float(row[-2]), float(row[-1])
         assert 0.0 < pm < 180.0 and 0.0 < gm < 100.0, row
+    for row in (row for t in dispersed for row in t):
+        assert math.isfinite(float(row[2])) and row[-1] in ("yes", "no"), row
 
 
 def test_build_fmu_packages_one_fmu_with_a_binary_built_elsewhere(tmp_path):
