@@ -110,6 +110,24 @@ def severity(row: dict) -> float:
     return worst
 
 
+def spread(rows: list[dict], quantities: list[tuple[str, str]]) -> dict:
+    """Per quantity (column, label) the percentiles, min and max over the rows that have it."""
+    out = {}
+    for col, _ in quantities:
+        xs = [r[col] for r in rows if r.get(col) is not None]
+        out[col] = {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None, "max": max(xs) if xs else None}
+    return out
+
+
+def spread_table(title: str, quantities: list[tuple[str, str]], spreads: dict, digits: int = 2) -> list[str]:
+    """The markdown lines of a `spread` table."""
+    L = ["", title, "", "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
+    for col, label in quantities:
+        p = spreads[col]
+        L.append(f"| {label} | " + " | ".join(fmt(p[k], digits) for k in ("min", "p50", "p95", "p99", "max")) + " |")
+    return L
+
+
 def summarise(spec: dict, rows: list[dict], replay_cmd: str, elapsed_s: float | None, workers: int | None) -> dict:
     n = len(rows)
     step_times = [float(x) for r in rows if r["step_times_ms"] for x in r["step_times_ms"].split()]
@@ -122,19 +140,11 @@ def summarise(spec: dict, rows: list[dict], replay_cmd: str, elapsed_s: float | 
         lo, hi = wilson(k, n)
         out[crit] = {"count": k, "rate": k / n if n else None, "wilson95": [lo, hi]}
     td = [r for r in ok if r["touchdown"]]
-    out["percentiles"] = {}
-    for col, _ in QUANTITIES:
-        xs = [r[col] for r in td if r[col] is not None]
-        out["percentiles"][col] = {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None,
-                                   "max": max(xs) if xs else None}
+    out["percentiles"] = spread(td, QUANTITIES)
     navigated = [r for r in td if r.get("nav_error_td_m") is not None]
-    out["navigation_percentiles"] = {} if not navigated else {
-        col: {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None, "max": max(xs) if xs else None}
-        for col, _ in NAV_QUANTITIES for xs in [[r[col] for r in navigated if r.get(col) is not None]]}
+    out["navigation_percentiles"] = spread(navigated, NAV_QUANTITIES) if navigated else {}
     closed = [r for r in ok if r.get("cold_gas_impulse_kN_s") is not None]
-    out["attitude_percentiles"] = {} if not closed else {
-        col: {**{f"p{q}": percentile(xs, q) for q in PERCENTILES}, "min": min(xs) if xs else None, "max": max(xs) if xs else None}
-        for col, _ in ATTITUDE_QUANTITIES for xs in [[r[col] for r in closed if r.get(col) is not None]]}
+    out["attitude_percentiles"] = spread(closed, ATTITUDE_QUANTITIES) if closed else {}
     out["guidance_step_solve_time_ms"] = {**{f"p{q}": percentile(step_times, q) for q in PERCENTILES},
                                           "max": max(step_times) if step_times else None, "steps": len(step_times)}
     groups: dict[str, list[int]] = {}
@@ -180,23 +190,12 @@ def markdown(s: dict) -> str:
         c = s[crit]
         L.append(f"| {what} | {c['count']} / {s['runs']} | {fmt(100 * c['rate'] if c['rate'] is not None else None, 1)} % | "
                  f"[{100 * c['wilson95'][0]:.1f} %, {100 * c['wilson95'][1]:.1f} %] |")
-    L += ["", "Touchdown quantities over the runs that touched down:", "",
-          "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
-    for col, label in QUANTITIES:
-        p = s["percentiles"][col]
-        L.append(f"| {label} | {fmt(p['min'])} | {fmt(p['p50'])} | {fmt(p['p95'])} | {fmt(p['p99'])} | {fmt(p['max'])} |")
+    L += spread_table("Touchdown quantities over the runs that touched down:", QUANTITIES, s["percentiles"])
     if s.get("navigation_percentiles"):
-        L += ["", "The onboard navigation's errors against the truth (runs flown on it):", "",
-              "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
-        for col, label in NAV_QUANTITIES:
-            p = s["navigation_percentiles"][col]
-            L.append(f"| {label} | {fmt(p['min'], 3)} | {fmt(p['p50'], 3)} | {fmt(p['p95'], 3)} | {fmt(p['p99'], 3)} | {fmt(p['max'], 3)} |")
+        L += spread_table("The onboard navigation's errors against the truth (runs flown on it):", NAV_QUANTITIES, s["navigation_percentiles"], 3)
     if s.get("attitude_percentiles"):
-        L += ["", "Closed attitude (RlvControl in the loop), over the runs flown (to touchdown or the end):", "",
-              "| quantity | min | p50 | p95 | p99 | max |", "|---|---|---|---|---|---|"]
-        for col, label in ATTITUDE_QUANTITIES:
-            p = s["attitude_percentiles"][col]
-            L.append(f"| {label} | {fmt(p['min'])} | {fmt(p['p50'])} | {fmt(p['p95'])} | {fmt(p['p99'])} | {fmt(p['max'])} |")
+        L += spread_table("Closed attitude (RlvControl in the loop), over the runs flown (to touchdown or the end):", ATTITUDE_QUANTITIES,
+                          s["attitude_percentiles"])
     g = s["guidance_step_solve_time_ms"]
     L += ["", f"Guidance step solve time over all {g['steps']} steps: median {fmt(g['p50'], 1)} ms, p95 {fmt(g['p95'], 1)} ms, "
           f"p99 {fmt(g['p99'], 1)} ms, max {fmt(g['max'], 1)} ms (DESIGN.md §9 budget: median ≤ 50 ms, p99 ≤ 150 ms).", ""]
