@@ -585,17 +585,6 @@ impl RlvGuidance {
         if estimation::scheduled(self.seq.phase) {
             self.estimates.update(&mut self.settings.model, &nav, &air, &m.f_rp, self.flown.thrust, &self.c_lr, self.h_last);
         }
-        // The terminal law's unmodelled acceleration, in closed attitude (a perfect plant's thrust
-        // is along the command and its loops are stiff): sampled through the recovery burn, so it
-        // has settled when the terminal law takes the stage.
-        if self.settings.attitude_tau > 0.0 && self.seq.phase == Phase::RecoveryBurn {
-            let axis = onboard::apply_transposed(&self.c_lr, &air_data::c_bl(air.roll, air.pitch, air.yaw)[0]);
-            let model = self.settings.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
-            self.estimates.unmodelled.update(unmodelled_sample(&m.f_rp, self.flown.thrust, nav.mass, &axis, &model), self.h_last);
-            self.settings.unmodelled = self.estimates.unmodelled.accel;
-        } else {
-            self.settings.unmodelled = [0.0; 3];
-        }
         if let Some(c) = open_loop {
             let steering = if steered(&self.profile, &self.seq) {
                 let (impact, mass) = self.predicted_impact(0.0);
@@ -620,10 +609,20 @@ impl RlvGuidance {
             return Mode::Inactive;
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
+        self.settings.unmodelled = [0.0; 3];
         if self.settings.attitude_tau > 0.0 {
             // the measured body axis (eq. 3's i_B in LP, C_BL's first row), in RP axes
             let b_lp = air_data::c_bl(air.roll, air.pitch, air.yaw)[0];
-            self.settings.body_axis = Some(onboard::apply_transposed(&self.c_lr, &b_lp));
+            let axis = onboard::apply_transposed(&self.c_lr, &b_lp);
+            self.settings.body_axis = Some(axis);
+            // The terminal law's unmodelled acceleration, in closed attitude (a perfect plant's
+            // thrust is along the command and its loops are stiff): sampled through the recovery
+            // burn, so it has settled when the terminal law takes the stage.
+            if self.seq.phase == Phase::RecoveryBurn {
+                let model = self.settings.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
+                self.estimates.unmodelled.update(unmodelled_sample(&m.f_rp, self.flown.thrust, nav.mass, &axis, &model), self.h_last);
+                self.settings.unmodelled = self.estimates.unmodelled.accel;
+            }
         }
         if t >= self.next_solve - 1e-9 {
             let rate = io.real(self.vars.parameters.gui_rate);

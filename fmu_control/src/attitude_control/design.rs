@@ -77,11 +77,6 @@ pub struct Margins {
     pub tvc_loop: bool,
 }
 
-/// |L(jw)| and its (continuous) phase [rad], for the nominal loop.
-fn loop_response(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, a_res: f64) -> (f64, f64) {
-    loop_response_of(w, omega, s, h, tvc, &FlownLoop { gain: 1.0, stiffness: a_res, delay: 0.0 })
-}
-
 /// The flown vehicle's side of the loop: the moment it realises per moment commanded over the
 /// inertia ratio (`gain`), its aerodynamic stiffness per its own J_N [1/s²], and an actuator
 /// transport delay [s] on top of the master's 1.5 h.
@@ -115,35 +110,7 @@ fn loop_response_of(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, f: &Flo
 /// The margins at a design point for communication step `h`, with the aerodynamic stiffness
 /// `a_res` [1/s²] in the loop (the point's own: [`DesignPoint::aero_stiffness`]).
 pub fn margins(p: &DesignPoint, s: &Settings, h: f64, a_res: f64) -> Margins {
-    let g = schedule(s, &p.measurements());
-    let a = authority(&p.flight);
-    let tvc = a.tvc > a.fins;
-    margins_of_response(g.omega, tvc, |w| loop_response(w, g.omega, s, h, tvc, a_res))
-}
-
-/// The crossover, phase margin and (upper) gain margin of a loop response `resp(w)` = (|L|, ∠L).
-fn margins_of_response(omega: f64, tvc: bool, resp: impl Fn(f64) -> (f64, f64)) -> Margins {
-    let n = 20_000;
-    let ws: Vec<f64> = (0..=n).map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / n as f64)).collect();
-    let resp: Vec<(f64, f64)> = ws.iter().map(|&w| resp(w)).collect();
-    // the highest gain crossover
-    let mut crossover = f64::NAN;
-    let mut pm = f64::NAN;
-    for i in (1..ws.len()).rev() {
-        if resp[i - 1].0 >= 1.0 && resp[i].0 < 1.0 {
-            crossover = ws[i];
-            pm = (resp[i].1 + PI).to_degrees();
-            break;
-        }
-    }
-    let mut gm = f64::INFINITY;
-    for i in 1..ws.len() {
-        if ws[i] > crossover && (resp[i - 1].1 + PI) > 0.0 && (resp[i].1 + PI) <= 0.0 {
-            gm = -20.0 * resp[i].0.log10();
-            break;
-        }
-    }
-    Margins { omega, crossover, phase_margin_deg: pm, gain_margin_db: gm, tvc_loop: tvc }
+    margins_with(p, s, h, &FlownLoop { gain: 1.0, stiffness: a_res, delay: 0.0 }).margins
 }
 
 /// How the flown vehicle departs from the one the law is scheduled on, at a design point: factors
@@ -242,32 +209,31 @@ pub fn dispersed_margins(p: &DesignPoint, s: &Settings, h: f64, d: &Departure) -
     margins_with(p, s, h, &flown_loop(p, d))
 }
 
-/// The margins at `p` for communication step `h` with the flown vehicle's side of the loop `f`.
+/// The margins at `p` for communication step `h` with the flown vehicle's side of the loop `f`,
+/// from |L| and ∠L on one logarithmic grid of 10⁻³–10³ rad/s: the highest gain crossover and its
+/// phase margin, the first phase crossover above it (the upper gain margin) and the highest below
+/// it where |L| > 1 (the lower), and the delay margin.
 pub fn margins_with(p: &DesignPoint, s: &Settings, h: f64, f: &FlownLoop) -> RobustMargins {
     let g = schedule(s, &p.measurements());
     let a = authority(&p.flight);
     let tvc = a.tvc > a.fins;
-    let resp = |w: f64| loop_response_of(w, g.omega, s, h, tvc, f);
-    let margins = margins_of_response(g.omega, tvc, resp);
-    // the lower gain margin: the highest phase crossover below the gain crossover
     let n = 20_000;
     let ws: Vec<f64> = (0..=n).map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / n as f64)).collect();
-    let mut low = f64::INFINITY;
+    let resp: Vec<(f64, f64)> = ws.iter().map(|&w| loop_response_of(w, g.omega, s, h, tvc, f)).collect();
+    let below = |i: usize| resp[i].1 + PI < 0.0;
+    let (mut crossover, mut pm) = (f64::NAN, f64::NAN);
+    let mut top = ws.len();
     for i in (1..ws.len()).rev() {
-        if ws[i] >= margins.crossover {
-            continue;
-        }
-        let (m0, p0) = resp(ws[i - 1]);
-        let (_, p1) = resp(ws[i]);
-        if ((p0 + PI) < 0.0) != ((p1 + PI) < 0.0) && m0 > 1.0 {
-            low = 20.0 * m0.log10();
+        if resp[i - 1].0 >= 1.0 && resp[i].0 < 1.0 {
+            (crossover, pm, top) = (ws[i], (resp[i].1 + PI).to_degrees(), i);
             break;
         }
     }
-    let delay_margin_s = margins.phase_margin_deg.to_radians() / margins.crossover;
-    RobustMargins { margins, gain_margin_low_db: low, delay_margin_s }
+    let gm = (1..ws.len()).find(|&i| ws[i] > crossover && !below(i - 1) && below(i)).map_or(f64::INFINITY, |i| -20.0 * resp[i].0.log10());
+    let low = (1..top).rev().find(|&i| below(i - 1) != below(i) && resp[i - 1].0 > 1.0).map_or(f64::INFINITY, |i| 20.0 * resp[i - 1].0.log10());
+    let margins = Margins { omega: g.omega, crossover, phase_margin_deg: pm, gain_margin_db: gm, tvc_loop: tvc };
+    RobustMargins { margins, gain_margin_low_db: low, delay_margin_s: pm.to_radians() / crossover }
 }
-
 
 /// The design table's column headings.
 const DESIGN_COLUMNS: [&str; 8] = ["point", "a_max [rad/s²]", "aero stiffness a [1/s²]", "ω [rad/s]", "loop", "crossover [rad/s]", "PM [°]", "GM [dB]"];
