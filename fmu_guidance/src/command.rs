@@ -12,6 +12,12 @@ pub struct Command {
     pub separation: bool,
 }
 
+/// The prograde pitch: the body axis along the LP-frame velocity (α_eff = 0), the retrograde
+/// pitch of the reversed velocity, unwrapped towards `near`.
+pub fn prograde_pitch(v_lp: [f64; 3], near: f64) -> f64 {
+    retrograde_pitch(v_lp.map(|x| -x), near)
+}
+
 /// The retrograde pitch θ_retro = atan2(−v_z, −v_x) of the LP-frame velocity (α_eff = 180°),
 /// unwrapped towards `near` (so a flip passing through 180° stays continuous).
 pub fn retrograde_pitch(v_lp: [f64; 3], near: f64) -> f64 {

@@ -228,7 +228,7 @@ fn declare_robustness(d: &mut Declarations) -> Result<RobustnessParameters, Decl
         ],
         gui_attitude_tau: d.real_var(d.parameter("gui.attitude_tau").start(sc::GUI_ATTITUDE_TAU_S).unit("s").range(-1.0, 10.0).describe("response time of the attitude loop that realises the commands: negative (default) = worked out from the inputs: 0 while the measured attitude (inputs roll, pitch, yaw) repeats the commands (perfect attitude), 0.4 s (RlvControl's) once it departs from them (closed attitude); 0 = perfect attitude (the paper's); > 0 slows the terminal descent's horizontal loops by 1 + 3 K_V τ and sizes its thrust on the measured body axis"))?,
         flip1_direction: d.integer_var(d.real("flip1.direction", Causality::Parameter, Variability::Fixed).start(sc::FLIP1_DIRECTION).range(0.0, 2.0).describe("the flip after separation: 0 = nose up (the paper's), 1 = the way the air turns the statically unstable stage (nose down when the body axis is below the flight path at separation), 2 (default) = 1 where the attitude loop is seen closed (see gui.attitude_tau), 0 in perfect attitude"))?,
-        drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; flown where that impact point is more than 1 km from the pad and the attitude loop is not seen closed (gui.attitude_tau); false: the paper's DRL, no burn before h_s")?,
+        drl_correction_burn: flag(d, "drl.correction_burn", sc::DRL_CORRECTION_BURN, "DRL: at separation predict the drag-only impact point (spherical rotating Earth); flip to θ = 0 (impact short of the pad) or 180° (beyond it), burn at boostback.thrust steered horizontally along the velocity still to be gained and cut off under 0.1 m/s (as boostback.closed_loop, at most twice boostback.duration), then turn to retrograde at flip2.rate; flown where that impact point is more than 1 km from the pad; in closed attitude (gui.attitude_tau) the burn is flown along the flow (prograde forward, retrograde back, steered at most 5° off the flow's azimuth and cut off when the velocity still to be gained along the thrust is under 0.1 m/s), its engine lit only while the measured body axis is within 10° of the burn's: at separation's 1.5 kPa the stage cannot hold the 21° of incidence of a horizontal burn; false: the paper's DRL, no burn before h_s")?,
         boostback_aim_drag_scale: d.real_var(d.parameter("boostback.aim_drag_scale").start(sc::BOOSTBACK_AIM_DRAG_SCALE).range(0.5, 2.0).describe("the factor on the onboard drag with which the closed-loop boostback and the DRL correction burn predict the impact point they cut off on: above 1 the burn aims so that a stage meeting that much more drag than modelled still reaches the pad, and one meeting less arrives long, which the recovery burn's retrograde thrust takes out (at high dynamic pressure its thrust can brake but not add range)"))?,
         gui_steering_tilt_max: d.real_var(d.parameter("gui.steering_tilt_max").start(sc::GUI_STEERING_TILT_MAX_DEG).unit("deg").range(1.0, 45.0).describe("largest tilt of the body from retrograde with which the recovery burn steers (thrust and the stage's lateral aerodynamic force together) where the dynamic pressure exceeds 1 kPa: the plans' steering bounds and the command's attitude limit"))?,
         gui_lift_estimation: flag(d, "gui.lift_estimation", sc::GUI_LIFT_ESTIMATION, "scale the onboard lateral aerodynamic force of the tilted stage (plans' steering bounds and the command's tilt) by the ratio of the sensed force across the flow (specific force inputs rp.fx/fy/fz less the thrust) to the modelled one at the measured tilt, low-passed, where the body is tilted and that force large; needs gui.wind_estimation; false: the nominal model")?,
@@ -404,6 +404,8 @@ impl RlvGuidance {
             h_s: io.real(p.h_s),
             flip1_with_the_air: io.integer(self.vars.robustness.flip1_direction) == 1,
             drl_correction: io.boolean(self.vars.robustness.drl_correction_burn),
+            // set where the attitude loop is seen closed (apply_attitude_loop)
+            correction_along_the_flow: false,
             aim_drag_scale: io.real(self.vars.robustness.boostback_aim_drag_scale),
         };
         let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
@@ -564,6 +566,7 @@ impl RlvGuidance {
         if self.flip1_auto {
             self.profile.flip1_with_the_air = self.attitude_loop.closed;
         }
+        self.profile.correction_along_the_flow = self.attitude_loop.closed;
     }
 
     /// The command for the interval that follows the communication point `t`, and the recovery
@@ -588,7 +591,7 @@ impl RlvGuidance {
         if let Some(c) = open_loop {
             let steering = if steered(&self.profile, &self.seq) {
                 let (impact, mass) = self.predicted_impact(0.0);
-                steer(&self.profile, &self.seq, impact, mass, &self.c_lr)
+                steer(&self.profile, &self.seq, impact, mass, &self.c_lr, v_lp, [m.air.roll, m.air.pitch, m.air.yaw])
             } else {
                 Steering::NotSteered
             };
@@ -651,15 +654,9 @@ impl RlvGuidance {
     }
 
     /// DRL with `drl.correction_burn`, at separation: decide the correction burn (phases::
-    /// boostback::correction_burn) from the predicted impact (logged). Not in closed attitude:
-    /// the burn is steered from the flip's end on as if the thrust pointed where commanded, and
-    /// there the stage is still turning from the flip after separation then; until the burn
-    /// waits for the attitude it needs (issue #28) the recovery burn flies the error out.
+    /// boostback::correction_burn) from the predicted impact (logged). In closed attitude the
+    /// burn's engine waits for the attitude it is steered at (boostback::wait_for_attitude).
     fn plan_correction_burn(&mut self, t: f64, log: &mut Vec<String>) {
-        if self.attitude_loop.closed {
-            log.push("no correction burn: the attitude loop is closed (crate::attitude_loop), where the burn is not flyable right after the flip".to_string());
-            return;
-        }
         // the navigation reports the stack's mass until the plant has released the upper stages
         let released = match &self.onboard {
             // the estimate releases the upper stages at the separation command
@@ -669,7 +666,7 @@ impl RlvGuidance {
         };
         let (impact, mass) = self.predicted_impact(released);
         let line;
-        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, self.measured.v_lp);
+        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, self.measured.v_lp, self.profile.correction_along_the_flow);
         log.push(line);
     }
 
@@ -739,7 +736,7 @@ impl Model for RlvGuidance {
         Ok(RlvGuidance {
             vars: vars.clone(),
             settings: Settings::default(),
-            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, aim_drag_scale: 1.0 },
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, correction_along_the_flow: false, aim_drag_scale: 1.0 },
             c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             seq,
             descendo: Descendo::default(),

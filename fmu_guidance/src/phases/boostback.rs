@@ -13,6 +13,7 @@
 //! kilometres off (Coriolis alone ≈ 0.1 m/s², gravity 3 % weaker at 100 km).
 
 use super::{Mission, Phase, Profile, Sequencer};
+use crate::air_data::c_bl;
 use crate::command::Command;
 use crate::onboard;
 use crate::vec3::{PointMass, cross, norm, rk4_step};
@@ -124,6 +125,39 @@ pub fn yaw_along(d_lp: &[f64; 3], pitch: f64) -> f64 {
 }
 
 
+/// The largest yaw off the flow's azimuth a burn flown along the flow steers at [rad]. Assumed:
+/// 5°, half the ≈ 10° of incidence the fins and cold gas hold the nose-first stage at
+/// separation's 1.5 kPa (Profile::flip1_with_the_air): the stage steered there stays
+/// controllable while the engine is unlit, and within BURN_POINTING_TOLERANCE_RAD, where it is
+/// lit. The cross-range error beyond what 5° of thrust removes is the recovery burn's.
+pub const ALONG_THE_FLOW_MAX_STEERING_RAD: f64 = 5.0 * PI / 180.0;
+
+/// A burn flown along the flow at `pitch` (prograde or retrograde, Sequencer::burn_pitch):
+/// the yaw is the LP velocity's azimuth (`v_lp`) turned towards the velocity still to be gained
+/// Δv (boostback_thrust's, of the predicted `impact`) by at most ALONG_THE_FLOW_MAX_STEERING_RAD,
+/// and the thrust T_bb · min(1, g / (a_bb τ)) on g = Δv · ĥ, the part of Δv along the thrust's
+/// horizontal direction ĥ: what thrust there still gains. Returns (thrust [N], yaw [rad]), or
+/// None (cut off) once g < BOOSTBACK_DV_DONE_M_S. Where Δv lies along the flow this is
+/// boostback_thrust's law; where part of it lies across, the burn ends when thrusting on would
+/// only overshoot along the flow.
+pub fn thrust_along_the_flow(impact: &Impact, thrust_max: f64, mass: f64, c_lr: &[[f64; 3]; 3], v_lp: [f64; 3], pitch: f64) -> Option<(f64, f64)> {
+    let t = impact.fall_time.max(1.0);
+    let dv_lp = onboard::apply(c_lr, &[-impact.point[0] / t, -impact.point[1] / t, 0.0]);
+    let flow = v_lp[1].atan2(v_lp[0]);
+    let wanted = (dv_lp[1].hypot(dv_lp[0]) > 0.0).then(|| yaw_along(&dv_lp, pitch)).unwrap_or(flow);
+    let off = (wanted - flow + PI).rem_euclid(2.0 * PI) - PI;
+    let yaw = flow + off.clamp(-ALONG_THE_FLOW_MAX_STEERING_RAD, ALONG_THE_FLOW_MAX_STEERING_RAD);
+    // the thrust's horizontal direction: the body axis (cos θ cos ψ, cos θ sin ψ, sin θ)
+    let sign = pitch.cos().signum();
+    let h = [sign * yaw.cos(), sign * yaw.sin()];
+    let g = dv_lp[0] * h[0] + dv_lp[1] * h[1];
+    if !(g >= BOOSTBACK_DV_DONE_M_S) {
+        return None;
+    }
+    let a = thrust_max / mass;
+    Some((thrust_max * (g / (a * BOOSTBACK_THROTTLE_TAU_S)).min(1.0), yaw))
+}
+
 /// What the closed-loop boostback (or the DRL correction burn) commands at a communication point.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Steering {
@@ -142,23 +176,60 @@ pub fn steered(p: &Profile, seq: &Sequencer) -> bool {
 
 /// In the boostback with `boostback.closed_loop`, or the DRL's correction burn: the command
 /// steered along the velocity still to be gained (`boostback_thrust`) for the predicted `impact`
-/// of the stage of `mass` [kg] (`c_lr` RP → LP), or the cut-off.
-pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_lr: &[[f64; 3]; 3]) -> Steering {
+/// of the stage of `mass` [kg] (`c_lr` RP → LP), or the cut-off. The correction burn along the
+/// flow (`v_lp`, the LP velocity) is steered by thrust_along_the_flow and waits for its attitude
+/// (`measured`: roll, pitch, yaw; wait_for_attitude).
+pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_lr: &[[f64; 3]; 3], v_lp: [f64; 3], measured: [f64; 3]) -> Steering {
     if !steered(p, seq) {
         return Steering::NotSteered;
     }
-    let pitch = seq.burn_pitch(p);
+    let pitch = seq.burn_pitch(p, v_lp);
     let burn = if p.mission == Mission::Drl { "correction burn" } else { "boostback" };
-    match impact.and_then(|imp| boostback_thrust(&imp, p.boostback_thrust, mass)) {
-        Some((thrust, dir_rp)) => {
-            let d_lp = onboard::apply(c_lr, &dir_rp);
-            Steering::Steered(Command { thrust, roll: PI, pitch, yaw: yaw_along(&d_lp, pitch), separation: true })
+    let along_the_flow = p.correction_along_the_flow && p.mission == Mission::Drl;
+    let thrust_and_yaw = impact.and_then(|imp| {
+        if along_the_flow {
+            thrust_along_the_flow(&imp, p.boostback_thrust, mass, c_lr, v_lp, pitch)
+        } else {
+            boostback_thrust(&imp, p.boostback_thrust, mass).map(|(thrust, dir_rp)| (thrust, yaw_along(&onboard::apply(c_lr, &dir_rp), pitch)))
+        }
+    });
+    match thrust_and_yaw {
+        Some((thrust, yaw)) => {
+            let command = Command { thrust, roll: PI, pitch, yaw, separation: true };
+            Steering::Steered(if along_the_flow { wait_for_attitude(command, measured) } else { command })
         }
         None => Steering::CutOff(match impact {
             Some(imp) => format!("{burn} cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
             None => format!("{burn} cut-off: no impact predicted"),
         }),
     }
+}
+
+/// A burn flown along the flow (Profile::correction_along_the_flow) waits for the attitude it is
+/// steered at: the engine is lit only while the measured body axis is within this angle of the
+/// commanded one [rad]. Assumed: 10°, twice ALONG_THE_FLOW_MAX_STEERING_RAD, so the steering
+/// alone never holds the engine off; thrust that far off its direction loses 1.5 % of its Δv
+/// (1 − cos 10°), and the cross part (17 %) is steered out at the next points. It binds after
+/// the backward burn's flip, which ends on commands (a rate ramp the body follows with a lag):
+/// lit while the stage still turns tens of degrees off, a burn buys impact error instead of
+/// removing it (before this, the nominal DRL's 0.6 km became a 36 s burn,
+/// CORRECTION_BURN_DEADBAND_M).
+pub const BURN_POINTING_TOLERANCE_RAD: f64 = 10.0 * PI / 180.0;
+
+/// The angle between the body axes of two attitudes (roll, pitch, yaw) [rad] (eq. 3's i_B).
+pub fn axis_angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let (x, y) = (c_bl(a[0], a[1], a[2])[0], c_bl(b[0], b[1], b[2])[0]);
+    let c = (0..3).map(|i| x[i] * y[i]).sum::<f64>();
+    let s = norm(&cross(&x, &y));
+    s.atan2(c)
+}
+
+/// A steered burn's command with the engine held off while the measured attitude (`measured`:
+/// roll, pitch, yaw) is more than BURN_POINTING_TOLERANCE_RAD from the commanded one: the
+/// attitude command stands, so the loop turns the stage there first. Unchanged within it, and
+/// for a measured attitude that is not finite (the step that uses it reports it).
+pub fn wait_for_attitude(cmd: Command, measured: [f64; 3]) -> Command {
+    if axis_angle([cmd.roll, cmd.pitch, cmd.yaw], measured) > BURN_POINTING_TOLERANCE_RAD { Command { thrust: 0.0, ..cmd } } else { cmd }
 }
 
 /// Whether the DRL correction burn is decided at this communication point: `drl.correction_burn`
@@ -170,8 +241,9 @@ pub fn correction_burn_due(p: &Profile, seq: &Sequencer, t_cmd: f64) -> bool {
 /// The DRL correction burn's pitch from the predicted `impact` of the stage of `mass` [kg]: 0
 /// (thrust forward: the drag-only impact falls short of the pad) or π (back: beyond it), or none
 /// within `CORRECTION_BURN_DEADBAND_M` or with no velocity to gain; `c_lr` RP → LP, `v_lp` the LP
-/// velocity. With the log line that says which and why.
-pub fn correction_burn(impact: Option<Impact>, thrust: f64, mass: f64, c_lr: &[[f64; 3]; 3], v_lp: [f64; 3]) -> (Option<f64>, String) {
+/// velocity, `along_the_flow`: the burn is flown along the flow (Sequencer::burn_pitch). With the
+/// log line that says which and why.
+pub fn correction_burn(impact: Option<Impact>, thrust: f64, mass: f64, c_lr: &[[f64; 3]; 3], v_lp: [f64; 3], along_the_flow: bool) -> (Option<f64>, String) {
     let beyond_deadband = |imp: &Impact| imp.point[0].hypot(imp.point[1]) > CORRECTION_BURN_DEADBAND_M;
     let pitch = impact.filter(beyond_deadband).and_then(|imp| boostback_thrust(&imp, thrust, mass).map(|(_, d)| (imp, d))).map(|(imp, dir_rp)| {
         let d_lp = onboard::apply(c_lr, &dir_rp);
@@ -181,7 +253,12 @@ pub fn correction_burn(impact: Option<Impact>, thrust: f64, mass: f64, c_lr: &[[
             imp.point[0],
             imp.point[1],
             imp.fall_time,
-            if forward { "forward (θ = 0°)" } else { "back (θ = 180°)" }
+            match (forward, along_the_flow) {
+                (true, false) => "forward (θ = 0°)",
+                (false, false) => "back (θ = 180°)",
+                (true, true) => "forward, prograde (along the flow: closed attitude)",
+                (false, true) => "back, retrograde (along the flow: closed attitude)",
+            }
         );
         (if forward { 0.0 } else { PI }, line)
     });
@@ -200,6 +277,7 @@ pub fn correction_burn(impact: Option<Impact>, thrust: f64, mass: f64, c_lr: &[[
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::FRAC_PI_2;
 
     /// Drag-free references (a point mass so heavy that c = ½ρSC_D/m vanishes): on a
     /// non-rotating Earth a drop from rest at 50 km takes √(2h/ḡ) with the mean gravity of the
@@ -244,5 +322,57 @@ mod tests {
         assert!((yaw_along(&[0.0, -1.0, 0.0], PI) - FRAC_PI_2).abs() < 1e-12);
         assert!(yaw_along(&[1.0, 0.0, 0.0], 0.0).abs() < 1e-12);
         assert!((yaw_along(&[0.0, 1.0, 0.0], 0.0) - FRAC_PI_2).abs() < 1e-12);
+    }
+
+    /// The burn along the flow, with the RP and LP axes the same: a Δv along the flow is flown
+    /// at the flow's azimuth with boostback_thrust's magnitude; one 30° across it is steered 5°
+    /// off and throttled on its part along the thrust's horizontal direction, cos 25° of it; a
+    /// Δv the thrust cannot gain (beyond a right angle of the thrust) is a cut-off; retrograde,
+    /// the thrust's horizontal direction is against the flow.
+    #[test]
+    fn a_burn_along_the_flow_is_steered_within_5_degrees_and_cut_when_nothing_is_gained() {
+        let eye = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let gamma = 21f64.to_radians();
+        let v = [1500.0 * gamma.cos(), 0.0, 1500.0 * gamma.sin()];
+        let (m, t_max) = (12e3, 600e3);
+        // 16 km short, 200 s of fall: Δv = +80 m/s along x, the flow's direction
+        let short = Impact { point: [-16_000.0, 0.0], fall_time: 200.0 };
+        let (thrust, yaw) = thrust_along_the_flow(&short, t_max, m, &eye, v, gamma).unwrap();
+        assert_eq!((thrust, yaw), (boostback_thrust(&short, t_max, m).unwrap().0, 0.0));
+        // Δv 30° across: yaw +5°, g = 0.3 m/s · cos 25° of thrust-throttle range
+        let g_total = 0.3;
+        let across = Impact { point: [-g_total * 200.0 * 30f64.to_radians().cos(), -g_total * 200.0 * 30f64.to_radians().sin()], fall_time: 200.0 };
+        let (thrust, yaw) = thrust_along_the_flow(&across, t_max, m, &eye, v, gamma).unwrap();
+        assert!((yaw - 5f64.to_radians()).abs() < 1e-12, "{}", yaw.to_degrees());
+        let g = g_total * 25f64.to_radians().cos();
+        assert!((thrust - t_max * g / (t_max / m * BOOSTBACK_THROTTLE_TAU_S)).abs() < 1e-6, "{thrust}");
+        // beyond the pad (Δv against the flow) a prograde burn gains nothing: cut off
+        let long = Impact { point: [16_000.0, 0.0], fall_time: 200.0 };
+        assert_eq!(thrust_along_the_flow(&long, t_max, m, &eye, v, gamma), None);
+        // Δv 100° off the flow: steered 5° towards it, still 95° from the thrust: nothing gained
+        let aside = Impact { point: [16_000.0 * 100f64.to_radians().cos() * -1.0, -16_000.0 * 100f64.to_radians().sin()], fall_time: 200.0 };
+        assert_eq!(thrust_along_the_flow(&aside, t_max, m, &eye, v, gamma), None);
+        // retrograde (θ = 180° + γ): the thrust points back, so the long impact is flown, at
+        // the flow's azimuth
+        let retro = PI + gamma;
+        let (thrust, yaw) = thrust_along_the_flow(&long, t_max, m, &eye, v, retro).unwrap();
+        assert_eq!(thrust, t_max);
+        assert!(yaw.abs() < 1e-12, "{yaw}");
+        assert_eq!(thrust_along_the_flow(&short, t_max, m, &eye, v, retro), None);
+    }
+
+    /// The angle between two attitudes' body axes, against hand numbers; the engine waits while
+    /// it is beyond 10°, and a roll (about the axis) does not count.
+    #[test]
+    fn the_engine_waits_for_the_burn_attitude() {
+        assert!((axis_angle([PI, 0.0, 0.0], [0.0, 0.3, 0.0]) - 0.3).abs() < 1e-12);
+        assert!((axis_angle([0.0, 0.0, 0.0], [1.0, 0.0, 0.2]) - 0.2).abs() < 1e-12);
+        // θ = 60°, ψ = 90° against θ = 0, ψ = 0: cos = cos 60° cos 90° = 0
+        assert!((axis_angle([0.0, 60f64.to_radians(), FRAC_PI_2], [0.0; 3]) - FRAC_PI_2).abs() < 1e-12);
+        let cmd = Command { thrust: 600e3, roll: PI, pitch: 0.4, yaw: 0.1, separation: true };
+        let within = wait_for_attitude(cmd, [0.0, 0.4 + 9.9f64.to_radians(), 0.1]);
+        assert_eq!(within, cmd);
+        let beyond = wait_for_attitude(cmd, [0.0, 0.4 + 10.1f64.to_radians(), 0.1]);
+        assert_eq!(beyond, Command { thrust: 0.0, ..cmd });
     }
 }

@@ -6,7 +6,7 @@
 pub mod ascent;
 pub mod boostback;
 
-use crate::command::{Command, retrograde_pitch};
+use crate::command::{Command, prograde_pitch, retrograde_pitch};
 use std::f64::consts::PI;
 
 /// DESIGN.md §4 phase numbers.
@@ -77,6 +77,18 @@ pub struct Profile {
     /// steered and cut as the RTLS closed-loop boostback, and a second flip turns the stage to
     /// retrograde. false: the paper's DRL (no burn before h_s).
     pub drl_correction: bool,
+    /// DRL with a correction burn, in closed attitude (set where the attitude loop is seen
+    /// closed, crate::attitude_loop): the burn is flown along the flow, prograde (θ on the flight
+    /// path) forward and retrograde back, instead of horizontally at θ = 0 or 180°. At
+    /// separation the stage's axis is 3° below a 21° flight path at 1.5 kPa; nose first it is
+    /// statically unstable, and the fins and cold gas hold it within ≈ 10° of incidence there
+    /// (flip1_with_the_air): a turn to θ = 0 is a 21° incidence it cannot hold, and without the
+    /// engine lit the stage tumbles (measured: drl_6dof_full run 6, 1–1.5 rad/s for the 60 s of
+    /// the burn's window, never lit). Along the flow the forward burn needs no turn and the
+    /// backward one is the flip to retrograde the DRL flies anyway; the closed-loop cut-off on
+    /// the predicted impact takes the vertical part of the thrust into account. false: the
+    /// horizontal burn (perfect attitude).
+    pub correction_along_the_flow: bool,
     /// The drag factor the closed-loop burns aim with (`boostback.aim_drag_scale`): the impact
     /// point is predicted with the onboard drag times this.
     pub aim_drag_scale: f64,
@@ -125,6 +137,8 @@ impl Sequencer {
         match (p.mission, self.correction) {
             (Mission::Rtls, _) if self.flip_sign > 0.0 => p.boostback_pitch,
             (Mission::Rtls, _) => p.boostback_pitch - 2.0 * PI,
+            // along the flow: the short turn to the flight path, or the flip to retrograde
+            (Mission::Drl, Some(_)) if p.correction_along_the_flow => self.burn_pitch(p, v_lp),
             (Mission::Drl, Some(burn)) => {
                 let mut target = burn;
                 while self.flip_sign * (target - self.flip_from) <= 0.0 {
@@ -139,16 +153,23 @@ impl Sequencer {
         }
     }
 
-    /// The pitch the boostback (or the DRL correction burn) is flown at.
-    pub fn burn_pitch(&self, p: &Profile) -> f64 {
-        self.correction.unwrap_or(p.boostback_pitch)
+    /// The pitch the boostback (or the DRL correction burn) is flown at, for the LP velocity
+    /// `v_lp`: along the flow with `correction_along_the_flow` (prograde for the forward burn,
+    /// retrograde on the first flip's side for the backward one).
+    pub fn burn_pitch(&self, p: &Profile, v_lp: [f64; 3]) -> f64 {
+        match self.correction {
+            Some(burn) if p.correction_along_the_flow && burn.cos() > 0.0 => prograde_pitch(v_lp, self.flip_from),
+            Some(_) if p.correction_along_the_flow => retrograde_pitch(v_lp, self.flip_from + self.flip_sign * PI),
+            Some(burn) => burn,
+            None => p.boostback_pitch,
+        }
     }
 
     /// End the boostback at `t` (the closed-loop cut-off, or the burn's duration): the second
     /// flip starts from the burn's pitch at flip2.rate. The RTLS one pitches down; after a DRL
     /// correction burn it turns the shorter way to retrograde (`v_lp`, the LP velocity now).
     pub fn cut_boostback(&mut self, p: &Profile, t: f64, v_lp: [f64; 3], log: &mut Vec<String>, why: String) {
-        self.flip_from = self.burn_pitch(p);
+        self.flip_from = self.burn_pitch(p, v_lp);
         self.flip_sign = match p.mission {
             Mission::Rtls => -1.0,
             Mission::Drl if retrograde_pitch(v_lp, self.flip_from) >= self.flip_from => 1.0,
@@ -186,7 +207,14 @@ impl Sequencer {
                     // a forward correction burn (θ = 0) is a short turn nose down from the ascent's
                     // pitch; otherwise nose up, or the way of the air
                     let forward_burn = matches!(self.correction, Some(b) if b.cos() > 0.0);
-                    self.flip_sign = if forward_burn || (p.flip1_with_the_air && self.flip_from < flight_path) { -1.0 } else { 1.0 };
+                    self.flip_sign = if forward_burn && p.correction_along_the_flow {
+                        // the short turn to the flight path
+                        if prograde_pitch(v_lp, self.flip_from) >= self.flip_from { 1.0 } else { -1.0 }
+                    } else if forward_burn || (p.flip1_with_the_air && self.flip_from < flight_path) {
+                        -1.0
+                    } else {
+                        1.0
+                    };
                     let how = if self.flip_sign < 0.0 { format!(", flip nose down (θ {:.1}° below the flight path's {:.1}°)", self.flip_from.to_degrees(), flight_path.to_degrees()) } else { String::new() };
                     self.enter(Phase::Flip, p.separation, log, format!("separation: upper stages released{how}"));
                 }
@@ -228,7 +256,7 @@ impl Sequencer {
                 let theta = self.flip_from + self.flip_sign * p.flip1_rate * (t_cmd - self.phase_start);
                 Some(Command { pitch: if self.flip_sign > 0.0 { theta.min(target) } else { theta.max(target) }, ..hold })
             }
-            Phase::Boostback => Some(Command { thrust: p.boostback_thrust, pitch: self.burn_pitch(p), yaw: p.boostback_yaw, ..hold }),
+            Phase::Boostback => Some(Command { thrust: p.boostback_thrust, pitch: self.burn_pitch(p, v_lp), yaw: p.boostback_yaw, ..hold }),
             Phase::SecondFlip => Some(Command { pitch: self.second_flip(p, t_cmd, v_lp).0, ..hold }),
             Phase::BallisticCoast => Some(Command { pitch: retrograde_pitch(v_lp, last_pitch), ..hold }),
             Phase::RecoveryBurn => None,
@@ -242,7 +270,7 @@ mod tests {
     use super::*;
 
     fn profile(mission: Mission, with_the_air: bool) -> Profile {
-        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, aim_drag_scale: 1.0 }
+        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, correction_along_the_flow: false, aim_drag_scale: 1.0 }
     }
 
     /// Fly the sequencer from MECO to the end of the first flip at 0.01 s with a fixed LP velocity;
@@ -346,6 +374,36 @@ mod tests {
                 assert!(((tt - t) - turn / p.flip2_rate).abs() < 0.03, "{} s against {} s", tt - t, turn / p.flip2_rate);
                 assert!((last - retrograde_pitch(v, last)).abs() < 1e-9);
             }
+        }
+    }
+
+    /// Along the flow (closed attitude): the forward burn's flip is the short turn from the
+    /// ascent's pitch up to the flight path (a 21° path, θ = 18.5° at MECO: 2.5° at 15°/s), the
+    /// burn is commanded on the flight path; the backward burn's flip turns with the air nose
+    /// down to retrograde (the DRL's own flip) and the burn is commanded there; the second flip
+    /// starts from the burn's pitch.
+    #[test]
+    fn a_correction_burn_along_the_flow_flips_to_the_flight_path_or_to_retrograde() {
+        let p = Profile { drl_correction: true, correction_along_the_flow: true, ..profile(Mission::Drl, true) };
+        let theta0 = ascent::pitch(110.0);
+        let gamma = theta0 + 2.5f64.to_radians();
+        let v = [1500.0 * gamma.cos(), 0.0, 1500.0 * gamma.sin()];
+        for (burn, sign, target) in [(0.0, 1.0, gamma), (PI, -1.0, gamma - PI)] {
+            let mut s = Sequencer::new(Phase::CoastToSeparation, 110.0);
+            s.correction = Some(burn);
+            let (mut t, mut last) = (110.0, theta0);
+            while s.phase != Phase::Boostback {
+                last = s.update(&p, t, t + 0.005, v, 50e3, false, last, &mut Vec::new()).unwrap().pitch;
+                t += 0.01;
+                assert!(t < 140.0, "no burn");
+            }
+            assert_eq!(s.flip_sign, sign);
+            let want = (target - theta0).abs() / p.flip1_rate;
+            assert!((s.phase_start - 112.0 - want).abs() < 0.02, "{} s against {want} s", s.phase_start - 112.0);
+            let c = s.update(&p, t, t + 0.005, v, 50e3, false, last, &mut Vec::new()).unwrap();
+            assert!((c.pitch - target).abs() < 1e-12, "{} against {}", c.pitch.to_degrees(), target.to_degrees());
+            s.cut_boostback(&p, t, v, &mut Vec::new(), "test".into());
+            assert!((s.flip_from - target).abs() < 1e-12);
         }
     }
 }
