@@ -3,6 +3,7 @@
 //! file only maps values.
 
 use crate::allocation::{Allocation, FlightCondition};
+use crate::attitude_control::moment_observer::MomentObserver;
 use crate::attitude_control::{self as law, Controller, Measurements, Reference, Settings};
 use crate::onboard::{FIN_MAX, TVC_MAX};
 use model_description::adapter::ffi::Status;
@@ -90,6 +91,8 @@ pub struct Vars {
     pub outputs: Outputs,
     pub parameters: Parameters,
     pub sensed: SensedInputs,
+    /// `ctl.moment_observer`, declared after every other variable (no value reference moves).
+    pub moment_observer: BooleanVar,
 }
 
 /// Start values of the plant inputs: the vehicle on the launch pad (RlvPlant's outputs at t = 0
@@ -268,6 +271,7 @@ impl RlvControl {
             rate_max: io.real(p.rate_max).to_radians(),
             aero_compensation: io.real(p.aero_compensation),
             delay_compensation: io.boolean(p.delay_compensation),
+            moment_observer: io.boolean(self.vars.moment_observer),
         };
         if s.bandwidth_min > s.bandwidth_max {
             return Err(format!("ctl.bandwidth_min = {} rad/s must not exceed ctl.bandwidth_max = {} rad/s", s.bandwidth_min, s.bandwidth_max));
@@ -388,7 +392,8 @@ fn usable(out: &law::Output, next: &Controller) -> bool {
     let within = c.tvc.iter().all(|b| b.abs() <= TVC_MAX) && c.fins.iter().all(|b| b.abs() <= FIN_MAX) && c.rcs.iter().all(|b| b.abs() <= 1.0);
     let finite = out.moment.iter().chain(out.allocation.moment.iter()).chain(out.error.iter()).chain([out.gains.omega, out.gains.a_max].iter()).all(|x| x.is_finite());
     let memory = next.integral.iter().chain(next.previous_reference.iter().flatten()).all(|x| x.is_finite())
-        && next.model.is_none_or(|r| r.axis.iter().chain(r.rate.iter()).all(|x| x.is_finite()));
+        && next.model.is_none_or(|r| r.axis.iter().chain(r.rate.iter()).all(|x| x.is_finite()))
+        && next.observer.is_finite();
     within && finite && memory
 }
 
@@ -416,7 +421,14 @@ impl Model for RlvControl {
     }
 
     fn declare(d: &mut Declarations) -> Result<Vars, DeclError> {
-        Ok(Vars { guidance: declare_guidance(d)?, plant: declare_plant(d)?, outputs: declare_outputs(d)?, parameters: declare_parameters(d)?, sensed: declare_sensed(d)? })
+        Ok(Vars {
+            guidance: declare_guidance(d)?,
+            plant: declare_plant(d)?,
+            outputs: declare_outputs(d)?,
+            parameters: declare_parameters(d)?,
+            sensed: declare_sensed(d)?,
+            moment_observer: d.boolean_var(d.real("ctl.moment_observer", Causality::Parameter, Variability::Fixed).start(Settings::default().moment_observer).describe("cancel the moment the onboard model misses, measured from the body's angular acceleration (a disturbance observer low-passed over 0.1 s, bounded by the actuators' authority): the stage's real aerodynamic stiffness, fin slope, inertia and misalignments, not the onboard model's; false: the law on the onboard model alone"))?,
+        })
     }
 
     fn instantiate(_ctx: &InstanceContext, vars: &Vars, _log: &Logger) -> Result<Self, String> {
@@ -502,6 +514,8 @@ impl Model for RlvControl {
             w.bool(a.saturated_fins);
             w.bool(a.saturated_rcs);
         }
+        let o = &self.controller.observer;
+        w.f64s(&[o.rates[0], o.rates[1], o.aero[0], o.aero[1], o.applied[0][0], o.applied[0][1], o.applied[1][0], o.applied[1][1], o.estimate[0], o.estimate[1], o.steps as f64]);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -537,8 +551,13 @@ impl Model for RlvControl {
         if has_ref && (reference.iter().map(|v| v * v).sum::<f64>().sqrt() - 1.0).abs() > 1e-6 {
             return Err(StateError("the reference axis in state is not a unit vector".into()));
         }
+        let o = r.f64s_exact(11)?;
+        if !o.iter().all(|v| v.is_finite()) || ![0.0, 1.0, 2.0].contains(&o[10]) {
+            return Err(StateError("the moment observer in state is not finite or its step count not 0, 1 or 2".into()));
+        }
+        let observer = MomentObserver { rates: [o[0], o[1]], aero: [o[2], o[3]], applied: [[o[4], o[5]], [o[6], o[7]]], estimate: [o[8], o[9]], steps: o[10] as u32 };
         let model = has_model.then(|| law::reference_model::ReferenceModel { axis: [model_axis[0], model_axis[1], model_axis[2]], rate: [model_rate[0], model_rate[1], model_rate[2]] });
-        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model };
+        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer };
         self.last = last;
         self.configured = false;
         Ok(())

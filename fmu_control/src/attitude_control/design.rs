@@ -14,7 +14,8 @@
 //!   ascent (+2.4 s⁻² at max Q) and base first as well (+12.6 s⁻² at the DRL's 58 kPa, where
 //!   the scheduled bandwidth rises to √(2 a)).
 
-use super::{Measurements, Settings, aero_stiffness, body_aero_moment, schedule, stiffness_per_axis, undeflected_fins_moment};
+use super::moment_observer::OBSERVER_TAU_S;
+use super::{Measurements, Settings, aero_stiffness, body_aero_moment, observer_weight, schedule, stiffness_per_axis, undeflected_fins_moment};
 use nalgebra::Vector3;
 use crate::allocation::{FlightCondition, authority};
 use crate::onboard::{TVC_OMEGA_N, TVC_ZETA, X_FIN, X_PIVOT, X_RCS};
@@ -87,10 +88,11 @@ pub struct FlownLoop {
     pub delay: f64,
 }
 
-/// |L(jw)| and its phase [rad] with the flown vehicle `f`.
+/// |C P (jw)| and its phase [rad] with the flown vehicle `f`: the PID and the plant (the loop
+/// without the moment observer).
 fn loop_response_of(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, f: &FlownLoop) -> (f64, f64) {
     let a_res = f.stiffness;
-    let kd = 2.0 * s.damping * omega + if s.delay_compensation { 1.5 * h * omega * omega } else { 0.0 };
+    let kd = pid_rate_gain(omega, s, h);
     let (re, im) = (omega * omega, kd * w - omega * omega * s.integral_ratio * omega / w);
     let mut mag = re.hypot(im);
     let mut phase = im.atan2(re);
@@ -105,6 +107,31 @@ fn loop_response_of(w: f64, omega: f64, s: &Settings, h: f64, tvc: bool, f: &Flo
     mag /= p.abs();
     phase += if p < 0.0 { -PI } else { 0.0 };
     (mag, phase)
+}
+
+/// The PID's rate gain in units of J_N: 2ζω, plus 1.5 h ω² from the delay compensation.
+fn pid_rate_gain(omega: f64, s: &Settings, h: f64) -> f64 {
+    2.0 * s.damping * omega + if s.delay_compensation { 1.5 * h * omega * omega } else { 0.0 }
+}
+
+/// The factor the moment observer ([`super::moment_observer`]) puts on the loop, L = C P F.
+///
+/// The law also subtracts d̂ = Q(s) [(s² − a_model) θ e^{−s h/2} − u e^{−2 s h}],
+/// Q = k/(1 + τ_q s) (k the observer's weight, [`super::observer_weight`]; `a_model` the onboard
+/// model's stiffness): the sample's rate difference is half a step old, and the moment it takes
+/// as applied is the one commanded two steps back. With the plant θ = P u the return difference
+/// at the plant input is (1 − Q e^{−2sh}) (1 + L) with
+///   L = [C + Q (s² − a_model) e^{−sh/2}] P / (1 − Q e^{−2sh}),
+/// so F = [1 + Q (s² − a_model) e^{−sh/2} / C] / (1 − Q e^{−2sh}); the margins of L are those of
+/// a gain or phase change at the plant input (1 − Q e^{−2sh} vanishes only at s = 0, the
+/// observer's integral action, a pole of F).
+fn observer_factor(w: f64, omega: f64, s: &Settings, h: f64, a_model: f64, weight: f64) -> nalgebra::Complex<f64> {
+    type C = nalgebra::Complex<f64>;
+    let jw = C::new(0.0, w);
+    let delay = |t: f64| C::from_polar(1.0, -w * t);
+    let pid = C::new(omega * omega, pid_rate_gain(omega, s, h) * w - omega * omega * s.integral_ratio * omega / w);
+    let q = C::new(weight, 0.0) / (jw * OBSERVER_TAU_S + 1.0);
+    (C::new(1.0, 0.0) + q * (jw * jw - a_model) * delay(0.5 * h) / pid) / (C::new(1.0, 0.0) - q * delay(2.0 * h))
 }
 
 /// The margins at a design point for communication step `h`, with the aerodynamic stiffness
@@ -219,7 +246,22 @@ pub fn margins_with(p: &DesignPoint, s: &Settings, h: f64, f: &FlownLoop) -> Rob
     let tvc = a.tvc > a.fins;
     let n = 20_000;
     let ws: Vec<f64> = (0..=n).map(|i| 10f64.powf(-3.0 + 6.0 * i as f64 / n as f64)).collect();
-    let resp: Vec<(f64, f64)> = ws.iter().map(|&w| loop_response_of(w, g.omega, s, h, tvc, f)).collect();
+    let mut resp: Vec<(f64, f64)> = ws.iter().map(|&w| loop_response_of(w, g.omega, s, h, tvc, f)).collect();
+    if s.moment_observer {
+        // F is continuous on the grid (its only pole is at s = 0): its phase unwrapped from the
+        // lowest frequency up
+        let (a_model, weight) = (p.aero_stiffness(), observer_weight(&p.flight));
+        let mut last: Option<f64> = None;
+        for (r, &w) in resp.iter_mut().zip(&ws) {
+            let factor = observer_factor(w, g.omega, s, h, a_model, weight);
+            let mut phase = factor.arg();
+            if let Some(l) = last {
+                phase += 2.0 * PI * ((l - phase) / (2.0 * PI)).round();
+            }
+            last = Some(phase);
+            *r = (r.0 * factor.norm(), r.1 + phase);
+        }
+    }
     let below = |i: usize| resp[i].1 + PI < 0.0;
     let (mut crossover, mut pm) = (f64::NAN, f64::NAN);
     let mut top = ws.len();
@@ -430,7 +472,8 @@ mod tests {
     /// stiffness a evaluated with its gain g.
     #[test]
     fn the_lower_gain_margin_is_rouths_bound() {
-        let s = Settings { delay_compensation: false, ..Settings::default() };
+        // the PID's own loop (the observer's is checked against a simulation below)
+        let s = Settings { delay_compensation: false, moment_observer: false, ..Settings::default() };
         let p = DesignPoint { name: "t", flight: FlightCondition { q: 0.0, thrust: 0.0, x_cg: 4.5, alpha: 0.0, beta: 0.0 }, j_lateral: 1e9, x_cp: 4.5 };
         let w = schedule(&s, &p.measurements()).omega;
         let (kp, ki, kd) = (w * w, w * w * s.integral_ratio * w, 2.0 * s.damping * w);
@@ -471,7 +514,7 @@ mod tests {
     /// w_c² = 2ζ²ω² + ω² √(4ζ⁴ + 1) with phase −π + atan(2ζ w_c / ω).
     #[test]
     fn margins_of_a_pd_double_integrator() {
-        let s = Settings { integral_ratio: 0.0, delay_compensation: false, ..Settings::default() };
+        let s = Settings { integral_ratio: 0.0, delay_compensation: false, moment_observer: false, ..Settings::default() };
         let p = DesignPoint { name: "t", flight: FlightCondition { q: 0.0, thrust: 0.0, x_cg: 4.5, alpha: 0.0, beta: 0.0 }, j_lateral: 1e9, x_cp: 4.5 };
         let m = margins(&p, &s, 0.0, 0.0);
         let (w, z) = (s.bandwidth_min, s.damping);

@@ -37,6 +37,7 @@
 //! [`design`] computes the bandwidths and the loop margins at the scheduling points.
 
 pub mod design;
+pub mod moment_observer;
 pub mod pointing;
 pub mod reference_model;
 
@@ -44,6 +45,7 @@ use crate::allocation::actuators::fins_moment;
 use crate::allocation::{Allocation, FlightCondition, allocate, authority};
 use crate::onboard::{S_REF, normal_force_coefficient};
 use nalgebra::Vector3;
+use moment_observer::MomentObserver;
 use pointing::{body_axis, c_bl, pointing_error, rotate, turn_rate};
 use reference_model::{ModelLimits, ReferenceModel};
 
@@ -99,6 +101,8 @@ pub struct Settings {
     pub aero_compensation: f64,
     /// Predict the error 1.5 communication steps ahead.
     pub delay_compensation: bool,
+    /// Cancel the moment the onboard model misses, measured by the [`moment_observer`].
+    pub moment_observer: bool,
 }
 
 impl Default for Settings {
@@ -112,6 +116,7 @@ impl Default for Settings {
             rate_max: RATE_MAX,
             aero_compensation: 1.0,
             delay_compensation: true,
+            moment_observer: true,
         }
     }
 }
@@ -189,6 +194,19 @@ pub fn undeflected_fins_moment(m: &Measurements) -> [f64; 2] {
     fins_moment([0.0; 2], f.q, f.alpha, f.beta, f.x_cg)
 }
 
+/// The share of the moment observer's estimate the law cancels: the fins' and the cold gas's
+/// share of the authority, 1 − TVC / total [-]. Where the TVC carries the moment the thrust's
+/// moment is known (thrust, lever arm, nozzle angle; a misalignment is the integral's) and the
+/// nozzle's 30 rad/s lag, which the observer does not model, would cost the loop half its phase
+/// margin at the observer's 10 rad/s (design: 51° → 25° in the landing burn); where the fins do,
+/// their slope and the air they act against are the uncertain part. Smooth through the recovery
+/// burn's ignition, when the TVC takes over from the fins.
+pub fn observer_weight(f: &FlightCondition) -> f64 {
+    let a = authority(f);
+    let total = a.total();
+    if total > 0.0 { 1.0 - a.tvc / total } else { 0.0 }
+}
+
 /// The scheduled gains at one flight condition.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gains {
@@ -258,6 +276,8 @@ pub struct Controller {
     pub previous_reference: Option<[f64; 3]>,
     /// The reference model the law tracks ([`reference_model`]); None until the first step.
     pub model: Option<ReferenceModel>,
+    /// The moment disturbance observer's memory ([`moment_observer`]).
+    pub observer: MomentObserver,
 }
 
 impl Controller {
@@ -309,11 +329,15 @@ impl Controller {
         let (alpha_ref, beta_ref) = air_angles_at(m.flight.alpha, m.flight.beta, &e);
         let at_ref = Measurements { flight: FlightCondition { alpha: alpha_ref, beta: beta_ref, ..m.flight }, ..*m };
         let aero = aero_moment(&at_ref).map(|x| x * fade);
+        // what the onboard model misses of the moment, measured (moment_observer)
+        let missed = self.observer.update([m.rates.y, m.rates.z], aero_moment(m), j, h, g.a_max * j);
+        let observed = if s.moment_observer { missed.map(|x| x * observer_weight(&m.flight)) } else { [0.0; 2] };
         let moment = [
-            j * (2.0 * zeta * w * (rate_err.y + v.y) + acc_ref.y) + k_i * self.integral[0] - s.aero_compensation * aero[0],
-            j * (2.0 * zeta * w * (rate_err.z + v.z) + acc_ref.z) + k_i * self.integral[1] - s.aero_compensation * aero[1],
+            j * (2.0 * zeta * w * (rate_err.y + v.y) + acc_ref.y) + k_i * self.integral[0] - s.aero_compensation * aero[0] - observed[0],
+            j * (2.0 * zeta * w * (rate_err.z + v.z) + acc_ref.z) + k_i * self.integral[1] - s.aero_compensation * aero[1] - observed[1],
         ];
         let allocation = allocate(moment, &m.flight);
+        self.observer.applied(allocation.moment);
         // conditional integration (anti-windup), the integral term within half the linear range;
         // an integral the error would unwind (the error of the other sign) always unwinds:
         // frozen outside the band, an integral wound by a moment since gone held the body off its
@@ -446,7 +470,9 @@ mod tests {
     /// outside the band, it held the error for good).
     #[test]
     fn an_integral_whose_disturbance_is_gone_unwinds_from_outside_the_band() {
-        let s = Settings::default();
+        // the integral's unwinding is the subject: with the moment observer on, the observer
+        // learns the disturbance in 0.1 s instead of the integral, and the case does not arise
+        let s = Settings { moment_observer: false, ..Settings::default() };
         let mut ctl = Controller::default();
         let r = Reference { roll: PI, pitch: 80f64.to_radians(), yaw: 0.0, slew: false };
         let (j, h) = (5e4, 0.01);
@@ -465,5 +491,83 @@ mod tests {
         }
         assert!(worst_after > INTEGRAL_BAND * s.linear_range, "the case must leave the band: {}°", worst_after.to_degrees());
         assert!((m.pitch - r.pitch).abs() < 0.01f64.to_radians(), "residual error {}°", (m.pitch - r.pitch).to_degrees());
+    }
+
+    /// A stage with a destabilising moment the onboard model does not know (proportional to the
+    /// error, as the dispersed air's stiffness, 2 s⁻² per J_N), on the cold gas alone (in vacuum:
+    /// the observer's weight 1, ω = 0.76 rad/s, ω² = 0.58 < 2), under the two-step exchange delay
+    /// (the command computed at t acts over [t + h, t + 2h]): from a 0.3° error the law alone is
+    /// carried off (a PD needs ω² > a) and held off only by the thrusters' limit; with the moment
+    /// observer, which measures the moment from the body's angular acceleration, it returns to
+    /// the reference.
+    #[test]
+    fn the_moment_observer_holds_a_stage_stiffer_than_the_loop() {
+        let (j, h, a) = (5e4, 0.01, 2.0);
+        let r = Reference { roll: PI, pitch: 0.0, yaw: 0.0, slew: false };
+        let start = meas(0.3f64.to_radians(), 0.0, 0.0);
+        // the sign of a moment that raises the pitch here (roll π)
+        let mut probe = start;
+        turn_about_y(&mut probe, 1e3, j, h);
+        turn_about_y(&mut probe, 0.0, j, h);
+        let up = (probe.pitch - start.pitch).signum();
+        for observer in [true, false] {
+            let s = Settings { moment_observer: observer, ..Settings::default() };
+            assert!(schedule(&s, &start).omega.powi(2) < a);
+            let mut ctl = Controller::default();
+            let mut m = start;
+            let mut queue = [0.0; 2];
+            let mut worst: f64 = 0.0;
+            for _ in 0..3000 {
+                let o = ctl.step(&s, &r, &m, h);
+                let air = up * j * a * (m.pitch - r.pitch);
+                turn_about_y(&mut m, queue[1] + air, j, h);
+                queue = [o.allocation.moment[0], queue[0]];
+                worst = worst.max((m.pitch - r.pitch).abs());
+            }
+            let error = (m.pitch - r.pitch).abs().to_degrees();
+            if observer {
+                assert!(worst < 0.5f64.to_radians() && error < 0.01, "worst {}°, residual {error}°", worst.to_degrees());
+            } else {
+                assert!(error > 1.0, "the law alone held it: worst {}°, residual {error}°", worst.to_degrees());
+            }
+        }
+    }
+
+    /// The observer's loop analysis ([`design::margins_with`]) against a second solver, the law
+    /// itself: on the cold gas alone (the observer's weight 1) a stage with an unknown stiffness
+    /// of 1.5 ω² (the model's: none), its realised moment a factor k of the commanded, flown by
+    /// Controller::step under the two-step exchange delay from a 0.01° error (the cold gas far
+    /// from its limit: linear). The analysis's lower gain margin says from which k down the loop
+    /// is unstable: 20 % above that k the error dies out within 60 s, 20 % below it grows.
+    #[test]
+    fn the_lower_gain_margin_with_the_observer_is_the_flown_laws() {
+        let s = Settings::default();
+        let (j, h) = (5e4, 0.01);
+        let r = Reference { roll: PI, pitch: 0.0, yaw: 0.0, slew: false };
+        let start = meas(0.01f64.to_radians(), 0.0, 0.0);
+        let p = design::DesignPoint { name: "t", flight: start.flight, j_lateral: j, x_cp: start.x_cp };
+        assert_eq!(observer_weight(&p.flight), 1.0);
+        let a = 1.5 * schedule(&s, &start).omega.powi(2);
+        let margin = design::margins_with(&p, &s, h, &design::FlownLoop { gain: 1.0, stiffness: a, delay: 0.0 });
+        let k_low = 10f64.powf(-margin.gain_margin_low_db / 20.0);
+        assert!(k_low > 0.05 && k_low < 1.0, "{margin:?}");
+        let mut probe = start;
+        turn_about_y(&mut probe, 1.0, j, h);
+        turn_about_y(&mut probe, 0.0, j, h);
+        let up = (probe.pitch - start.pitch).signum();
+        let flown = |k: f64| -> f64 {
+            let mut ctl = Controller::default();
+            let (mut m, mut queue) = (start, [0.0; 2]);
+            for _ in 0..6000 {
+                let o = ctl.step(&s, &r, &m, h);
+                let air = up * j * a * (m.pitch - r.pitch);
+                turn_about_y(&mut m, k * queue[1] + air, j, h);
+                queue = [o.allocation.moment[0], queue[0]];
+            }
+            (m.pitch - r.pitch).abs()
+        };
+        let e0 = 0.01f64.to_radians();
+        assert!(flown(1.2 * k_low) < 0.1 * e0, "k_low {k_low}: stable above the margin? {}", flown(1.2 * k_low) / e0);
+        assert!(flown(0.8 * k_low) > 10.0 * e0, "k_low {k_low}: unstable below it? {}", flown(0.8 * k_low) / e0);
     }
 }
