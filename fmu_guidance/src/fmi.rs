@@ -406,6 +406,7 @@ impl RlvGuidance {
             drl_correction: io.boolean(self.vars.robustness.drl_correction_burn),
             // set where the attitude loop is seen closed (apply_attitude_loop)
             correction_along_the_flow: false,
+            burns_wait_for_attitude: false,
             aim_drag_scale: io.real(self.vars.robustness.boostback_aim_drag_scale),
         };
         let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
@@ -567,6 +568,7 @@ impl RlvGuidance {
             self.profile.flip1_with_the_air = self.attitude_loop.closed;
         }
         self.profile.correction_along_the_flow = self.attitude_loop.closed;
+        self.profile.burns_wait_for_attitude = self.attitude_loop.closed;
     }
 
     /// The command for the interval that follows the communication point `t`, and the recovery
@@ -736,7 +738,7 @@ impl Model for RlvGuidance {
         Ok(RlvGuidance {
             vars: vars.clone(),
             settings: Settings::default(),
-            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, correction_along_the_flow: false, aim_drag_scale: 1.0 },
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, correction_along_the_flow: false, burns_wait_for_attitude: false, aim_drag_scale: 1.0 },
             c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             seq,
             descendo: Descendo::default(),

@@ -177,8 +177,8 @@ pub fn steered(p: &Profile, seq: &Sequencer) -> bool {
 /// In the boostback with `boostback.closed_loop`, or the DRL's correction burn: the command
 /// steered along the velocity still to be gained (`boostback_thrust`) for the predicted `impact`
 /// of the stage of `mass` [kg] (`c_lr` RP → LP), or the cut-off. The correction burn along the
-/// flow (`v_lp`, the LP velocity) is steered by thrust_along_the_flow and waits for its attitude
-/// (`measured`: roll, pitch, yaw; wait_for_attitude).
+/// flow (`v_lp`, the LP velocity) is steered by thrust_along_the_flow; in closed attitude either
+/// burn waits for its attitude (`measured`: roll, pitch, yaw; wait_for_attitude).
 pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_lr: &[[f64; 3]; 3], v_lp: [f64; 3], measured: [f64; 3]) -> Steering {
     if !steered(p, seq) {
         return Steering::NotSteered;
@@ -196,7 +196,7 @@ pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_
     match thrust_and_yaw {
         Some((thrust, yaw)) => {
             let command = Command { thrust, roll: PI, pitch, yaw, separation: true };
-            Steering::Steered(if along_the_flow { wait_for_attitude(command, measured) } else { command })
+            Steering::Steered(if p.burns_wait_for_attitude { wait_for_attitude(command, measured) } else { command })
         }
         None => Steering::CutOff(match impact {
             Some(imp) => format!("{burn} cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
@@ -205,15 +205,16 @@ pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_
     }
 }
 
-/// A burn flown along the flow (Profile::correction_along_the_flow) waits for the attitude it is
-/// steered at: the engine is lit only while the measured body axis is within this angle of the
-/// commanded one [rad]. Assumed: 10°, twice ALONG_THE_FLOW_MAX_STEERING_RAD, so the steering
+/// In closed attitude (Profile::burns_wait_for_attitude) a steered burn waits for the attitude it
+/// is steered at: the engine is lit only while the measured body axis is within this angle of
+/// the commanded one [rad]. Assumed: 10°, twice ALONG_THE_FLOW_MAX_STEERING_RAD, so the steering
 /// alone never holds the engine off; thrust that far off its direction loses 1.5 % of its Δv
-/// (1 − cos 10°), and the cross part (17 %) is steered out at the next points. It binds after
-/// the backward burn's flip, which ends on commands (a rate ramp the body follows with a lag):
-/// lit while the stage still turns tens of degrees off, a burn buys impact error instead of
-/// removing it (before this, the nominal DRL's 0.6 km became a 36 s burn,
-/// CORRECTION_BURN_DEADBAND_M).
+/// (1 − cos 10°), and the cross part (17 %) is steered out at the next points. The flips before
+/// the burns end on commands (a rate ramp the body follows with a lag): lit while the stage still
+/// turns tens of degrees off, a burn buys impact error instead of removing it (the nominal DRL's
+/// 0.6 km became a 36 s burn, CORRECTION_BURN_DEADBAND_M; the RTLS boostback lit 42° off its
+/// attitude pushed the stage down, burned 0.8 t more and cut off 11 km lower, rtls_6dof_full
+/// run 11: no touchdown).
 pub const BURN_POINTING_TOLERANCE_RAD: f64 = 10.0 * PI / 180.0;
 
 /// The angle between the body axes of two attitudes (roll, pitch, yaw) [rad] (eq. 3's i_B).

@@ -89,6 +89,11 @@ pub struct Profile {
     /// the predicted impact takes the vertical part of the thrust into account. false: the
     /// horizontal burn (perfect attitude).
     pub correction_along_the_flow: bool,
+    /// Closed attitude (set with it, as correction_along_the_flow): a steered burn (the
+    /// closed-loop boostback, the correction burn) lights its engine only while the measured body
+    /// axis is within boostback::BURN_POINTING_TOLERANCE_RAD of its commanded one
+    /// (boostback::wait_for_attitude). false: lit as commanded (perfect attitude).
+    pub burns_wait_for_attitude: bool,
     /// The drag factor the closed-loop burns aim with (`boostback.aim_drag_scale`): the impact
     /// point is predicted with the onboard drag times this.
     pub aim_drag_scale: f64,
@@ -270,7 +275,7 @@ mod tests {
     use super::*;
 
     fn profile(mission: Mission, with_the_air: bool) -> Profile {
-        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, correction_along_the_flow: false, aim_drag_scale: 1.0 }
+        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, correction_along_the_flow: false, burns_wait_for_attitude: false, aim_drag_scale: 1.0 }
     }
 
     /// Fly the sequencer from MECO to the end of the first flip at 0.01 s with a fixed LP velocity;
