@@ -58,7 +58,7 @@ def errors_in(rows: list, phase: int) -> list[float]:
 @pytest.mark.parametrize("mission", ["rtls", "drl"])
 def test_closed_attitude_missions_land_within_the_criteria(mission, request):
     """spec/plant.md §11's success criteria, and DESIGN.md §8's precision, which both reach
-    (measured: RTLS 0.05 m, −0.49 m/s, 0.04 m/s, 0.13°; DRL 0.04 m, −0.49 m/s, 0.04 m/s, 0.18°)."""
+    (measured: RTLS 0.26 m, −0.49 m/s, 0.06 m/s, 0.14°; DRL 0.26 m, −0.49 m/s, 0.01 m/s, 0.16°)."""
     _, r = request.getfixturevalue(mission)
     assert r["success_failures"] == [], r["success_failures"]
     assert r["criteria_failures"] == [], r["criteria_failures"]
@@ -91,7 +91,7 @@ def test_ascent_tracks_the_pitch_program_within_half_a_degree(fmu_dir, wind):
 
 def test_closed_attitude_ascent_reproduces_the_perfect_attitude_separation(fmu_dir):
     """Separation altitude within 0.3 km and speed within 0.5 % of the perfect-attitude ascent
-    (measured: 49.71 against 49.81 km: the TVC's trim deflection tilts the thrust off the body axis)."""
+    (measured: 49.68 against 49.81 km: the TVC's trim deflection tilts the thrust off the body axis)."""
     closed = at_separation(scenario("rtls_6dof"), fmu_dir)
     perfect = at_separation(scenario("rtls"), fmu_dir)
     assert abs(closed["plant.altitude"] - perfect["plant.altitude"]) <= 300.0
