@@ -405,8 +405,7 @@ impl RlvGuidance {
             flip1_with_the_air: io.integer(self.vars.robustness.flip1_direction) == 1,
             drl_correction: io.boolean(self.vars.robustness.drl_correction_burn),
             // set where the attitude loop is seen closed (apply_attitude_loop)
-            correction_along_the_flow: false,
-            burns_wait_for_attitude: false,
+            closed_attitude: false,
             aim_drag_scale: io.real(self.vars.robustness.boostback_aim_drag_scale),
         };
         let (t_min, t_max) = (io.real(p.gui_thrust_min), io.real(p.gui_thrust_max));
@@ -567,8 +566,7 @@ impl RlvGuidance {
         if self.flip1_auto {
             self.profile.flip1_with_the_air = self.attitude_loop.closed;
         }
-        self.profile.correction_along_the_flow = self.attitude_loop.closed;
-        self.profile.burns_wait_for_attitude = self.attitude_loop.closed;
+        self.profile.closed_attitude = self.attitude_loop.closed;
     }
 
     /// The command for the interval that follows the communication point `t`, and the recovery
@@ -668,7 +666,7 @@ impl RlvGuidance {
         };
         let (impact, mass) = self.predicted_impact(released);
         let line;
-        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, self.measured.v_lp, self.profile.correction_along_the_flow);
+        (self.seq.correction, line) = correction_burn(impact, self.profile.boostback_thrust, mass, &self.c_lr, self.measured.v_lp, self.profile.closed_attitude);
         log.push(line);
     }
 
@@ -738,7 +736,7 @@ impl Model for RlvGuidance {
         Ok(RlvGuidance {
             vars: vars.clone(),
             settings: Settings::default(),
-            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, correction_along_the_flow: false, burns_wait_for_attitude: false, aim_drag_scale: 1.0 },
+            profile: Profile { mission: Mission::Rtls, meco: 110.0, separation: 112.0, flip1_rate: 0.0, flip2_rate: 0.0, boostback_thrust: 0.0, boostback_duration: 0.0, boostback_pitch: 0.0, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 0.0, flip1_with_the_air: false, drl_correction: false, closed_attitude: false, aim_drag_scale: 1.0 },
             c_lr: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
             seq,
             descendo: Descendo::default(),

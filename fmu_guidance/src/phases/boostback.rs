@@ -113,8 +113,13 @@ pub fn boostback_thrust(impact: &Impact, thrust_max: f64, mass: f64) -> Option<(
     if !(n >= BOOSTBACK_DV_DONE_M_S) {
         return None;
     }
-    let a = thrust_max / mass;
-    Some((thrust_max * (n / (a * BOOSTBACK_THROTTLE_TAU_S)).min(1.0), [dv[0] / n, dv[1] / n, 0.0]))
+    Some((throttled(n, thrust_max, mass), [dv[0] / n, dv[1] / n, 0.0]))
+}
+
+/// The closed-loop burns' throttle for `dv` [m/s] still to be gained: T_bb · min(1, Δv / (a_bb τ)),
+/// a_bb = T_bb/m [N].
+fn throttled(dv: f64, thrust_max: f64, mass: f64) -> f64 {
+    thrust_max * (dv / (thrust_max / mass * BOOSTBACK_THROTTLE_TAU_S)).min(1.0)
 }
 
 /// The yaw ψ that puts the body axis of a stage at θ = 0 or 180° (horizontal) along a horizontal
@@ -154,8 +159,7 @@ pub fn thrust_along_the_flow(impact: &Impact, thrust_max: f64, mass: f64, c_lr: 
     if !(g >= BOOSTBACK_DV_DONE_M_S) {
         return None;
     }
-    let a = thrust_max / mass;
-    Some((thrust_max * (g / (a * BOOSTBACK_THROTTLE_TAU_S)).min(1.0), yaw))
+    Some((throttled(g, thrust_max, mass), yaw))
 }
 
 /// What the closed-loop boostback (or the DRL correction burn) commands at a communication point.
@@ -185,7 +189,7 @@ pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_
     }
     let pitch = seq.burn_pitch(p, v_lp);
     let burn = if p.mission == Mission::Drl { "correction burn" } else { "boostback" };
-    let along_the_flow = p.correction_along_the_flow && p.mission == Mission::Drl;
+    let along_the_flow = p.closed_attitude && p.mission == Mission::Drl;
     let thrust_and_yaw = impact.and_then(|imp| {
         if along_the_flow {
             thrust_along_the_flow(&imp, p.boostback_thrust, mass, c_lr, v_lp, pitch)
@@ -196,7 +200,7 @@ pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_
     match thrust_and_yaw {
         Some((thrust, yaw)) => {
             let command = Command { thrust, roll: PI, pitch, yaw, separation: true };
-            Steering::Steered(if p.burns_wait_for_attitude { wait_for_attitude(command, measured) } else { command })
+            Steering::Steered(if p.closed_attitude { wait_for_attitude(command, measured) } else { command })
         }
         None => Steering::CutOff(match impact {
             Some(imp) => format!("{burn} cut-off: drag-only impact point ({:.0}, {:.0}) m from the pad, {:.1} s of fall", imp.point[0], imp.point[1], imp.fall_time),
@@ -205,7 +209,7 @@ pub fn steer(p: &Profile, seq: &Sequencer, impact: Option<Impact>, mass: f64, c_
     }
 }
 
-/// In closed attitude (Profile::burns_wait_for_attitude) a steered burn waits for the attitude it
+/// In closed attitude (Profile::closed_attitude) a steered burn waits for the attitude it
 /// is steered at: the engine is lit only while the measured body axis is within this angle of
 /// the commanded one [rad]. Assumed: 10°, twice ALONG_THE_FLOW_MAX_STEERING_RAD, so the steering
 /// alone never holds the engine off; thrust that far off its direction loses 1.5 % of its Δv

@@ -77,23 +77,23 @@ pub struct Profile {
     /// steered and cut as the RTLS closed-loop boostback, and a second flip turns the stage to
     /// retrograde. false: the paper's DRL (no burn before h_s).
     pub drl_correction: bool,
-    /// DRL with a correction burn, in closed attitude (set where the attitude loop is seen
-    /// closed, crate::attitude_loop): the burn is flown along the flow, prograde (θ on the flight
-    /// path) forward and retrograde back, instead of horizontally at θ = 0 or 180°. At
-    /// separation the stage's axis is 3° below a 21° flight path at 1.5 kPa; nose first it is
-    /// statically unstable, and the fins and cold gas hold it within ≈ 10° of incidence there
-    /// (flip1_with_the_air): a turn to θ = 0 is a 21° incidence it cannot hold, and without the
-    /// engine lit the stage tumbles (measured: drl_6dof_full run 6, 1–1.5 rad/s for the 60 s of
-    /// the burn's window, never lit). Along the flow the forward burn needs no turn and the
-    /// backward one is the flip to retrograde the DRL flies anyway; the closed-loop cut-off on
-    /// the predicted impact takes the vertical part of the thrust into account. false: the
-    /// horizontal burn (perfect attitude).
-    pub correction_along_the_flow: bool,
-    /// Closed attitude (set with it, as correction_along_the_flow): a steered burn (the
-    /// closed-loop boostback, the correction burn) lights its engine only while the measured body
-    /// axis is within boostback::BURN_POINTING_TOLERANCE_RAD of its commanded one
-    /// (boostback::wait_for_attitude). false: lit as commanded (perfect attitude).
-    pub burns_wait_for_attitude: bool,
+    /// The attitude loop is seen closed (set with it, crate::attitude_loop), and the burns are
+    /// flown as an attitude-controlled stage can:
+    /// - the DRL correction burn along the flow, prograde (θ on the flight path) forward and
+    ///   retrograde back, instead of horizontally at θ = 0 or 180°. At separation the stage's axis
+    ///   is 3° below a 21° flight path at 1.5 kPa; nose first it is statically unstable, and the
+    ///   fins and cold gas hold it within ≈ 10° of incidence there (flip1_with_the_air): a turn to
+    ///   θ = 0 is a 21° incidence it cannot hold, and without the engine lit the stage tumbles
+    ///   (measured: drl_6dof_full run 6, 1–1.5 rad/s for the 60 s of the burn's window, never
+    ///   lit). Along the flow the forward burn needs no turn and the backward one is the flip to
+    ///   retrograde the DRL flies anyway; the closed-loop cut-off on the predicted impact takes the
+    ///   vertical part of the thrust into account;
+    /// - a steered burn (the closed-loop boostback, the correction burn) lights its engine only
+    ///   while the measured body axis is within boostback::BURN_POINTING_TOLERANCE_RAD of its
+    ///   commanded one (boostback::wait_for_attitude).
+    ///
+    /// false: the horizontal burns, lit as commanded (perfect attitude).
+    pub closed_attitude: bool,
     /// The drag factor the closed-loop burns aim with (`boostback.aim_drag_scale`): the impact
     /// point is predicted with the onboard drag times this.
     pub aim_drag_scale: f64,
@@ -143,7 +143,7 @@ impl Sequencer {
             (Mission::Rtls, _) if self.flip_sign > 0.0 => p.boostback_pitch,
             (Mission::Rtls, _) => p.boostback_pitch - 2.0 * PI,
             // along the flow: the short turn to the flight path, or the flip to retrograde
-            (Mission::Drl, Some(_)) if p.correction_along_the_flow => self.burn_pitch(p, v_lp),
+            (Mission::Drl, Some(_)) if p.closed_attitude => self.burn_pitch(p, v_lp),
             (Mission::Drl, Some(burn)) => {
                 let mut target = burn;
                 while self.flip_sign * (target - self.flip_from) <= 0.0 {
@@ -159,12 +159,12 @@ impl Sequencer {
     }
 
     /// The pitch the boostback (or the DRL correction burn) is flown at, for the LP velocity
-    /// `v_lp`: along the flow with `correction_along_the_flow` (prograde for the forward burn,
+    /// `v_lp`: along the flow in closed attitude (`closed_attitude`) (prograde for the forward burn,
     /// retrograde on the first flip's side for the backward one).
     pub fn burn_pitch(&self, p: &Profile, v_lp: [f64; 3]) -> f64 {
         match self.correction {
-            Some(burn) if p.correction_along_the_flow && burn.cos() > 0.0 => prograde_pitch(v_lp, self.flip_from),
-            Some(_) if p.correction_along_the_flow => retrograde_pitch(v_lp, self.flip_from + self.flip_sign * PI),
+            Some(burn) if p.closed_attitude && burn.cos() > 0.0 => prograde_pitch(v_lp, self.flip_from),
+            Some(_) if p.closed_attitude => retrograde_pitch(v_lp, self.flip_from + self.flip_sign * PI),
             Some(burn) => burn,
             None => p.boostback_pitch,
         }
@@ -212,7 +212,7 @@ impl Sequencer {
                     // a forward correction burn (θ = 0) is a short turn nose down from the ascent's
                     // pitch; otherwise nose up, or the way of the air
                     let forward_burn = matches!(self.correction, Some(b) if b.cos() > 0.0);
-                    self.flip_sign = if forward_burn && p.correction_along_the_flow {
+                    self.flip_sign = if forward_burn && p.closed_attitude {
                         // the short turn to the flight path
                         if prograde_pitch(v_lp, self.flip_from) >= self.flip_from { 1.0 } else { -1.0 }
                     } else if forward_burn || (p.flip1_with_the_air && self.flip_from < flight_path) {
@@ -275,7 +275,7 @@ mod tests {
     use super::*;
 
     fn profile(mission: Mission, with_the_air: bool) -> Profile {
-        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, correction_along_the_flow: false, burns_wait_for_attitude: false, aim_drag_scale: 1.0 }
+        Profile { mission, meco: 110.0, separation: 112.0, flip1_rate: 15f64.to_radians(), flip2_rate: 2f64.to_radians(), boostback_thrust: 600e3, boostback_duration: 30.0, boostback_pitch: PI, boostback_yaw: 0.0, boostback_closed_loop: false, h_s: 25e3, flip1_with_the_air: with_the_air, drl_correction: false, closed_attitude: false, aim_drag_scale: 1.0 }
     }
 
     /// Fly the sequencer from MECO to the end of the first flip at 0.01 s with a fixed LP velocity;
@@ -389,7 +389,7 @@ mod tests {
     /// starts from the burn's pitch.
     #[test]
     fn a_correction_burn_along_the_flow_flips_to_the_flight_path_or_to_retrograde() {
-        let p = Profile { drl_correction: true, correction_along_the_flow: true, ..profile(Mission::Drl, true) };
+        let p = Profile { drl_correction: true, closed_attitude: true, ..profile(Mission::Drl, true) };
         let theta0 = ascent::pitch(110.0);
         let gamma = theta0 + 2.5f64.to_radians();
         let v = [1500.0 * gamma.cos(), 0.0, 1500.0 * gamma.sin()];
