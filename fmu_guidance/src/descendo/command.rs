@@ -10,11 +10,12 @@ use super::ignition::IGNITION_LOGIC_THRUST_MIN;
 use super::lut::{Plan, allocate_thrust_and_attitude};
 use super::modes::Mode;
 use super::socp::COAST_THRUST_FACTOR;
-use super::terminal::{LANDING_UPRIGHT_HEIGHT, TERMINAL_THRUST_FACTOR, longest_time_to_go, must_brake, stopping_time, zem_zev_acceleration, overruns_braking, terminal_acceleration, terminal_hover, terminal_thrust};
+use super::terminal::{TERMINAL_THRUST_FACTOR, landing_tilt_cap, longest_time_to_go, must_brake, stopping_time, zem_zev_acceleration, overruns_braking, terminal_acceleration, terminal_hover, terminal_thrust};
 use crate::vec3::norm;
 use crate::onboard;
 use crate::command::{Command, retrograde_pitch};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
+pub use super::terminal::LANDING_TILT_MAX;
 
 /// Tracking of the frozen plan (the last seconds, no more solves): a critically damped PD loop
 /// of this time constant [s] (gains 1/τ² and 2/τ), well inside the ≈ 3 s the last plan is flown
@@ -28,12 +29,6 @@ pub const FROZEN_TRACK_TILT_MAX: f64 = 2.0 * PI / 180.0;
 /// The shortest time-to-go the vertical feedback of an engine that cannot hover is computed with
 /// [s] (its gains go as 1/t_go²): assumed 0.1 s, five communication steps of 0.02 s.
 pub const ZEM_ZEV_T_GO_MIN_S: f64 = 0.1;
-
-/// Below LANDING_UPRIGHT_HEIGHT (`terminal`) the commanded thrust tilt is capped at this [rad],
-/// so the stage touches down upright: inside the 2° criterion of DESIGN.md §8 with room for the
-/// attitude's own error; higher or lower caps leave the last horizontal speed uncorrected or the
-/// tilt over the criterion (docs/descendo_notes.md).
-pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
 
 /// Free-fall impact speed below which the engine is cut with the ignition logic [m/s]. Assumed:
 /// within the 1 m/s touchdown criterion (DESIGN.md §8) with margin; a fall from 3 cm at rest.
@@ -113,7 +108,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
                 return (Command { thrust: 0.0, ..*previous }, Mode::EngineCut);
             }
             let thrust = wanted.clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
-            (burn_command(c_lr, previous, thrust, a, nav.r[2]), mode)
+            (burn_command(c_lr, previous, thrust, a, landing_tilt_cap(s, nav, true)), mode)
         }
         Some(plan) => {
             let (thrust, dir_rp) = plan.thrust_command(t_cmd, nav.mass, s.thrust_min, s.thrust_max);
@@ -195,7 +190,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
             let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, lateral, tilt_limit);
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
-            (burn_command(c_lr, previous, thrust, dir_rp, nav.r[2]), if frozen { Mode::FrozenTrack } else { Mode::FollowPlan })
+            (burn_command(c_lr, previous, thrust, dir_rp, landing_tilt_cap(s, nav, false)), if frozen { Mode::FrozenTrack } else { Mode::FollowPlan })
         }
         // No accepted plan (the pad out of reach of every plan so far): coast retrograde with the
         // engine off until the stage must brake, then land where it can on the terminal descent
@@ -203,7 +198,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
         None if !ignition_logic && (held.latches() || must_brake(s, nav)) => {
             let a = terminal_acceleration(s, nav);
             let thrust = terminal_thrust(s, nav, &a).clamp(s.thrust_min, TERMINAL_THRUST_FACTOR * s.thrust_max);
-            (burn_command(c_lr, previous, thrust, a, nav.r[2]), Mode::PlanFreeBraking)
+            (burn_command(c_lr, previous, thrust, a, landing_tilt_cap(s, nav, true)), Mode::PlanFreeBraking)
         }
         None => (Command { thrust: 0.0, ..coast_command(s, c_lr, previous, 0.0, v_lp, s.model.dynamic_pressure(&nav.r, &nav.v)) }, Mode::PlanFreeCoast),
     }
@@ -223,14 +218,13 @@ fn coast_command(s: &Settings, c_lr: &[[f64; 3]; 3], previous: &Command, thrust:
     }
 }
 
-/// The command for a thrust along `dir` (RP frame, any length) at height `h` above the pad:
-/// LP-referenced pitch and yaw (the previous yaw held when the thrust is vertical). Below
-/// LANDING_UPRIGHT_HEIGHT the tilt from the pad's vertical is capped at LANDING_TILT_MAX, so the
-/// stage touches down upright.
-fn burn_command(c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, dir: [f64; 3], h: f64) -> Command {
+/// The command for a thrust along `dir` (RP frame, any length), its tilt from the pad's vertical
+/// capped at `tilt_cap` [rad] (`landing_tilt_cap`): LP-referenced pitch and yaw (the previous yaw
+/// held when the thrust is vertical).
+fn burn_command(c_lr: &[[f64; 3]; 3], previous: &Command, thrust: f64, dir: [f64; 3], tilt_cap: f64) -> Command {
     let side = dir[0].hypot(dir[1]);
-    let side_max = LANDING_TILT_MAX.tan() * dir[2].max(0.0);
-    let dir = if h < LANDING_UPRIGHT_HEIGHT && side > side_max { [dir[0] * side_max / side, dir[1] * side_max / side, dir[2]] } else { dir };
+    let side_max = tilt_cap.tan() * dir[2].max(0.0);
+    let dir = if tilt_cap < FRAC_PI_2 && side > side_max { [dir[0] * side_max / side, dir[1] * side_max / side, dir[2]] } else { dir };
     let d = onboard::apply(c_lr, &dir);
     let horizontal = d[0].hypot(d[1]);
     let yaw = if horizontal > 1e-6 { d[1].atan2(d[0]) } else { previous.yaw };
@@ -301,6 +295,30 @@ mod tests {
         let (high, low) = (at(2.0), at(0.3));
         assert!(tilt_from_vertical(&high) > 4.0f64.to_radians(), "{}", tilt_from_vertical(&high).to_degrees());
         assert!((tilt_from_vertical(&low) - LANDING_TILT_MAX).abs() < 1e-9, "{}", tilt_from_vertical(&low).to_degrees());
+    }
+
+    /// Closed attitude, the terminal descent leaning into a steady push (g tan 10° = 1.73 m/s²,
+    /// the unmodelled estimate; on the envelope the lean is atan(1.73 / (g + sink/τ))): 5 m up
+    /// (3.3 s from touchdown on the envelope) the lean, 6.7°, is commanded in full, as in perfect
+    /// attitude; 1.1 m up (1.79 s) the ramp caps its 9.0° at 1.5° + 4°/s · 0.99 s = 5.45°; 0.6 m
+    /// up (1.18 s), at 2.2°; below 0.5 m at LANDING_TILT_MAX. Perfect attitude leans in full down
+    /// to 0.5 m.
+    #[test]
+    fn in_closed_attitude_the_lean_is_taken_out_on_a_ramp_before_touchdown() {
+        let push = onboard::G0 * 10f64.to_radians().tan();
+        let closed = Settings { attitude_tau: 0.4, unmodelled: [push, 0.0, 0.0], ..Settings::default() };
+        let perfect = Settings { attitude_tau: 0.0, ..closed.clone() };
+        let p = plan(100.0, 110.0, [0.0, 0.0, 9.81], 0.0, 4600.0);
+        let tilt = |s: &Settings, h: f64| {
+            let nav = Nav { t: 115.0, r: [0.0, 0.0, h], v: [0.0, 0.0, -(h / s.sink_tau).max(s.v_td)], mass: 4600.0 };
+            tilt_from_vertical(&recovery_command(s, Some(&p), false, &nav, 115.005, [0.0; 3], &IDENTITY, &PREVIOUS)).to_degrees()
+        };
+        assert!((tilt(&closed, 5.0) - tilt(&perfect, 5.0)).abs() < 1e-12 && tilt(&closed, 5.0) > 6.5, "{}", tilt(&closed, 5.0));
+        let ramp = |h: f64| 1.5 + 4.0 * (1.0 + (2.0 * h).ln() - 0.8);
+        assert!((tilt(&closed, 1.1) - ramp(1.1)).abs() < 1e-9, "{} {}", tilt(&closed, 1.1), ramp(1.1));
+        assert!((tilt(&closed, 0.6) - ramp(0.6)).abs() < 1e-9, "{} {}", tilt(&closed, 0.6), ramp(0.6));
+        assert!((tilt(&closed, 0.4) - 1.5).abs() < 1e-9);
+        assert!(tilt(&perfect, 0.6) > 9.0 && (tilt(&perfect, 0.4) - 1.5).abs() < 1e-9);
     }
 
     #[test]

@@ -74,9 +74,87 @@ pub const HOVER_MIN_S: f64 = 10.0;
 pub const HOVER_MAX_S: f64 = 60.0;
 pub const HOVER_CLOSING_M_S: f64 = 0.5;
 
+/// Closed attitude (`Settings::attitude_tau` > 0): the hover also goes on within HOVER_RADIUS_M
+/// while the stage would coast more than this [m] past where it is before the descent's velocity
+/// loop stops it, v_h / K_v (`terminal_horizontal_gains`): within the radius it nulls its speed
+/// before it descends (on time, `HOVER_MAX_S`). With the closed attitude loop's K_v = 0.59/s a
+/// stage at the radius on the position loop's approach (0.1 m/s) coasts 0.17 m and descends, and
+/// stages that reached the radius at 0.6–1.4 m/s, which descended through it and landed 1–2.7 m
+/// off (rtls_6dof_recovery, a third of the precision failures), null their speed first. Perfect
+/// attitude, where the descent's K_v = 2/s stops a stage at the radius within 0.2 m: as before
+/// (the rows of the perfect-attitude campaigns unchanged). Assumed: half the radius.
+pub const HOVER_STOP_M: f64 = 0.5 * HOVER_RADIUS_M;
+/// ... only while the stage holds the hover height, within HOVER_STOP_BAND_M below it [m] and
+/// sinking slower than HOVER_STOP_SINK_M_S [m/s]: it prolongs a hover, it does not call a
+/// descending stage back up (assumed: 1 m and 0.2 m/s; the hover holds its height within
+/// centimetres and its sink within 0.05 m/s, the descent's first 0.05 s sink faster; seen without
+/// the sink test: a stage pushed sideways as it left the hover was called back at 9 m and 3 m/s
+/// of sink, at the engine's full thrust).
+pub const HOVER_STOP_BAND_M: f64 = 1.0;
+pub const HOVER_STOP_SINK_M_S: f64 = 0.2;
+
 /// Below this height above the pad [m] the stage is committed to touch down upright
 /// (`command::burn_command` caps its tilt; the terminal law does not hover).
 pub const LANDING_UPRIGHT_HEIGHT: f64 = 0.5;
+
+/// Below LANDING_UPRIGHT_HEIGHT the commanded thrust tilt is capped at this [rad], so the stage
+/// touches down upright: inside the 2° criterion of DESIGN.md §8 with room for the attitude's own
+/// error; higher or lower caps leave the last horizontal speed uncorrected or the tilt over the
+/// criterion (docs/descendo_notes.md).
+pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
+
+/// Closed attitude: the rate [rad/s] at which the terminal law's tilt cap falls to
+/// LANDING_TILT_MAX over the last seconds before touchdown (`landing_tilt_cap`). A step to upright
+/// at LANDING_UPRIGHT_HEIGHT is closed by RlvControl's reference model at half the loop's
+/// ≈ 2 rad/s bandwidth, 30 % of it in the second left to touchdown (rtls_6dof_recovery run 25:
+/// 5.7° → 4.2° in 0.9 s, in a wind the stage held 6° against); a ramp, whose rate the model is
+/// fed, is followed without that lag. Assumed: 4°/s, which the landing's half TVC authority
+/// (≈ 11°/s² at 40 kN) reaches in 0.4 s.
+pub const UPRIGHT_RAMP_RATE: f64 = 4.0 * PI / 180.0;
+/// Closed attitude: the ramp reaches LANDING_TILT_MAX this many attitude-loop response times
+/// (`Settings::attitude_tau`) before the predicted touchdown [-] (assumed: 2, the body within
+/// ≈ 15 % of the ramp's last step at contact).
+pub const UPRIGHT_RAMP_LEAD: f64 = 2.0;
+
+/// The largest tilt from the pad's vertical [rad] a burn may command at the height `h` [m] with
+/// `t_go` [s] to touchdown: LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it;
+/// and under the terminal law (`terminal_law`) in closed attitude (`Settings::attitude_tau` > 0)
+/// also a ramp down to LANDING_TILT_MAX at UPRIGHT_RAMP_RATE that ends UPRIGHT_RAMP_LEAD response
+/// times before touchdown, so the attitude loop has the time to stand the body up (a cap that
+/// steps at LANDING_UPRIGHT_HEIGHT leaves it a second, the body 2–4° tilted at contact in a wind
+/// it leaned into). Perfect attitude, and a plan being flown: the step, exactly as before.
+pub fn tilt_cap_at(s: &Settings, h: f64, t_go: f64, terminal_law: bool) -> f64 {
+    if h < LANDING_UPRIGHT_HEIGHT {
+        LANDING_TILT_MAX
+    } else if terminal_law && s.attitude_tau > 0.0 {
+        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (t_go - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// [`tilt_cap_at`] for the navigated state `nav`, its time-to-go the terminal law's sink
+/// envelope's (`envelope_time_to_go`).
+pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
+    let h = nav.r[2].max(0.0);
+    tilt_cap_at(s, h, envelope_time_to_go(s, h), terminal_law)
+}
+
+/// The time [s] the terminal law's sink envelope takes from the height `h` [m] to the pad: on its
+/// exponential part (sink h/τ) down to where it meets the touchdown speed, h₁ = v_td τ, then at
+/// v_td, so τ (1 + ln(h / h₁)) above h₁ and h / v_td below (the braking part higher up is left
+/// out: this is for the last seconds).
+pub fn envelope_time_to_go(s: &Settings, h: f64) -> f64 {
+    let h = h.max(0.0);
+    let h1 = s.v_td * s.sink_tau;
+    if h1 <= 0.0 {
+        0.0
+    } else if h > h1 {
+        s.sink_tau * (1.0 + (h / h1).ln())
+    } else {
+        h / s.v_td
+    }
+}
 
 /// The horizontal speed towards the pad the hover allows at a distance `r_h` [m/s]: at most
 /// HOVER_SPEED_M_S, and no more than it can brake from over `r_h` at BRAKING_SHARE of the
@@ -184,8 +262,12 @@ pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
     let h = nav.r[2].max(0.0);
     let r_h = nav.r[0].hypot(nav.r[1]);
     let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
-    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && closing >= hover_closing_speed(s))) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
-    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && r_h > HOVER_RADIUS_M && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
+    let off = r_h > HOVER_RADIUS_M;
+    let (kv, _) = terminal_horizontal_gains(s);
+    let holding = s.attitude_tau > 0.0 && h >= HOVER_HEIGHT_M - HOVER_STOP_BAND_M && -nav.v[2] < HOVER_STOP_SINK_M_S;
+    let moving = holding && nav.v[0].hypot(nav.v[1]) / kv > HOVER_STOP_M;
+    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && (closing >= hover_closing_speed(s) || !off))) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
+    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && (off || moving) && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
 }
 
 /// The acceleration [m/s²] along one axis that brings a stage at `x` [m] moving at `v` [m/s] to
@@ -320,8 +402,63 @@ mod tests {
         let perfect = Settings::default();
         assert_eq!(hover_closing_speed(&perfect), HOVER_CLOSING_M_S);
         assert!(hovers(&perfect, 2.0, -0.55) && !hovers(&perfect, 2.0, -0.45));
-        // within the radius it never hovers
-        assert!(!hovers(&closed, 0.4, -0.3));
+        // within the radius, in closed attitude, it hovers on only while it would coast more than
+        // HOVER_STOP_M before the descent's velocity loop stops it (K_v = 0.588/s): 0.3 m/s coasts
+        // 0.51 m and hovers, 0.1 m/s coasts 0.17 m and descends; perfect attitude never hovers there
+        assert!(hovers(&closed, 0.4, -0.3) && !hovers(&closed, 0.4, -0.1));
+        assert!(!hovers(&perfect, 0.4, -0.3) && !hovers(&perfect, 0.4, -1.0));
+    }
+
+    /// The speed test prolongs a hover, it does not call a descending stage back: at the hover
+    /// height sinking at 0.1 m/s the closed-attitude stage moving at 0.3 m/s within the radius
+    /// hovers on; sinking at 1 m/s there, or 1.5 m below the hover height, it descends.
+    #[test]
+    fn within_the_radius_only_a_holding_stage_hovers_on_for_its_speed() {
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let at = |h: f64, vz: f64| terminal_hover(&closed, &Nav { t: closed.t_f + 1.0, r: [0.4, 0.0, h], v: [-0.3, 0.0, vz], mass: 4600.0 });
+        assert!(at(HOVER_HEIGHT_M, -0.1));
+        assert!(!at(HOVER_HEIGHT_M, -1.0));
+        assert!(!at(HOVER_HEIGHT_M - 1.5, -0.1));
+    }
+
+    /// The envelope's time-to-go against the envelope flown: dh/dt = −max(v_td, h/τ) integrated
+    /// from 10 m (RK4-free: 10⁻⁵ s Euler steps) reaches the pad in τ (1 + ln(10 / (v_td τ))) =
+    /// 3.996 s; from 0.3 m, below h₁ = 0.5 m, in 0.3/v_td = 0.6 s.
+    #[test]
+    fn the_envelopes_time_to_go_is_the_time_the_envelope_takes() {
+        let s = Settings::default();
+        let flown = |h0: f64| {
+            let (mut h, mut t, dt) = (h0, 0.0, 1e-5);
+            while h > 0.0 {
+                h -= (h / s.sink_tau).max(s.v_td) * dt;
+                t += dt;
+            }
+            t
+        };
+        for h0 in [10.0, 2.0, 0.3] {
+            assert!((envelope_time_to_go(&s, h0) - flown(h0)).abs() < 1e-3, "{h0}: {} {}", envelope_time_to_go(&s, h0), flown(h0));
+        }
+        assert!((envelope_time_to_go(&s, 10.0) - (1.0 + 20f64.ln())).abs() < 1e-12);
+    }
+
+    /// The upright cap: perfect attitude the step at LANDING_UPRIGHT_HEIGHT, whatever the time
+    /// left; closed attitude under the terminal law a ramp at UPRIGHT_RAMP_RATE ending at
+    /// LANDING_TILT_MAX UPRIGHT_RAMP_LEAD response times (0.8 s) before touchdown, 1.5° + 4°/s ·
+    /// (1.8 − 0.8) s = 5.5° at 1.8 s; a plan being flown keeps the step.
+    #[test]
+    fn in_closed_attitude_the_tilt_cap_ramps_down_before_touchdown() {
+        let perfect = Settings::default();
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        assert_eq!(tilt_cap_at(&perfect, 0.4, 5.0, true), LANDING_TILT_MAX);
+        assert_eq!(tilt_cap_at(&perfect, 0.6, 0.5, true), f64::INFINITY);
+        assert_eq!(tilt_cap_at(&closed, 0.6, 1.8, false), f64::INFINITY);
+        assert!((tilt_cap_at(&closed, 0.6, 0.8, true) - LANDING_TILT_MAX).abs() < 1e-15);
+        assert!((tilt_cap_at(&closed, 0.6, 0.5, true) - LANDING_TILT_MAX).abs() < 1e-15);
+        assert!((tilt_cap_at(&closed, 0.6, 1.8, true).to_degrees() - 5.5).abs() < 1e-9);
+        // on the envelope: 1.26 m up is 1 + ln(2.52) = 1.924 s from touchdown, a 6.0° cap
+        let nav = Nav { t: 0.0, r: [0.0, 0.0, 1.26], v: [0.0, 0.0, -1.26], mass: 4600.0 };
+        assert!((landing_tilt_cap(&closed, &nav, true).to_degrees() - (1.5 + 4.0 * (1.0 + 2.52f64.ln() - 0.8))).abs() < 1e-9);
+        assert_eq!(landing_tilt_cap(&perfect, &nav, true), f64::INFINITY);
     }
 
     /// A steady push δ the model leaves out holds the closed-attitude hover off the pad by
