@@ -58,7 +58,7 @@ def errors_in(rows: list, phase: int) -> list[float]:
 @pytest.mark.parametrize("mission", ["rtls", "drl"])
 def test_closed_attitude_missions_land_within_the_criteria(mission, request):
     """spec/plant.md §11's success criteria, and DESIGN.md §8's precision, which both reach
-    (measured: RTLS 0.26 m, −0.49 m/s, 0.06 m/s, 0.14°; DRL 0.26 m, −0.49 m/s, 0.01 m/s, 0.16°)."""
+    (measured: RTLS 0.26 m, −0.49 m/s, 0.06 m/s, 0.14°; DRL 0.26 m, −0.49 m/s, 0.01 m/s, 0.07°)."""
     _, r = request.getfixturevalue(mission)
     assert r["success_failures"] == [], r["success_failures"]
     assert r["criteria_failures"] == [], r["criteria_failures"]
