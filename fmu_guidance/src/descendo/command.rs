@@ -15,7 +15,6 @@ use crate::vec3::norm;
 use crate::onboard;
 use crate::command::{Command, retrograde_pitch};
 use std::f64::consts::{FRAC_PI_2, PI};
-pub use super::terminal::LANDING_TILT_MAX;
 
 /// Tracking of the frozen plan (the last seconds, no more solves): a critically damped PD loop
 /// of this time constant [s] (gains 1/τ² and 2/τ), well inside the ≈ 3 s the last plan is flown
@@ -250,7 +249,7 @@ mod tests {
     }
     use crate::descendo::socp::Trajectory;
     use crate::descendo::modes::Mode;
-    use crate::descendo::terminal::TERMINAL_KVZ;
+    use crate::descendo::terminal::{LANDING_TILT_MAX, TERMINAL_KVZ};
 
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     const PREVIOUS: Command = Command { thrust: 50e3, roll: PI, pitch: PI / 2.0, yaw: 0.0, separation: true };
@@ -301,7 +300,7 @@ mod tests {
     /// the unmodelled estimate; on the envelope the lean is atan(1.73 / (g + sink/τ))): 5 m up
     /// (3.3 s from touchdown on the envelope) the lean, 6.7°, is commanded in full, as in perfect
     /// attitude; 1.1 m up (1.79 s) the ramp caps its 9.0° at 1.5° + 4°/s · 0.99 s = 5.45°; 0.6 m
-    /// up (1.18 s), at 2.2°; below 0.5 m at LANDING_TILT_MAX. Perfect attitude leans in full down
+    /// up (1.18 s), at 3.0°; below 0.5 m at LANDING_TILT_MAX. Perfect attitude leans in full down
     /// to 0.5 m.
     #[test]
     fn in_closed_attitude_the_lean_is_taken_out_on_a_ramp_before_touchdown() {

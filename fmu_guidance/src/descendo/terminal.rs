@@ -103,7 +103,7 @@ pub const LANDING_UPRIGHT_HEIGHT: f64 = 0.5;
 /// criterion (docs/descendo_notes.md).
 pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
 
-/// Closed attitude: the rate [rad/s] at which the terminal law's tilt cap falls to
+/// Closed attitude: the rate [rad/s] at which the terminal law's tilt cap falls towards
 /// LANDING_TILT_MAX over the last seconds before touchdown (`landing_tilt_cap`). A step to upright
 /// at LANDING_UPRIGHT_HEIGHT is closed by RlvControl's reference model at half the loop's
 /// ≈ 2 rad/s bandwidth, 30 % of it in the second left to touchdown (rtls_6dof_recovery run 25:
@@ -111,33 +111,30 @@ pub const LANDING_TILT_MAX: f64 = 1.5 * PI / 180.0;
 /// fed, is followed without that lag. Assumed: 4°/s, which the landing's half TVC authority
 /// (≈ 11°/s² at 40 kN) reaches in 0.4 s.
 pub const UPRIGHT_RAMP_RATE: f64 = 4.0 * PI / 180.0;
-/// Closed attitude: the ramp reaches LANDING_TILT_MAX this many attitude-loop response times
-/// (`Settings::attitude_tau`) before the predicted touchdown [-] (assumed: 2, the body within
-/// ≈ 15 % of the ramp's last step at contact).
+/// Closed attitude: the ramp is aimed to reach LANDING_TILT_MAX this many attitude-loop response
+/// times (`Settings::attitude_tau`) before the predicted touchdown [-] (assumed: 2, the body
+/// within e⁻² ≈ 15 % of the ramp's last step at contact). With RlvControl's 0.4 s that is 0.8 s,
+/// inside the envelope's last second below LANDING_UPRIGHT_HEIGHT: the ramp is at 2.3° there, and
+/// the step takes the last 0.8°.
 pub const UPRIGHT_RAMP_LEAD: f64 = 2.0;
 
-/// The largest tilt from the pad's vertical [rad] a burn may command at the height `h` [m] with
-/// `t_go` [s] to touchdown: LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it;
-/// and under the terminal law (`terminal_law`) in closed attitude (`Settings::attitude_tau` > 0)
-/// also a ramp down to LANDING_TILT_MAX at UPRIGHT_RAMP_RATE that ends UPRIGHT_RAMP_LEAD response
-/// times before touchdown, so the attitude loop has the time to stand the body up (a cap that
-/// steps at LANDING_UPRIGHT_HEIGHT leaves it a second, the body 2–4° tilted at contact in a wind
-/// it leaned into). Perfect attitude, and a plan being flown: the step, exactly as before.
-pub fn tilt_cap_at(s: &Settings, h: f64, t_go: f64, terminal_law: bool) -> f64 {
+/// The largest tilt from the pad's vertical [rad] a burn may command at the navigated state `nav`:
+/// LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it; and under the terminal law
+/// (`terminal_law`) in closed attitude (`Settings::attitude_tau` > 0) also a ramp that falls at
+/// UPRIGHT_RAMP_RATE with the time-to-go of the law's sink envelope (`envelope_time_to_go`),
+/// aimed at LANDING_TILT_MAX UPRIGHT_RAMP_LEAD response times before touchdown, so the attitude
+/// loop has the time to stand the body up (a cap that steps at LANDING_UPRIGHT_HEIGHT alone
+/// leaves it a second, the body 2–4° tilted at contact in a wind it leaned into). Perfect
+/// attitude, and a plan being flown: the step, exactly as before.
+pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
+    let h = nav.r[2].max(0.0);
     if h < LANDING_UPRIGHT_HEIGHT {
         LANDING_TILT_MAX
     } else if terminal_law && s.attitude_tau > 0.0 {
-        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (t_go - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
+        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (envelope_time_to_go(s, h) - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
     } else {
         f64::INFINITY
     }
-}
-
-/// [`tilt_cap_at`] for the navigated state `nav`, its time-to-go the terminal law's sink
-/// envelope's (`envelope_time_to_go`).
-pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
-    let h = nav.r[2].max(0.0);
-    tilt_cap_at(s, h, envelope_time_to_go(s, h), terminal_law)
 }
 
 /// The time [s] the terminal law's sink envelope takes from the height `h` [m] to the pad: on its
@@ -441,24 +438,25 @@ mod tests {
         assert!((envelope_time_to_go(&s, 10.0) - (1.0 + 20f64.ln())).abs() < 1e-12);
     }
 
-    /// The upright cap: perfect attitude the step at LANDING_UPRIGHT_HEIGHT, whatever the time
-    /// left; closed attitude under the terminal law a ramp at UPRIGHT_RAMP_RATE ending at
-    /// LANDING_TILT_MAX UPRIGHT_RAMP_LEAD response times (0.8 s) before touchdown, 1.5° + 4°/s ·
-    /// (1.8 − 0.8) s = 5.5° at 1.8 s; a plan being flown keeps the step.
+    /// The upright cap: perfect attitude the step at LANDING_UPRIGHT_HEIGHT, whatever the height
+    /// above it; closed attitude under the terminal law a ramp at UPRIGHT_RAMP_RATE aimed at
+    /// LANDING_TILT_MAX UPRIGHT_RAMP_LEAD response times (0.8 s) before the envelope's touchdown:
+    /// 1.113 m up is 1 + ln(2.226) = 1.8 s out, 1.5° + 4°/s · (1.8 − 0.8) s = 5.5°; 1.26 m up
+    /// (1.924 s), 6.0°; 0.5 m up (1 s), 2.3°, and the step below it; a plan being flown keeps the step.
     #[test]
     fn in_closed_attitude_the_tilt_cap_ramps_down_before_touchdown() {
         let perfect = Settings::default();
         let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
-        assert_eq!(tilt_cap_at(&perfect, 0.4, 5.0, true), LANDING_TILT_MAX);
-        assert_eq!(tilt_cap_at(&perfect, 0.6, 0.5, true), f64::INFINITY);
-        assert_eq!(tilt_cap_at(&closed, 0.6, 1.8, false), f64::INFINITY);
-        assert!((tilt_cap_at(&closed, 0.6, 0.8, true) - LANDING_TILT_MAX).abs() < 1e-15);
-        assert!((tilt_cap_at(&closed, 0.6, 0.5, true) - LANDING_TILT_MAX).abs() < 1e-15);
-        assert!((tilt_cap_at(&closed, 0.6, 1.8, true).to_degrees() - 5.5).abs() < 1e-9);
-        // on the envelope: 1.26 m up is 1 + ln(2.52) = 1.924 s from touchdown, a 6.0° cap
-        let nav = Nav { t: 0.0, r: [0.0, 0.0, 1.26], v: [0.0, 0.0, -1.26], mass: 4600.0 };
-        assert!((landing_tilt_cap(&closed, &nav, true).to_degrees() - (1.5 + 4.0 * (1.0 + 2.52f64.ln() - 0.8))).abs() < 1e-9);
-        assert_eq!(landing_tilt_cap(&perfect, &nav, true), f64::INFINITY);
+        let at = |h: f64| Nav { t: 0.0, r: [0.0, 0.0, h], v: [0.0, 0.0, -h], mass: 4600.0 };
+        assert_eq!(landing_tilt_cap(&perfect, &at(0.4), true), LANDING_TILT_MAX);
+        assert_eq!(landing_tilt_cap(&closed, &at(0.4), true), LANDING_TILT_MAX);
+        assert_eq!(landing_tilt_cap(&perfect, &at(0.6), true), f64::INFINITY);
+        assert_eq!(landing_tilt_cap(&perfect, &at(1.26), true), f64::INFINITY);
+        assert_eq!(landing_tilt_cap(&closed, &at(1.113), false), f64::INFINITY);
+        let h18 = 0.5 * 0.8f64.exp();
+        assert!((landing_tilt_cap(&closed, &at(h18), true).to_degrees() - 5.5).abs() < 1e-9);
+        assert!((landing_tilt_cap(&closed, &at(1.26), true).to_degrees() - (1.5 + 4.0 * (1.0 + 2.52f64.ln() - 0.8))).abs() < 1e-9);
+        assert!((landing_tilt_cap(&closed, &at(0.5), true).to_degrees() - 2.3).abs() < 1e-9);
     }
 
     /// A steady push δ the model leaves out holds the closed-attitude hover off the pad by
