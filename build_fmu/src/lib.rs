@@ -200,6 +200,19 @@ mod tests {
         }
     }
 
+    /// Every generated part of a documentation page is filled in: no marker of a table written by
+    /// code (`<!-- ...: written by ... -->`) is left in what goes into the FMU.
+    #[test]
+    fn every_documentation_page_has_its_generated_tables() {
+        for f in registry() {
+            let d = (f.describe)().unwrap();
+            let doc = (d.info.documentation)();
+            assert!(!doc.contains("written by"), "{}: a generated table is missing", d.info.model_identifier);
+        }
+        let plant = (description_of::<fmu_plant::RlvPlant>().unwrap().info.documentation)();
+        assert!(plant.contains("<th>Mach</th>"), "RlvPlant's page lacks its controllability table");
+    }
+
     /// The scenario parameters both FMUs take (DESIGN.md §4) must agree in start, unit and range,
     /// so one scenario file drives both.
     #[test]

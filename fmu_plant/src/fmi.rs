@@ -492,7 +492,7 @@ impl Model for RlvPlant {
             stop_time: 450.0,
             can_handle_variable_communication_step_size: true,
             log_categories: &[("logPlant", "Plant events: separation, lift-off, touchdown")],
-            documentation: || include_str!("../doc/plant.html").into(),
+            documentation: || include_str!("../doc/plant.html").replace("<!-- controllability table: written by fmu_plant::controllability::trim_table_html -->", &crate::controllability::trim_table_html(&crate::aerodynamics::tables::AeroData::shipped())),
         }
     }
 

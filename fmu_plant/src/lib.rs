@@ -9,6 +9,7 @@
 //! - [`fmi`]: the FMI interface of DESIGN.md §4.
 
 pub mod aerodynamics;
+pub mod controllability;
 pub mod dispersions;
 pub mod environment;
 pub mod equations_of_motion;
