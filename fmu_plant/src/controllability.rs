@@ -183,6 +183,15 @@ mod tests {
             assert!(held[0] > 20f64.to_radians() && held[3] < 10f64.to_radians(), "Mach {mach}: {held:?}");
             // half the authority holds less than the whole
             assert!(holdable_incidence(&d, &adverse(2.0), &c, 0.5) < holdable_incidence(&d, &adverse(2.0), &c, 1.0));
+            // each of the corner's dispersions alone turns the stage harder away from base first
+            // at a small incidence: more normal force on the body, less slope on the fins, the
+            // CP towards the base (a longer unstable arm)
+            let small = 2f64.to_radians();
+            let nominal = net_moment(&d, &Dispersions::NOMINAL, &c, small);
+            let corner = adverse(1.0);
+            for alone in [Dispersions { cn: corner.cn, ..Dispersions::NOMINAL }, Dispersions { fin: corner.fin, ..Dispersions::NOMINAL }, Dispersions { x_cp: corner.x_cp, ..Dispersions::NOMINAL }] {
+                assert!(net_moment(&d, &alone, &c, small) > nominal, "Mach {mach}: {alone:?}");
+            }
         }
     }
 
