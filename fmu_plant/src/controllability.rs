@@ -5,11 +5,11 @@
 //! ([`trim_table_html`]); `cargo run --release -p fmu_plant --example base_first_trim` prints it.
 //!
 //! Base first the stage's net moment is the small difference of two large ones: the body's
-//! (unstable: its CP 0.3–3 m above the leading base, the CG at 4.5 m) less the undeflected fins'
+//! (unstable: its CP 0.3–3 m above the leading base, the CG at 4.5–4.6 m) less the undeflected fins'
 //! at the trailing top. Both scale with the dynamic pressure, as does the fins' authority, so
 //! above a few kPa (where the cold gas's 2.6 kN m no longer counts) the incidence held depends on
-//! the Mach number and the dispersions, hardly on Q. The nominal stage holds ≈ 30° with half its
-//! fins; the dispersions of spec/plant.md §11 (C_N 15 %, fin slope 15 %, x_CP 0.3 m, 1σ) all
+//! the Mach number and the dispersions, hardly on Q. The nominal stage holds more than 30° with
+//! half its fins; the dispersions of spec/plant.md §11 (C_N 15 %, fin slope 15 %, x_CP 0.3 m, 1σ) all
 //! move the difference the same way at an adverse corner and shrink it to a few degrees.
 
 use crate::aerodynamics::coefficients::Configuration;
@@ -67,7 +67,8 @@ pub fn trim_authority(disp: &Dispersions, c: &Condition, i: f64) -> f64 {
     fins + rcs_wrench(1.0, 0.0, c.x_cg).moment.y.abs()
 }
 
-/// The largest incidence [rad] up to which the net moment stays within `fraction` of the trim
+/// The largest incidence [rad] up to which the net moment, of either sign (a stage over-stable
+/// there must be trimmed against its restoring moment too), stays within `fraction` of the trim
 /// authority at every incidence (searched in 0.1° steps up to [`INCIDENCE_SCAN_MAX`], which it
 /// returns where nothing is out of reach).
 pub fn holdable_incidence(d: &AeroData, disp: &Dispersions, c: &Condition, fraction: f64) -> f64 {
@@ -83,10 +84,16 @@ pub fn holdable_incidence(d: &AeroData, disp: &Dispersions, c: &Condition, fract
     held
 }
 
+/// spec/plant.md §11's 1σ of the normal-force factor, the fin-slope factor [-] and the CP
+/// offset [m] (the shipped campaign specs' `disp.cn`, `disp.fin`, `disp.x_cp`).
+pub const CN_SIGMA: f64 = 0.15;
+pub const FIN_SIGMA: f64 = 0.15;
+pub const X_CP_SIGMA_M: f64 = 0.3;
+
 /// The adverse corner of spec/plant.md §11's aerodynamic dispersions at `sigmas` standard
 /// deviations: C_N and the fin slope apart (C_N up, the fins down) and the CP towards the base.
 pub fn adverse(sigmas: f64) -> Dispersions {
-    Dispersions { cn: 1.0 + 0.15 * sigmas, fin: 1.0 - 0.15 * sigmas, x_cp: -0.3 * sigmas, ..Dispersions::NOMINAL }
+    Dispersions { cn: 1.0 + CN_SIGMA * sigmas, fin: 1.0 - FIN_SIGMA * sigmas, x_cp: -X_CP_SIGMA_M * sigmas, ..Dispersions::NOMINAL }
 }
 
 /// The Mach numbers and dynamic pressures of the table: the recovery burn from h_s (Mach 2–3,
@@ -142,7 +149,7 @@ pub fn trim_table_html(d: &AeroData) -> String {
         }
         out.push_str("</tr>\n");
     }
-    out.push_str(&format!("</table>\n<p>(x_CG = {} m; the adverse corners: C_N × (1 + 0.15 k), fin slope × (1 − 0.15 k), x_CP − 0.3 k m at k σ.)</p>\n", crate::vehicle::DRY_STAGE.h_cg));
+    out.push_str(&format!("</table>\n<p>(x_CG = {} m; the adverse corners: C_N × (1 + {CN_SIGMA} k), fin slope × (1 − {FIN_SIGMA} k), x_CP − {X_CP_SIGMA_M} k m at k σ.)</p>\n", crate::vehicle::DRY_STAGE.h_cg));
     out
 }
 
