@@ -11,6 +11,7 @@ use crate::descendo::ladder::SOCP1_FIRST_STEPS;
 use crate::descendo::scvx::Report;
 use crate::descendo::model::{Nav, OnboardModel};
 use crate::descendo::settings::Settings;
+use crate::descendo::terminal::hover_held_off_since;
 use crate::drag_estimate::{AeroScale, LATERAL_SCALE_MAX, LATERAL_SCALE_MIN, SCALE_MAX, SCALE_MIN};
 use crate::descendo::ignition::{Burns, MAX_RECOVERY_BURNS};
 use crate::descendo::lut::Plan;
@@ -367,6 +368,9 @@ pub struct RlvGuidance {
     flip1_auto: bool,
     /// The recovery burn's command mode flown (`gui.mode`).
     mode: ModeLatch,
+    /// Since when the terminal hover has held the stage off the pad at rest
+    /// (`descendo::terminal::hover_held_off_since`; None while it moves, and outside the burn).
+    hover_held_since: Option<f64>,
     /// What the guidance flies on (crate::sensing): `nav.source` as resolved, the onboard
     /// navigation once started, this communication point's measured state, the pad frames.
     source: Source,
@@ -609,6 +613,7 @@ impl RlvGuidance {
                     self.seq.update(&self.profile, t, t_cmd, v_lp, altitude, touchdown, self.command.pitch, &mut Vec::new()).unwrap_or(c)
                 }
             };
+            self.hover_held_since = None;
             return Mode::Inactive;
         }
         // Recovery burn: DESCENDO at gui.rate, commands from the accepted plan at every step.
@@ -639,8 +644,11 @@ impl RlvGuidance {
         // ground 31 km from the pad (a stage landing there on the terminal law would sink at v_td
         // from "z = 0"). Near the pad they agree within centimetres (8 cm at 1 km).
         let nav_cmd = Nav { r: [nav.r[0], nav.r[1], altitude - self.settings.model.pad_alt], ..nav };
+        self.settings.hover_held_since = self.hover_held_since;
+        let settings = self.descendo.effective(&self.settings);
         let mode;
-        (self.command, mode) = recovery_command_in_mode(&self.descendo.effective(&self.settings), self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command, self.mode.mode);
+        (self.command, mode) = recovery_command_in_mode(&settings, self.descendo.plan.as_ref(), self.descendo.burns.landing, &nav_cmd, t_cmd, v_lp, &self.c_lr, &self.command, self.mode.mode);
+        self.hover_held_since = hover_held_off_since(&settings, &nav_cmd, self.hover_held_since);
         mode
     }
 
@@ -751,6 +759,7 @@ impl Model for RlvGuidance {
             attitude_tau_setting: sc::GUI_ATTITUDE_TAU_S,
             flip1_auto: sc::FLIP1_DIRECTION == 2,
             mode: ModeLatch::default(),
+            hover_held_since: None,
             source: Source::Automatic,
             held: Held::default(),
             flown: Held::default(),
@@ -765,6 +774,7 @@ impl Model for RlvGuidance {
         let t0 = experiment.start_time;
         self.attitude_loop = AttitudeLoop::default();
         self.mode = ModeLatch { mode: Mode::Inactive, since: t0 };
+        self.hover_held_since = None;
         self.configure(io)?;
         let phase = Phase::from_code(io.integer(self.vars.parameters.init_phase)).ok_or("init.phase must be 0..7")?;
         self.seq = Sequencer::new(phase, t0);
@@ -851,6 +861,8 @@ impl Model for RlvGuidance {
         }
         w.f64s(&self.estimates.unmodelled.accel);
         w.bool(self.estimates.unmodelled.initialised);
+        w.bool(self.hover_held_since.is_some());
+        w.f64(self.hover_held_since.unwrap_or(0.0));
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -937,6 +949,10 @@ impl Model for RlvGuidance {
         if !unmodelled.is_valid() {
             return Err(StateError(format!("unmodelled-acceleration estimate {:?} m/s² in state is not finite or beyond its bound", unmodelled.accel)));
         }
+        let (held_off, held_since) = (r.bool()?, r.f64()?);
+        if !held_since.is_finite() {
+            return Err(StateError(format!("hover held-off time {held_since} in state is not finite")));
+        }
         if !mode_since.is_finite() {
             return Err(StateError(format!("mode entry time {mode_since} in state is not finite")));
         }
@@ -969,6 +985,7 @@ impl Model for RlvGuidance {
         self.estimates.lift = AeroScale { scale: lift_scale, initialised: lift_initialised };
         self.estimates.unmodelled = unmodelled;
         self.mode = ModeLatch { mode, since: mode_since };
+        self.hover_held_since = held_off.then_some(held_since);
         self.source = source;
         self.onboard = onboard;
         self.start_time = start_time;
@@ -1001,5 +1018,30 @@ mod tests {
         for stop in [None, Some(400.0), Some(2000.0)] {
             assert_eq!(initialised(stop).0.settings.touchdown_latest, sc::GUI_TOUCHDOWN_LATEST_S);
         }
+    }
+
+    fn saved(m: &RlvGuidance) -> Vec<u8> {
+        let mut w = StateWriter::new();
+        m.save_state(&mut w);
+        w.into_payload()
+    }
+
+    /// The hover's held-off clock is part of the state: a state with it set restores it, one
+    /// without it restores None, and a clock that is not a time is refused.
+    #[test]
+    fn the_hover_clock_round_trips_and_a_bad_one_is_refused() {
+        let (mut m, _, _) = initialised(None);
+        for clock in [Some(412.5), None] {
+            m.hover_held_since = clock;
+            let blob = saved(&m);
+            let (mut other, _, _) = initialised(None);
+            other.hover_held_since = Some(1.0);
+            other.load_state(&mut StateReader::new(&blob)).unwrap();
+            assert_eq!(other.hover_held_since, clock);
+            assert_eq!(saved(&other), blob);
+        }
+        m.hover_held_since = Some(f64::NAN);
+        let (mut other, _, _) = initialised(None);
+        assert!(other.load_state(&mut StateReader::new(&saved(&m))).unwrap_err().0.contains("held-off"));
     }
 }

@@ -92,6 +92,9 @@ pub struct Settings {
     /// which the terminal law compensates in its horizontal channel: the estimate in closed
     /// attitude, zero in perfect attitude (whose stiffer loops leave a few decimetres of it).
     pub unmodelled: [f64; 3],
+    /// Since when [s, absolute] the terminal hover has held the stage off the pad without it
+    /// moving (`terminal::hover_held_off_since`), kept across steps by the FMU; None while it moves.
+    pub hover_held_since: Option<f64>,
     /// Correct the SOCP 2 passes' discretisation by the defects of the nonlinear dynamics along
     /// the iterate (`discretisation_defects`); false: the paper's trapezoidal rule alone.
     pub defect_correction: bool,
@@ -139,6 +142,7 @@ impl Default for Settings {
             attitude_tau: 0.0,
             body_axis: None,
             unmodelled: [0.0; 3],
+            hover_held_since: None,
             defect_correction: sc::GUI_DEFECT_CORRECTION,
             touchdown_latest: sc::GUI_TOUCHDOWN_LATEST_S,
         }

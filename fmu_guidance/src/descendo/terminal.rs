@@ -56,11 +56,24 @@ pub const BRAKING_ONSET: f64 = 0.8;
 /// ≈ 10 s at the hover's m/Isp ≈ 16 kg/s, and 3σ of the dry mass the onboard model does not know,
 /// 165 kg: a pad out of the propellant's reach is still flown towards, so the stage lands as near
 /// it as it can); and in time: until HOVER_MIN_S after t_f [s] (room for 20 m at the descent's
-/// 2 m/s), on to HOVER_MAX_S [s] while the stage still closes on the pad at HOVER_CLOSING_M_S
+/// 2 m/s), on to HOVER_MAX_S [s] while the stage still closes on the pad at HOVER_MOVING_M_S
 /// [m/s] or more (a quarter of the speed cap: a stage the law holds off the pad, its horizontal
-/// loop having no integral action, descends after HOVER_MIN_S), the threshold slowed with the
-/// position loop (`hover_closing_speed`: a stage on the loop's exponential approach closes at
-/// r_h/τ_p, so the threshold ends the hover at τ_p · HOVER_CLOSING_M_S = 0.75 m off the pad in
+/// loop having no integral action, descends after HOVER_MIN_S); in closed attitude
+/// (`Settings::attitude_tau` > 0), while it holds the hover height (HOVER_STOP_BAND_M,
+/// HOVER_STOP_SINK_M_S), also while it moves at that speed whichever way, and while it has been
+/// at rest off the pad for less than τ_p (`hover_held_off_since`), so a stage its approach
+/// carried past the pad hovers on while the loop turns it back. Its turn takes it through rest:
+/// the loop accelerates it back at K_v r/τ_p, under the threshold for about τ_p · HOVER_RADIUS_M
+/// / r (1.3 s at 2 m); from within about 1 m it comes back slower than the threshold all the way,
+/// and τ_p more of that approach brings it nearer before it descends. Tested on the
+/// closing speed alone, closed-attitude stages that crossed the pad at 0.5–1 m/s ended their
+/// hover as they left the radius on the far side and descended moving away, 1.5–2.8 m off at
+/// touchdown (rtls_6dof_full runs 5, 11, 19, 43 and 91); on the speed alone, at their turn,
+/// 1–1.8 m off; the speed test without the height test called descending stages back into the
+/// hover near the ground, where the wind carried one 9.5 m off. The threshold is
+/// slowed with the position loop (`hover_moving_speed`: a stage on the loop's exponential
+/// approach closes at r_h/τ_p, so the threshold ends the hover at τ_p · HOVER_MOVING_M_S = 0.75 m
+/// off the pad in
 /// perfect attitude; unscaled it ended it 2.6 m off with the closed attitude loop's τ_p of 5.1 s,
 /// and the closed-attitude RTLS campaign landed there), and never within the terminal
 /// margin (`ladder::T_F_TERMINAL_S`, twice the ≈ 4 s descent from the hover height) of the
@@ -72,7 +85,7 @@ pub const HOVER_SPEED_M_S: f64 = 10.0;
 pub const HOVER_RESERVE_KG: f64 = 300.0;
 pub const HOVER_MIN_S: f64 = 10.0;
 pub const HOVER_MAX_S: f64 = 60.0;
-pub const HOVER_CLOSING_M_S: f64 = 0.5;
+pub const HOVER_MOVING_M_S: f64 = 0.5;
 
 /// Closed attitude (`Settings::attitude_tau` > 0): the hover also goes on within HOVER_RADIUS_M
 /// while the stage would coast more than this [m] past where it is before the descent's velocity
@@ -244,27 +257,56 @@ pub fn terminal_thrust(s: &Settings, nav: &Nav, a: &[f64; 3]) -> f64 {
     }
 }
 
-/// The closing speed on the pad [m/s] past HOVER_MIN_S at which the hover goes on:
-/// HOVER_CLOSING_M_S at the terminal law's own position time constant (perfect attitude, τ_p =
+/// The closing speed on the pad, or in closed attitude at the hover height the horizontal speed
+/// [m/s], past HOVER_MIN_S at which the hover goes on:
+/// HOVER_MOVING_M_S at the terminal law's own position time constant (perfect attitude, τ_p =
 /// TERMINAL_POSITION_TAU_S), slowed as the loop is for a closed attitude loop (see
 /// HOVER_RADIUS_M), so the hover ends at the same distance from the pad either way.
-pub fn hover_closing_speed(s: &Settings) -> f64 {
+pub fn hover_moving_speed(s: &Settings) -> f64 {
     let (_, position_tau) = terminal_horizontal_gains(s);
-    HOVER_CLOSING_M_S * TERMINAL_POSITION_TAU_S / position_tau
+    HOVER_MOVING_M_S * TERMINAL_POSITION_TAU_S / position_tau
 }
 
 /// Whether the terminal law hovers at HOVER_HEIGHT_M to fly out a horizontal error (the bounded
 /// hover's policy, see HOVER_RADIUS_M).
 pub fn terminal_hover(s: &Settings, nav: &Nav) -> bool {
     let h = nav.r[2].max(0.0);
+    let HoverProgress { off, holding, speed, progressing } = hover_progress(s, nav);
+    let (kv, position_tau) = terminal_horizontal_gains(s);
+    let moving = holding && speed / kv > HOVER_STOP_M;
+    // held off the pad at rest for less than τ_p: a stage turning back towards the pad, not one held
+    let turning = holding && s.hover_held_since.is_none_or(|t0| nav.t - t0 < position_tau);
+    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && (progressing || !off || turning))) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
+    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && (off || moving) && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
+}
+
+/// Where the hover stands on its way to the pad: off it (beyond HOVER_RADIUS_M), holding the
+/// hover height (closed attitude: within HOVER_STOP_BAND_M below it, sinking slower than
+/// HOVER_STOP_SINK_M_S), its horizontal speed [m/s], and whether it still makes its way
+/// (`hover_moving_speed`: closing on the pad at it, or, holding, moving at it whichever way).
+struct HoverProgress {
+    off: bool,
+    holding: bool,
+    speed: f64,
+    progressing: bool,
+}
+
+fn hover_progress(s: &Settings, nav: &Nav) -> HoverProgress {
     let r_h = nav.r[0].hypot(nav.r[1]);
     let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
-    let off = r_h > HOVER_RADIUS_M;
-    let (kv, _) = terminal_horizontal_gains(s);
-    let holding = s.attitude_tau > 0.0 && h >= HOVER_HEIGHT_M - HOVER_STOP_BAND_M && -nav.v[2] < HOVER_STOP_SINK_M_S;
-    let moving = holding && nav.v[0].hypot(nav.v[1]) / kv > HOVER_STOP_M;
-    let in_time = (nav.t < s.t_f + HOVER_MIN_S || (nav.t < s.t_f + HOVER_MAX_S && (closing >= hover_closing_speed(s) || !off))) && nav.t + T_F_TERMINAL_S < s.touchdown_latest;
-    s.thrust_min < IGNITION_LOGIC_THRUST_MIN && (off || moving) && in_time && h >= LANDING_UPRIGHT_HEIGHT && nav.mass - s.dry_mass > HOVER_RESERVE_KG
+    let holding = s.attitude_tau > 0.0 && nav.r[2] >= HOVER_HEIGHT_M - HOVER_STOP_BAND_M && -nav.v[2] < HOVER_STOP_SINK_M_S;
+    let speed = nav.v[0].hypot(nav.v[1]);
+    let progressing = closing >= hover_moving_speed(s) || (holding && speed >= hover_moving_speed(s));
+    HoverProgress { off: r_h > HOVER_RADIUS_M, holding, speed, progressing }
+}
+
+/// The clock of a stage held off the pad (`Settings::hover_held_since`), from the one before
+/// (`since`) and the navigated state now: the time it was first seen holding the hover height
+/// off the pad without making its way, kept while that lasts; None once it moves, sinks or is
+/// within the radius, and always in perfect attitude (which never holds, see `hover_progress`).
+pub fn hover_held_off_since(s: &Settings, nav: &Nav, since: Option<f64>) -> Option<f64> {
+    let p = hover_progress(s, nav);
+    (p.off && p.holding && !p.progressing).then(|| since.unwrap_or(nav.t))
 }
 
 /// The acceleration [m/s²] along one axis that brings a stage at `x` [m] moving at `v` [m/s] to
@@ -342,7 +384,7 @@ mod tests {
     use super::*;
 
     /// Far from the pad the law holds at the hover height until HOVER_MIN_S after t_f
-    /// (on to HOVER_MAX_S while it closes on the pad), or until the propellant would not
+    /// (on to HOVER_MAX_S while it still moves), or until the propellant would not
     /// cover the error and the reserve, or T_F_TERMINAL_S before the mission's end,
     /// then descends: 10 m up
     /// and 5 m off, at rest, it asks for the weight (plus the horizontal push) before the deadline
@@ -361,8 +403,8 @@ mod tests {
         // 40 m off, 30 s into the hover and closing at 1.9 m/s: it goes on while the propellant
         // left is over the reserve (4600 kg: 1850 kg left; and 200 m off with 450 kg, which does
         // not fly out the error, 100 s at the hover's 16 kg/s: it still flies towards the pad),
-        // not when the stage is nearly dry (3000 kg: 250 kg left), nor when it no longer closes
-        // on the pad
+        // not when the stage is nearly dry (3000 kg: 250 kg left), nor when it has nearly
+        // stopped there
         let far = |x: f64, mass: f64, vx: f64| terminal_acceleration(&s, &Nav { t: s.t_f + 30.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass });
         assert!((far(40.0, 4600.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(40.0, 4600.0, -1.9));
         assert!((far(200.0, 3200.0, -1.9)[2] - onboard::G0).abs() < 1e-9, "{:?}", far(200.0, 3200.0, -1.9));
@@ -383,27 +425,86 @@ mod tests {
         assert!(at_end(s.t_f + 6.0)[2] < onboard::G0 - 1.0, "{:?}", at_end(s.t_f + 6.0));
     }
 
-    /// Past HOVER_MIN_S the hover goes on while the stage closes on the pad at HOVER_CLOSING_M_S
+    /// Past HOVER_MIN_S the hover goes on while the stage closes on the pad at HOVER_MOVING_M_S
     /// scaled with the position loop: in perfect attitude 0.5 m/s (τ_p = 1.5 s); in closed attitude
     /// (τ_p = 1.5 (1 + 3 · 2 · 0.4) = 5.1 s) 0.5 · 1.5/5.1 = 0.147 m/s, so a stage 2 m off closing at
-    /// 0.2 m/s still hovers there, at 0.1 m/s it descends.
+    /// 0.2 m/s still hovers there, at 0.1 m/s, held so for more than τ_p, it descends.
     #[test]
-    fn past_its_minimum_the_hover_goes_on_while_the_stage_closes_at_its_loops_pace() {
+    fn past_its_minimum_the_hover_goes_on_while_the_stage_moves_at_its_loops_pace() {
         let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
         let (_, tau_p) = terminal_horizontal_gains(&closed);
         assert!((tau_p - 5.1).abs() < 1e-12, "{tau_p}");
-        let hovers = |s: &Settings, x: f64, vx: f64| terminal_hover(s, &Nav { t: s.t_f + HOVER_MIN_S + 5.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass: 4600.0 });
-        assert!((hover_closing_speed(&closed) - 0.5 * 1.5 / 5.1).abs() < 1e-12);
-        assert!(hovers(&closed, 2.0, -0.2) && !hovers(&closed, 2.0, -0.1));
-        // perfect attitude: the threshold as it was, exactly
+        let t = closed.t_f + HOVER_MIN_S + 5.0;
+        // the same stage, held off the pad at rest (hover_held_off_since) for 6 s, more than τ_p
+        let held = Settings { hover_held_since: Some(t - 6.0), ..closed.clone() };
+        let hovers = |s: &Settings, x: f64, vx: f64| terminal_hover(s, &Nav { t, r: [x, 0.0, HOVER_HEIGHT_M], v: [vx, 0.0, 0.0], mass: 4600.0 });
+        assert!((hover_moving_speed(&closed) - 0.5 * 1.5 / 5.1).abs() < 1e-12);
+        assert!(hovers(&held, 2.0, -0.2) && !hovers(&held, 2.0, -0.1));
+        // closed attitude, at the hover height, whichever way it moves: a stage its approach
+        // carried 0.6 m past the pad, moving away at 0.9 m/s, hovers on while the loop turns it
+        // back (rtls_6dof_full run 11 descended there and touched down 2.8 m off); one 2 m off
+        // drifting away at 0.1 m/s, held there, descends; one moving across at 0.2 m/s hovers on;
+        // sinking at 1 m/s, carried past, it is not called back; perfect attitude: as before
+        assert!(hovers(&held, 0.6, 0.9) && !hovers(&held, 2.0, 0.1));
+        let across = |s: &Settings, vy: f64| terminal_hover(s, &Nav { t, r: [2.0, 0.0, HOVER_HEIGHT_M], v: [0.0, vy, 0.0], mass: 4600.0 });
+        assert!(across(&held, 0.2) && !across(&held, 0.1));
+        let sinking = terminal_hover(&closed, &Nav { t, r: [0.6, 0.0, HOVER_HEIGHT_M], v: [0.9, 0.0, -1.0], mass: 4600.0 });
+        assert!(!sinking && !hovers(&Settings::default(), 0.6, 0.9) && !across(&Settings::default(), 0.6));
+        // perfect attitude: the threshold as it was, exactly, whatever the clock says
         let perfect = Settings::default();
-        assert_eq!(hover_closing_speed(&perfect), HOVER_CLOSING_M_S);
+        assert_eq!(hover_moving_speed(&perfect), HOVER_MOVING_M_S);
         assert!(hovers(&perfect, 2.0, -0.55) && !hovers(&perfect, 2.0, -0.45));
+        assert!(!hovers(&Settings { hover_held_since: None, ..perfect.clone() }, 2.0, -0.45));
         // within the radius, in closed attitude, it hovers on only while it would coast more than
         // HOVER_STOP_M before the descent's velocity loop stops it (K_v = 0.588/s): 0.3 m/s coasts
         // 0.51 m and hovers, 0.1 m/s coasts 0.17 m and descends; perfect attitude never hovers there
         assert!(hovers(&closed, 0.4, -0.3) && !hovers(&closed, 0.4, -0.1));
         assert!(!hovers(&perfect, 0.4, -0.3) && !hovers(&perfect, 0.4, -1.0));
+    }
+
+    /// A stage turning back towards the pad passes through rest: at its turn the loop accelerates
+    /// it at K_v r/τ_p, so its speed stays under the threshold 0.75/τ_p for about 2 · 0.75/(K_v r)
+    /// = τ_p · HOVER_RADIUS_M / r (K_v = 3/τ_p), under τ_p. So the hover
+    /// goes on while the stage has been at rest off the pad for less than τ_p (5.1 s in closed
+    /// attitude), and the clock (`hover_held_off_since`) starts when it is first seen so, is
+    /// kept while it lasts and is dropped once the stage moves, sinks, or is within the radius;
+    /// perfect attitude never starts it.
+    #[test]
+    fn a_stage_at_rest_off_the_pad_is_held_only_after_tau_p() {
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let t = closed.t_f + HOVER_MIN_S + 5.0;
+        let at = |x: f64, vx: f64, vz: f64| Nav { t, r: [x, 0.0, HOVER_HEIGHT_M], v: [vx, 0.0, vz], mass: 4600.0 };
+        let since = |s: Option<f64>| Settings { hover_held_since: s, ..closed.clone() };
+        for (clock, hovers) in [(None, true), (Some(t - 1.0), true), (Some(t - 5.0), true), (Some(t - 5.2), false)] {
+            assert_eq!(terminal_hover(&since(clock), &at(1.8, 0.05, 0.0)), hovers, "{clock:?}");
+        }
+        assert_eq!(hover_held_off_since(&closed, &at(1.8, 0.05, 0.0), None), Some(t));
+        assert_eq!(hover_held_off_since(&closed, &at(1.8, 0.05, 0.0), Some(t - 3.0)), Some(t - 3.0));
+        assert_eq!(hover_held_off_since(&closed, &at(1.8, 0.3, 0.0), Some(t - 3.0)), None);
+        assert_eq!(hover_held_off_since(&closed, &at(1.8, 0.05, -1.0), Some(t - 3.0)), None);
+        assert_eq!(hover_held_off_since(&closed, &at(0.3, 0.05, 0.0), Some(t - 3.0)), None);
+        assert_eq!(hover_held_off_since(&Settings::default(), &at(1.8, 0.05, 0.0), None), None);
+        // the turn's time under the threshold, integrated: a stage 1.5 or 2 m past the pad moving
+        // away at the threshold, accelerated back at K_v (r/τ_p − v) as its distance r follows, is
+        // under it for 1.8 s and 1.3 s, within 10 % of τ_p · HOVER_RADIUS_M / r and well inside τ_p;
+        // from 1 m it comes back slower than the threshold all the way (the clock then ends the
+        // hover τ_p later, nearer the pad)
+        let (kv, tau_p) = terminal_horizontal_gains(&closed);
+        let c = hover_moving_speed(&closed);
+        let under = |r0: f64| {
+            let (mut v, mut r, mut t, dt) = (-c, r0, 0.0, 1e-4);
+            while v < c && t < 30.0 {
+                v += kv * (r / tau_p - v) * dt;
+                r -= v * dt;
+                t += dt;
+            }
+            t
+        };
+        for r0 in [1.5, 2.0] {
+            let estimate = tau_p * HOVER_RADIUS_M / r0;
+            assert!((under(r0) - estimate).abs() < 0.1 * estimate && under(r0) < 0.4 * tau_p, "{r0} m: {} s", under(r0));
+        }
+        assert!(under(1.0) >= 30.0);
     }
 
     /// The speed test prolongs a hover, it does not call a descending stage back: at the hover
