@@ -131,6 +131,45 @@ pub const UPRIGHT_RAMP_RATE: f64 = 4.0 * PI / 180.0;
 /// the step takes the last 0.8°.
 pub const UPRIGHT_RAMP_LEAD: f64 = 2.0;
 
+/// Closed attitude: a stage below the hover height sinking no faster than this factor times the
+/// gentle envelope (`descent_sink_tau`) is on it [-]. Assumed: 1.5, a capture band the vertical
+/// loop's own transient (a first-order approach, K_vz = 4/s) stays inside, and far below the
+/// normal envelope, which sinks LOOP_SEPARATION · K_v τ_a + 1 = 3.4 times faster at a height, so a
+/// stage braking down that envelope (a plan handed over at 20 m, no hover) keeps it.
+pub const GENTLE_CAPTURE: f64 = 1.5;
+
+/// The time constant [s] of the sink envelope the terminal law descends on from `nav`: the
+/// envelope's own τ (`Settings::sink_tau`), or, in closed attitude, for a stage below the hover
+/// height (HOVER_HEIGHT_M + HOVER_STOP_BAND_M) on the gentle envelope (sinking at most
+/// GENTLE_CAPTURE times it: a stage leaving the hover at rest, or one already on it), τ slowed by
+/// the factor that slows the horizontal loops (`terminal_horizontal_gains`: 3.4 with RlvControl's
+/// 0.4 s), while the touchdown it leads to leaves the time before the mission's latest touchdown
+/// (`Settings::touchdown_latest`) that the normal descent from the hover height leaves when the
+/// hover ends at the latest (T_F_TERMINAL_S less its 4 s: 6 s).
+///
+/// Why: the normal envelope leaves the hover at 10 m/s (h/τ at τ = 1 s), which the engine starts
+/// at idle (a free fall of 0.5 s, the attitude loop without authority and the horizontal force
+/// that holds the stage in the wind gone), and brakes at up to 1.38 times the weight. The lean
+/// that holds the horizontal force goes as 1/(g + a_z): through that swing it changes by a factor
+/// of two and more within a second, which the attitude loop (τ_a) follows late, so the body's
+/// tilt is off its command by 1–2° for two seconds, 0.3–0.6 m/s of horizontal speed the
+/// horizontal loop (K_v = 0.59/s) has not taken out when the upright cap leaves it no authority
+/// (rtls_6dof_full run 3, rtls_6dof_recovery run 22: 0.77 and 0.59 m/s at touchdown). On the gentle envelope the
+/// deceleration is at most HOVER_HEIGHT_M/τ² = 0.87 m/s² (9 % of g), so the lean holds; the
+/// descent takes 9.4 s instead of 4 s.
+pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
+    if s.attitude_tau <= 0.0 {
+        return s.sink_tau;
+    }
+    let tau_gentle = s.sink_tau * (1.0 + LOOP_SEPARATION * TERMINAL_KV * s.attitude_tau);
+    let h = nav.r[2].max(0.0);
+    let on_it = h <= HOVER_HEIGHT_M + HOVER_STOP_BAND_M && -nav.v[2] <= GENTLE_CAPTURE * (h / tau_gentle).max(s.v_td);
+    // the touchdown it leads to, with the margin the normal descent from the hover height keeps
+    // (constant along the gentle descent, so the choice does not flip on the way down)
+    let margin = T_F_TERMINAL_S - envelope_time_to_go(s, HOVER_HEIGHT_M);
+    if on_it && nav.t + envelope_time_to_go_with(tau_gentle, s.v_td, h) + margin < s.touchdown_latest { tau_gentle } else { s.sink_tau }
+}
+
 /// The largest tilt from the pad's vertical [rad] a burn may command at the navigated state `nav`:
 /// LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it; and under the terminal law
 /// (`terminal_law`) in closed attitude (`Settings::attitude_tau` > 0) also a ramp that falls at
@@ -144,7 +183,7 @@ pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
     if h < LANDING_UPRIGHT_HEIGHT {
         LANDING_TILT_MAX
     } else if terminal_law && s.attitude_tau > 0.0 {
-        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (envelope_time_to_go(s, h) - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
+        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (envelope_time_to_go_with(descent_sink_tau(s, nav), s.v_td, h) - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
     } else {
         f64::INFINITY
     }
@@ -155,14 +194,19 @@ pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
 /// v_td, so τ (1 + ln(h / h₁)) above h₁ and h / v_td below (the braking part higher up is left
 /// out: this is for the last seconds).
 pub fn envelope_time_to_go(s: &Settings, h: f64) -> f64 {
+    envelope_time_to_go_with(s.sink_tau, s.v_td, h)
+}
+
+/// `envelope_time_to_go` for the time constant `tau` [s] and touchdown speed `v_td` [m/s].
+pub fn envelope_time_to_go_with(tau: f64, v_td: f64, h: f64) -> f64 {
     let h = h.max(0.0);
-    let h1 = s.v_td * s.sink_tau;
+    let h1 = v_td * tau;
     if h1 <= 0.0 {
         0.0
     } else if h > h1 {
-        s.sink_tau * (1.0 + (h / h1).ln())
+        tau * (1.0 + (h / h1).ln())
     } else {
-        h / s.v_td
+        h / v_td
     }
 }
 
@@ -362,9 +406,12 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     // the envelope: the exponential approach above/τ near the floor, a constant braking
     // deceleration √(2 a_b above) higher up (where above/τ would ask for more than the engine has)
     let a_b = braking_deceleration(s, nav.mass);
-    let (exponential, braking) = (above / s.sink_tau, (2.0 * a_b * above).sqrt());
+    // (the hover's floor is approached on the envelope's own τ; the descent to the pad, in closed
+    // attitude, on the gentle one where there is the time for it)
+    let tau = if hover { s.sink_tau } else { descent_sink_tau(s, nav) };
+    let (exponential, braking) = (above / tau, (2.0 * a_b * above).sqrt());
     let sink = exponential.min(braking).max(v_floor);
-    let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / s.sink_tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
+    let feed_forward = if sink <= v_floor { 0.0 } else if exponential <= braking { -nav.v[2] / tau } else { a_b * (-nav.v[2]).max(0.0) / sink };
     let a_z = feed_forward + TERMINAL_KVZ * (-sink - nav.v[2]);
     let v_ref_max = if hover { hover_speed_at(r_h, h) } else { TERMINAL_VH_PER_M * h };
     let (kv, position_tau) = terminal_horizontal_gains(s);
@@ -537,6 +584,68 @@ mod tests {
             assert!((envelope_time_to_go(&s, h0) - flown(h0)).abs() < 1e-3, "{h0}: {} {}", envelope_time_to_go(&s, h0), flown(h0));
         }
         assert!((envelope_time_to_go(&s, 10.0) - (1.0 + 20f64.ln())).abs() < 1e-12);
+    }
+
+    /// Which envelope the descent flies: in closed attitude a stage at rest at the hover height
+    /// with the time for it the gentle one, τ slowed by 1 + 3 · 2/s · 0.4 s = 3.4; perfect
+    /// attitude, a stage braking down the normal envelope (8 m/s at 8 m: over 1.5 times the gentle
+    /// envelope's 2.35 m/s), one above the hover height, and one whose gentle descent, 9.4 s
+    /// against 4.0 s from 10 m (5.43 s longer), would eat into the reserve before the mission's latest touchdown,
+    /// the normal τ; a stage on its way down the gentle envelope keeps it.
+    #[test]
+    fn a_closed_attitude_stage_leaves_the_hover_on_the_gentle_envelope_where_there_is_time() {
+        let perfect = Settings::default();
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let (early, late) = (closed.t_f + 20.0, closed.touchdown_latest - T_F_TERMINAL_S - 5.0);
+        let at = |t: f64, h: f64, vz: f64| Nav { t, r: [0.1, 0.0, h], v: [0.0, 0.0, vz], mass: 4000.0 };
+        let gentle = descent_sink_tau(&closed, &at(early, HOVER_HEIGHT_M, 0.0));
+        assert!((gentle - 3.4 * closed.sink_tau).abs() < 1e-12, "{gentle}");
+        assert_eq!(descent_sink_tau(&perfect, &at(early, HOVER_HEIGHT_M, 0.0)), perfect.sink_tau);
+        assert_eq!(descent_sink_tau(&closed, &at(early, 8.0, -8.0)), closed.sink_tau);
+        assert_eq!(descent_sink_tau(&closed, &at(early, 8.0, -3.0)), gentle);
+        assert_eq!(descent_sink_tau(&closed, &at(early, 20.0, 0.0)), closed.sink_tau);
+        let longer = envelope_time_to_go_with(gentle, closed.v_td, HOVER_HEIGHT_M) - envelope_time_to_go(&closed, HOVER_HEIGHT_M);
+        assert!((longer - 5.43).abs() < 0.01, "{longer}");
+        assert_eq!(descent_sink_tau(&closed, &at(late, HOVER_HEIGHT_M, 0.0)), closed.sink_tau);
+        assert_eq!(descent_sink_tau(&closed, &at(late - 0.5, HOVER_HEIGHT_M, 0.0)), gentle);
+        // and keeps it on the way down: 4 m up on the gentle envelope, as much later as it takes
+        let on_the_way = late - 0.5 + envelope_time_to_go_with(gentle, closed.v_td, HOVER_HEIGHT_M) - envelope_time_to_go_with(gentle, closed.v_td, 4.0);
+        assert_eq!(descent_sink_tau(&closed, &at(on_the_way, 4.0, -4.0 / gentle)), gentle);
+    }
+
+    /// The descent from rest at the hover height, flown by a point mass on the law's vertical
+    /// acceleration (the thrust cannot pull down): in perfect attitude it starts at idle for
+    /// 0.5 s and brakes at up to 1.38 times the weight; in closed attitude it is at idle for under 0.1 s,
+    /// its thrust stays within 1.1 times the weight, and it reaches the pad at v_td in the gentle
+    /// envelope's time (9.4 s, to within the capture's 0.5 s), the same 0.5 m/s as the normal one.
+    #[test]
+    fn the_gentle_descent_holds_the_thrust_near_the_weight_and_lands_at_v_td() {
+        let fly = |s: &Settings| {
+            let (mut nav, dt) = (Nav { t: s.t_f + 2.0 * HOVER_MIN_S, r: [0.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4000.0 }, 1e-3);
+            let (mut idle, mut most, t0) = (0.0, 0.0f64, nav.t);
+            while nav.r[2] > 0.0 {
+                let a = terminal_acceleration(s, &nav);
+                let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
+                if a[2] <= 1e-9 {
+                    idle += dt;
+                }
+                most = most.max(a[2]);
+                nav.v[2] += (a[2] - onboard::G0 + d[2]) * dt;
+                nav.r[2] += nav.v[2] * dt;
+                nav.t += dt;
+            }
+            (idle, most / onboard::G0, nav.t - t0, -nav.v[2])
+        };
+        let perfect = Settings::default();
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let (idle, most, took, sink) = fly(&perfect);
+        assert!(idle > 0.4 && most > 1.3, "perfect: idle {idle} s, {most} g");
+        assert!((sink - perfect.v_td).abs() < 0.05, "perfect: {sink} m/s after {took} s");
+        let (idle, most, took, sink) = fly(&closed);
+        assert!(idle < 0.1 && most < 1.1, "closed: idle {idle} s, {most} g");
+        assert!((sink - closed.v_td).abs() < 0.05, "closed: {sink} m/s");
+        let planned = envelope_time_to_go_with(descent_sink_tau(&closed, &Nav { t: closed.t_f, r: [0.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4000.0 }), closed.v_td, HOVER_HEIGHT_M);
+        assert!((took - planned).abs() < 0.5, "closed: {took} s against {planned} s");
     }
 
     /// The upright cap: perfect attitude the step at LANDING_UPRIGHT_HEIGHT, whatever the height
