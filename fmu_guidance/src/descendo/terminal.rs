@@ -107,7 +107,8 @@ pub const HOVER_STOP_BAND_M: f64 = 1.0;
 pub const HOVER_STOP_SINK_M_S: f64 = 0.2;
 
 /// Below this height above the pad [m] the stage is committed to touch down upright
-/// (`command::burn_command` caps its tilt; the terminal law does not hover).
+/// (`command::burn_command` caps its tilt, which in closed attitude the terminal law's ramp does
+/// instead; the terminal law does not hover).
 pub const LANDING_UPRIGHT_HEIGHT: f64 = 0.5;
 
 /// Below LANDING_UPRIGHT_HEIGHT the commanded thrust tilt is capped at this [rad], so the stage
@@ -127,8 +128,8 @@ pub const UPRIGHT_RAMP_RATE: f64 = 4.0 * PI / 180.0;
 /// Closed attitude: the ramp is aimed to reach LANDING_TILT_MAX this many attitude-loop response
 /// times (`Settings::attitude_tau`) before the predicted touchdown [-] (assumed: 2, the body
 /// within e⁻² ≈ 15 % of the ramp's last step at contact). With RlvControl's 0.4 s that is 0.8 s,
-/// inside the envelope's last second below LANDING_UPRIGHT_HEIGHT: the ramp is at 2.3° there, and
-/// the step takes the last 0.8°.
+/// inside the envelope's last second below LANDING_UPRIGHT_HEIGHT: the ramp is at 2.3° there and
+/// goes on down (no step there in closed attitude, see `landing_tilt_cap`).
 pub const UPRIGHT_RAMP_LEAD: f64 = 2.0;
 
 /// Closed attitude: a stage below the hover height sinking no faster than this factor times the
@@ -171,19 +172,24 @@ pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
 }
 
 /// The largest tilt from the pad's vertical [rad] a burn may command at the navigated state `nav`:
-/// LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it; and under the terminal law
-/// (`terminal_law`) in closed attitude (`Settings::attitude_tau` > 0) also a ramp that falls at
-/// UPRIGHT_RAMP_RATE with the time-to-go of the law's sink envelope (`envelope_time_to_go`),
-/// aimed at LANDING_TILT_MAX UPRIGHT_RAMP_LEAD response times before touchdown, so the attitude
-/// loop has the time to stand the body up (a cap that steps at LANDING_UPRIGHT_HEIGHT alone
-/// leaves it a second, the body 2–4° tilted at contact in a wind it leaned into). Perfect
-/// attitude, and a plan being flown: the step, exactly as before.
+/// LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it (perfect attitude, and a
+/// plan being flown); under the terminal law (`terminal_law`) in closed attitude
+/// (`Settings::attitude_tau` > 0) instead a ramp that falls at UPRIGHT_RAMP_RATE with the
+/// time-to-go of the law's sink envelope (`envelope_time_to_go_with` at `descent_sink_tau`) to
+/// LANDING_TILT_MAX, which it reaches UPRIGHT_RAMP_LEAD response times before touchdown, so the
+/// attitude loop has the time to stand the body up (a cap that steps at LANDING_UPRIGHT_HEIGHT
+/// alone leaves it a second, the body 2–4° tilted at contact in a wind it leaned into), and
+/// without the step at LANDING_UPRIGHT_HEIGHT: the ramp is there at 2.3° (1 s to go), and a step
+/// of the rest, 0.8° and more, is closed by RlvControl's reference model at half the loop's
+/// bandwidth, ≈ 1 rad/s, not by the loop: rtls_6dof_recovery run 72, leaning 2.73° into the
+/// wind, was commanded 1.5° at 0.5 m and touched down at 2.11° (44 % of the step left after
+/// the second), where the ramp followed on down touches down at 1.54°.
 pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
     let h = nav.r[2].max(0.0);
-    if h < LANDING_UPRIGHT_HEIGHT {
-        LANDING_TILT_MAX
-    } else if terminal_law && s.attitude_tau > 0.0 {
+    if terminal_law && s.attitude_tau > 0.0 {
         LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (envelope_time_to_go_with(descent_sink_tau(s, nav), s.v_td, h) - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
+    } else if h < LANDING_UPRIGHT_HEIGHT {
+        LANDING_TILT_MAX
     } else {
         f64::INFINITY
     }
@@ -652,7 +658,9 @@ mod tests {
     /// above it; closed attitude under the terminal law a ramp at UPRIGHT_RAMP_RATE aimed at
     /// LANDING_TILT_MAX UPRIGHT_RAMP_LEAD response times (0.8 s) before the envelope's touchdown:
     /// 1.113 m up is 1 + ln(2.226) = 1.8 s out, 1.5° + 4°/s · (1.8 − 0.8) s = 5.5°; 1.26 m up
-    /// (1.924 s), 6.0°; 0.5 m up (1 s), 2.3°, and the step below it; a plan being flown keeps the step.
+    /// (1.924 s), 6.0°; 0.5 m up (1 s), 2.3°, and no step below it: 0.45 m up (0.9 s), 1.9°, and
+    /// LANDING_TILT_MAX from 0.4 m (0.8 s) down; perfect attitude and a plan being flown keep the
+    /// step.
     #[test]
     fn in_closed_attitude_the_tilt_cap_ramps_down_before_touchdown() {
         let perfect = Settings::default();
@@ -667,6 +675,12 @@ mod tests {
         assert!((landing_tilt_cap(&closed, &at(h18), true).to_degrees() - 5.5).abs() < 1e-9);
         assert!((landing_tilt_cap(&closed, &at(1.26), true).to_degrees() - (1.5 + 4.0 * (1.0 + 2.52f64.ln() - 0.8))).abs() < 1e-9);
         assert!((landing_tilt_cap(&closed, &at(0.5), true).to_degrees() - 2.3).abs() < 1e-9);
+        // on the v_td part of the envelope below 0.5 m: h / v_td to go
+        let slow = |h: f64| Nav { t: 0.0, r: [0.0, 0.0, h], v: [0.0, 0.0, -closed.v_td], mass: 4600.0 };
+        assert!((landing_tilt_cap(&closed, &slow(0.45), true).to_degrees() - 1.9).abs() < 1e-9);
+        assert_eq!(landing_tilt_cap(&closed, &slow(0.3), true), LANDING_TILT_MAX);
+        assert_eq!(landing_tilt_cap(&perfect, &slow(0.45), true), LANDING_TILT_MAX);
+        assert_eq!(landing_tilt_cap(&closed, &slow(0.45), false), LANDING_TILT_MAX);
     }
 
     /// A steady push δ the model leaves out holds the closed-attitude hover off the pad by
