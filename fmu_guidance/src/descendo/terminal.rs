@@ -162,7 +162,7 @@ pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
     if s.attitude_tau <= 0.0 {
         return s.sink_tau;
     }
-    let tau_gentle = s.sink_tau * (1.0 + LOOP_SEPARATION * TERMINAL_KV * s.attitude_tau);
+    let tau_gentle = s.sink_tau * attitude_lag_slowing(s);
     let h = nav.r[2].max(0.0);
     let on_it = h <= HOVER_HEIGHT_M + HOVER_STOP_BAND_M && -nav.v[2] <= GENTLE_CAPTURE * (h / tau_gentle).max(s.v_td);
     // the touchdown it leads to, with the margin the normal descent from the hover height keeps
@@ -292,8 +292,15 @@ fn braking_envelope(s: &Settings, nav: &Nav) -> f64 {
 /// loop that tilts the thrust for it, and the position loop below the velocity loop (perfect
 /// attitude: unchanged).
 pub fn terminal_horizontal_gains(s: &Settings) -> (f64, f64) {
-    let slow = 1.0 + LOOP_SEPARATION * TERMINAL_KV * s.attitude_tau.max(0.0);
+    let slow = attitude_lag_slowing(s);
     (TERMINAL_KV / slow, TERMINAL_POSITION_TAU_S * slow)
+}
+
+/// The factor 1 + LOOP_SEPARATION · K_v τ_a [-] by which the terminal law's loops are slowed for
+/// an attitude loop of response time τ_a (`Settings::attitude_tau`; 1 in perfect attitude): the
+/// horizontal loops (`terminal_horizontal_gains`) and the gentle descent (`descent_sink_tau`).
+pub fn attitude_lag_slowing(s: &Settings) -> f64 {
+    1.0 + LOOP_SEPARATION * TERMINAL_KV * s.attitude_tau.max(0.0)
 }
 
 /// The thrust [N] that realises the terminal law's acceleration `a` [m/s², RP frame]: m |a|, or,
