@@ -128,10 +128,35 @@ pub fn rungs(retries: &[f64], held_plan: bool, demoted: bool) -> Vec<Rung> {
         .collect()
 }
 
+/// Whether a failure at the step's own touchdown time, of the report's `status`, is retried at
+/// the later times of the window: the solver's (2–4: no plan reaches the pad in the time, which
+/// more time may mend) always; the judge's (5: a plan whose replay misses, or that needs virtual
+/// control) in perfect attitude only. A setup error (6) never: a later time does not mend a
+/// malformed problem.
+///
+/// Why not the judge's in closed attitude (`Settings::attitude_tau` > 0): there a retry's
+/// later touchdown time is flown as a wait, the stage braking on the engine at altitude at low
+/// dynamic pressure and in the wind, where the plans' replays drift fastest; the retried plan
+/// replays well for a few steps, is rejected again and retried again, and each retry's 5 s stays.
+/// rtls_6dof_full run 51 (wind 14 m/s): ten retries from h_s, 54 s of burning above 1 km, t_f
+/// moved from 390 s to the mission's end at 440 s, and the stage reached the terminal law 30 m up
+/// and 22 m off with no time left to hover: 19 m off at touchdown. Its on-time neighbours in the
+/// campaign were retried 0 times. Without the retry the held plan is flown through the rejection
+/// and the next step plans again to the same time: run 51 touched down at 419 s, 0.13 m off. In
+/// perfect attitude a retried rejection mends the plans of a stage meeting more drag than
+/// modelled that weave sideways to reach the pad at t_f (200–400 m off in replay, 20 m at
+/// t_f + 5 s; docs/descendo_notes.md).
+pub fn retried_later(s: &Settings, status: i32) -> bool {
+    match status {
+        2..=4 => true,
+        5 => s.attitude_tau <= 0.0,
+        _ => false,
+    }
+}
+
 /// Climb the ladder: the rungs at each touchdown time in turn, `fly` flying the seeds of one
-/// time (`first_seed_that_lands`), until one lands. A failure at the step's own time other than
-/// the solver's or the judge's (status 2–5: a setup error) ends the climb: a later time does not
-/// mend a malformed problem. What is reported is the accepted rung's outcome, or the step's own
+/// time (`first_seed_that_lands`), until one lands. A failure at the step's own time that is not
+/// `retried_later` ends the climb. What is reported is the accepted rung's outcome, or the step's own
 /// time's failure; the solves of every rung count in `rep` (the one budget). Ok: the touchdown
 /// shift that landed and its result.
 pub fn climb<T>(rungs: &[Rung], s: &Settings, rep: &mut Report, mut fly: impl FnMut(&Settings, &[Seed], &mut Report) -> Result<T, String>) -> Result<(f64, T), String> {
@@ -144,7 +169,7 @@ pub fn climb<T>(rungs: &[Rung], s: &Settings, rep: &mut Report, mut fly: impl Fn
         if own_failure.is_none() {
             match fly(s, &seeds, rep) {
                 Ok(t) => return Ok((0.0, t)),
-                Err(why) if matches!(rep.status, 2..=5) => own_failure = Some(why),
+                Err(why) if retried_later(s, rep.status) => own_failure = Some(why),
                 Err(why) => return Err(why),
             }
             continue;
@@ -262,6 +287,36 @@ mod tests {
         });
         assert_eq!(out, Err("rejected at 390".into()));
         assert_eq!((rep.solves, rep.status), (6, 5));
+    }
+
+    /// Closed attitude: a plan the judge rejects at the step's own time is not retried later (the
+    /// held plan is kept, no later time tried, no solve spent on one); a failure to find a plan
+    /// is, as in perfect attitude, where a rejection is retried too.
+    #[test]
+    fn in_closed_attitude_a_rejected_plan_is_not_retried_later() {
+        let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
+        let ladder = rungs(&[5.0, 10.0], false, false);
+        let fly_failing_at_390 = |status: i32, s: &Settings, rep: &mut Report, times: &mut Vec<f64>| {
+            times.push(s.t_f);
+            rep.solves += 1;
+            if s.t_f > 391.0 {
+                rep.status = 0;
+                Ok(s.t_f)
+            } else {
+                rep.status = status;
+                Err(format!("status {status} at {}", s.t_f))
+            }
+        };
+        for (s, status, retried) in [(&closed, 5, false), (&closed, 2, true), (&closed, 4, true), (&Settings::default(), 5, true), (&closed, 6, false)] {
+            let (mut rep, mut times) = (report(), Vec::new());
+            let out = climb(&ladder, s, &mut rep, |s, _, rep| fly_failing_at_390(status, s, rep, &mut times));
+            assert_eq!(retried_later(s, status), retried, "status {status}");
+            if retried {
+                assert_eq!((out, times), (Ok((5.0, 395.0)), vec![390.0, 395.0]), "status {status}");
+            } else {
+                assert_eq!((out, times, rep.solves, rep.status), (Err(format!("status {status} at 390")), vec![390.0], 1, status));
+            }
+        }
     }
 
     /// The window: the retries step T_F_STEP_S from the later of t_f and the earliest touchdown
