@@ -301,13 +301,14 @@ mod tests {
     /// (3.3 s from touchdown on the envelope) the lean, 6.7°, is commanded in full, as in perfect
     /// attitude; 1.1 m up (1.79 s) the ramp caps its 9.0° at 1.5° + 4°/s · 0.99 s = 5.45°; 0.6 m
     /// up (1.18 s), at 3.0°; below 0.5 m at LANDING_TILT_MAX. Perfect attitude leans in full down
-    /// to 0.5 m. (The mission's latest touchdown 5 s on, so the descent has no time for the gentle
-    /// envelope, `terminal::descent_sink_tau`; with the time for it, a stage 0.6 m up sinking at
-    /// v_td is on the gentle envelope, 1.2 s from touchdown, and the ramp is at 3.1°.)
+    /// to 0.5 m. (The mission's latest touchdown 3 s on, which with its 2 s margin leaves the
+    /// descent less time than even the normal envelope takes, so it flies that one,
+    /// `terminal::descent_sink_tau`; with the time for it, a stage 0.6 m up sinking at v_td is on
+    /// the gentle envelope, 1.2 s from touchdown, and the ramp is at 3.1°.)
     #[test]
     fn in_closed_attitude_the_lean_is_taken_out_on_a_ramp_before_touchdown() {
         let push = onboard::G0 * 10f64.to_radians().tan();
-        let closed = Settings { attitude_tau: 0.4, unmodelled: [push, 0.0, 0.0], touchdown_latest: 120.0, ..Settings::default() };
+        let closed = Settings { attitude_tau: 0.4, unmodelled: [push, 0.0, 0.0], touchdown_latest: 118.0, ..Settings::default() };
         let perfect = Settings { attitude_tau: 0.0, ..closed.clone() };
         let p = plan(100.0, 110.0, [0.0, 0.0, 9.81], 0.0, 4600.0);
         let tilt = |s: &Settings, h: f64| {

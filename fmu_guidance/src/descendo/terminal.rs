@@ -139,14 +139,22 @@ pub const UPRIGHT_RAMP_LEAD: f64 = 2.0;
 /// stage braking down that envelope (a plan handed over at 20 m, no hover) keeps it.
 pub const GENTLE_CAPTURE: f64 = 1.5;
 
+/// The time the closed-attitude descent from the hover keeps before the mission's latest
+/// touchdown (`Settings::touchdown_latest`) [s] (`descent_sink_tau`). Assumed: 2 s, four times
+/// the law's lag behind its envelope's time (within 0.5 s,
+/// `the_gentle_descent_holds_the_thrust_near_the_weight_and_lands_at_v_td`).
+pub const DESCENT_MARGIN_S: f64 = 2.0;
+
 /// The time constant [s] of the sink envelope the terminal law descends on from `nav`: the
 /// envelope's own τ (`Settings::sink_tau`), or, in closed attitude, for a stage below the hover
-/// height (HOVER_HEIGHT_M + HOVER_STOP_BAND_M) on the gentle envelope (sinking at most
-/// GENTLE_CAPTURE times it: a stage leaving the hover at rest, or one already on it), τ slowed by
-/// the factor that slows the horizontal loops (`terminal_horizontal_gains`: 3.4 with RlvControl's
-/// 0.4 s), while the touchdown it leads to leaves the time before the mission's latest touchdown
-/// (`Settings::touchdown_latest`) that the normal descent from the hover height leaves when the
-/// hover ends at the latest (T_F_TERMINAL_S less its 4 s: 6 s).
+/// height (HOVER_HEIGHT_M + HOVER_STOP_BAND_M), the gentle one: τ slowed by the factor that slows
+/// the horizontal loops (`terminal_horizontal_gains`: 3.4 with RlvControl's 0.4 s), or where its
+/// touchdown would not keep DESCENT_MARGIN_S before the mission's latest touchdown, the slowest
+/// τ between the two whose touchdown does (`envelope_time_to_go_with` grows with τ: the largest τ
+/// with nav.t + its time to go ≤ touchdown_latest − DESCENT_MARGIN_S; along its envelope that sum
+/// stays constant, so the choice does not drift on the way down); only for a stage on that
+/// envelope (sinking at most GENTLE_CAPTURE times it: a stage leaving the hover at rest, or one
+/// already on it).
 ///
 /// Why: the normal envelope leaves the hover at 10 m/s (h/τ at τ = 1 s), which the engine starts
 /// at idle (a free fall of 0.5 s, the attitude loop without authority and the horizontal force
@@ -157,18 +165,33 @@ pub const GENTLE_CAPTURE: f64 = 1.5;
 /// horizontal loop (K_v = 0.59/s) has not taken out when the upright cap leaves it no authority
 /// (rtls_6dof_full run 3, rtls_6dof_recovery run 22: 0.77 and 0.59 m/s at touchdown). On the gentle envelope the
 /// deceleration is at most HOVER_HEIGHT_M/τ² = 0.87 m/s² (9 % of g), so the lean holds; the
-/// descent takes 9.4 s instead of 4 s.
+/// descent takes 9.4 s instead of 4 s. Where the hover ends at its latest (T_F_TERMINAL_S before
+/// the mission's latest touchdown) there are 8 s for the descent: τ = 2.6 s, at most 1.5 m/s² of
+/// deceleration; with only the gentle τ or the normal one to choose from, such a stage descended
+/// on the normal envelope (rtls_6dof_full run 35: held at rest 1.3 m off when its hover ended,
+/// 0.86 m/s sideways 2 s later, 1.26 m/s at touchdown).
 pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
-    if s.attitude_tau <= 0.0 {
+    let h = nav.r[2].max(0.0);
+    if s.attitude_tau <= 0.0 || h > HOVER_HEIGHT_M + HOVER_STOP_BAND_M {
         return s.sink_tau;
     }
     let tau_gentle = s.sink_tau * attitude_lag_slowing(s);
-    let h = nav.r[2].max(0.0);
-    let on_it = h <= HOVER_HEIGHT_M + HOVER_STOP_BAND_M && -nav.v[2] <= GENTLE_CAPTURE * (h / tau_gentle).max(s.v_td);
-    // the touchdown it leads to, with the margin the normal descent from the hover height keeps
-    // (constant along the gentle descent, so the choice does not flip on the way down)
-    let margin = T_F_TERMINAL_S - envelope_time_to_go(s, HOVER_HEIGHT_M);
-    if on_it && nav.t + envelope_time_to_go_with(tau_gentle, s.v_td, h) + margin < s.touchdown_latest { tau_gentle } else { s.sink_tau }
+    let time = s.touchdown_latest - DESCENT_MARGIN_S - nav.t;
+    let takes = |tau: f64| envelope_time_to_go_with(tau, s.v_td, h);
+    let tau = if takes(tau_gentle) <= time {
+        tau_gentle
+    } else if takes(s.sink_tau) >= time {
+        s.sink_tau
+    } else {
+        let (mut lo, mut hi) = (s.sink_tau, tau_gentle);
+        for _ in 0..40 {
+            let mid = 0.5 * (lo + hi);
+            if takes(mid) <= time { lo = mid } else { hi = mid }
+        }
+        lo
+    };
+    let on_it = -nav.v[2] <= GENTLE_CAPTURE * (h / tau).max(s.v_td);
+    if on_it { tau } else { s.sink_tau }
 }
 
 /// The largest tilt from the pad's vertical [rad] a burn may command at the navigated state `nav`:
@@ -602,28 +625,43 @@ mod tests {
     /// Which envelope the descent flies: in closed attitude a stage at rest at the hover height
     /// with the time for it the gentle one, τ slowed by 1 + 3 · 2/s · 0.4 s = 3.4; perfect
     /// attitude, a stage braking down the normal envelope (8 m/s at 8 m: over 1.5 times the gentle
-    /// envelope's 2.35 m/s), one above the hover height, and one whose gentle descent, 9.4 s
-    /// against 4.0 s from 10 m (5.43 s longer), would eat into the reserve before the mission's latest touchdown,
-    /// the normal τ; a stage on its way down the gentle envelope keeps it.
+    /// envelope's 2.35 m/s) and one above the hover height the normal τ. With less time than the
+    /// gentle descent's 9.43 s from 10 m before the mission's latest touchdown less
+    /// DESCENT_MARGIN_S, the slowest τ that touches down in the time: 8 s where the hover ends at
+    /// its latest, τ = 2.6 s; the normal τ where even its 4.0 s do not fit. A stage on its way
+    /// down the envelope keeps its τ.
     #[test]
-    fn a_closed_attitude_stage_leaves_the_hover_on_the_gentle_envelope_where_there_is_time() {
+    fn a_closed_attitude_stage_leaves_the_hover_on_the_slowest_envelope_there_is_time_for() {
         let perfect = Settings::default();
         let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
-        let (early, late) = (closed.t_f + 20.0, closed.touchdown_latest - T_F_TERMINAL_S - 5.0);
+        let early = closed.t_f + 20.0;
         let at = |t: f64, h: f64, vz: f64| Nav { t, r: [0.1, 0.0, h], v: [0.0, 0.0, vz], mass: 4000.0 };
+        let takes = |tau: f64, h: f64| envelope_time_to_go_with(tau, closed.v_td, h);
         let gentle = descent_sink_tau(&closed, &at(early, HOVER_HEIGHT_M, 0.0));
         assert!((gentle - 3.4 * closed.sink_tau).abs() < 1e-12, "{gentle}");
+        assert!((takes(gentle, HOVER_HEIGHT_M) - 9.43).abs() < 0.01);
         assert_eq!(descent_sink_tau(&perfect, &at(early, HOVER_HEIGHT_M, 0.0)), perfect.sink_tau);
         assert_eq!(descent_sink_tau(&closed, &at(early, 8.0, -8.0)), closed.sink_tau);
         assert_eq!(descent_sink_tau(&closed, &at(early, 8.0, -3.0)), gentle);
         assert_eq!(descent_sink_tau(&closed, &at(early, 20.0, 0.0)), closed.sink_tau);
-        let longer = envelope_time_to_go_with(gentle, closed.v_td, HOVER_HEIGHT_M) - envelope_time_to_go(&closed, HOVER_HEIGHT_M);
-        assert!((longer - 5.43).abs() < 0.01, "{longer}");
-        assert_eq!(descent_sink_tau(&closed, &at(late, HOVER_HEIGHT_M, 0.0)), closed.sink_tau);
-        assert_eq!(descent_sink_tau(&closed, &at(late - 0.5, HOVER_HEIGHT_M, 0.0)), gentle);
-        // and keeps it on the way down: 4 m up on the gentle envelope, as much later as it takes
-        let on_the_way = late - 0.5 + envelope_time_to_go_with(gentle, closed.v_td, HOVER_HEIGHT_M) - envelope_time_to_go_with(gentle, closed.v_td, 4.0);
-        assert_eq!(descent_sink_tau(&closed, &at(on_the_way, 4.0, -4.0 / gentle)), gentle);
+        // the last instant with the time for the gentle descent, and just after it
+        let end = closed.touchdown_latest - DESCENT_MARGIN_S;
+        let last_gentle = end - takes(gentle, HOVER_HEIGHT_M);
+        assert_eq!(descent_sink_tau(&closed, &at(last_gentle - 0.01, HOVER_HEIGHT_M, 0.0)), gentle);
+        let after = descent_sink_tau(&closed, &at(last_gentle + 0.5, HOVER_HEIGHT_M, 0.0));
+        assert!(after < gentle && after > 3.0 && (last_gentle + 0.5 + takes(after, HOVER_HEIGHT_M) - end).abs() < 1e-6, "{after}");
+        // the hover ended at its latest: 8 s
+        let deadline = closed.touchdown_latest - T_F_TERMINAL_S;
+        let fitted = descent_sink_tau(&closed, &at(deadline, HOVER_HEIGHT_M, 0.0));
+        assert!((fitted - 2.6).abs() < 0.05 && (takes(fitted, HOVER_HEIGHT_M) - 8.0).abs() < 1e-6, "{fitted}");
+        // not even the normal descent's time left
+        assert_eq!(descent_sink_tau(&closed, &at(end - 3.9, HOVER_HEIGHT_M, 0.0)), closed.sink_tau);
+        // and keeps it on the way down: 4 m up on the envelope, as much later as it takes
+        for (t0, tau) in [(early, gentle), (deadline, fitted)] {
+            let on_the_way = t0 + takes(tau, HOVER_HEIGHT_M) - takes(tau, 4.0);
+            let kept = descent_sink_tau(&closed, &at(on_the_way, 4.0, -4.0 / tau));
+            assert!((kept - tau).abs() < 1e-6, "{kept} against {tau}");
+        }
     }
 
     /// The descent from rest at the hover height, flown by a point mass on the law's vertical
