@@ -255,17 +255,7 @@ mod tests {
         let ladder = rungs(&[5.0, 10.0], false, false);
         let mut rep = report();
         let mut times = Vec::new();
-        let out = climb(&ladder, &s, &mut rep, |s, _, rep| {
-            times.push(s.t_f);
-            rep.solves += 3;
-            if s.t_f > 399.0 {
-                rep.status = 0;
-                Ok(s.t_f)
-            } else {
-                rep.status = 2;
-                Err(format!("infeasible at {}", s.t_f))
-            }
-        });
+        let out = climb(&ladder, &s, &mut rep, |s, _, rep| stand_in(s, rep, &mut times, 399.0, 2, 3));
         assert_eq!(out, Ok((10.0, 400.0)));
         assert_eq!(times, vec![390.0, 395.0, 400.0]);
         assert_eq!(rep.solves, 9);
@@ -280,13 +270,24 @@ mod tests {
         assert_eq!(rep.solves, 1);
         // every time failing: the step's own failure is reported, the solves of all counted
         let mut rep = report();
-        let out = climb::<()>(&ladder, &s, &mut rep, |s, _, rep| {
-            rep.solves += 2;
-            rep.status = 5;
-            Err(format!("rejected at {}", s.t_f))
-        });
-        assert_eq!(out, Err("rejected at 390".into()));
+        let out = climb(&ladder, &s, &mut rep, |s, _, rep| stand_in(s, rep, &mut Vec::new(), f64::INFINITY, 5, 2));
+        assert_eq!(out, Err("status 5 at 390".into()));
         assert_eq!((rep.solves, rep.status), (6, 5));
+    }
+
+    /// A rung flown on a stand-in for the solver and the judge: `solves` solves, the touchdown
+    /// time recorded in `times`, a plan (status 0) at a time past `lands_after` [s], else a
+    /// failure of `status`.
+    fn stand_in(s: &Settings, rep: &mut Report, times: &mut Vec<f64>, lands_after: f64, status: i32, solves: u32) -> Result<f64, String> {
+        times.push(s.t_f);
+        rep.solves += solves;
+        if s.t_f > lands_after {
+            rep.status = 0;
+            Ok(s.t_f)
+        } else {
+            rep.status = status;
+            Err(format!("status {status} at {}", s.t_f))
+        }
     }
 
     /// Closed attitude: a plan the judge rejects at the step's own time is not retried later (the
@@ -296,20 +297,9 @@ mod tests {
     fn in_closed_attitude_a_rejected_plan_is_not_retried_later() {
         let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
         let ladder = rungs(&[5.0, 10.0], false, false);
-        let fly_failing_at_390 = |status: i32, s: &Settings, rep: &mut Report, times: &mut Vec<f64>| {
-            times.push(s.t_f);
-            rep.solves += 1;
-            if s.t_f > 391.0 {
-                rep.status = 0;
-                Ok(s.t_f)
-            } else {
-                rep.status = status;
-                Err(format!("status {status} at {}", s.t_f))
-            }
-        };
         for (s, status, retried) in [(&closed, 5, false), (&closed, 2, true), (&closed, 4, true), (&Settings::default(), 5, true), (&closed, 6, false)] {
             let (mut rep, mut times) = (report(), Vec::new());
-            let out = climb(&ladder, s, &mut rep, |s, _, rep| fly_failing_at_390(status, s, rep, &mut times));
+            let out = climb(&ladder, s, &mut rep, |s, _, rep| stand_in(s, rep, &mut times, 391.0, status, 1));
             assert_eq!(retried_later(s, status), retried, "status {status}");
             if retried {
                 assert_eq!((out, times), (Ok((5.0, 395.0)), vec![390.0, 395.0]), "status {status}");
