@@ -141,8 +141,11 @@ pub const GENTLE_CAPTURE: f64 = 1.5;
 
 /// The time the closed-attitude descent from the hover keeps before the mission's latest
 /// touchdown (`Settings::touchdown_latest`) [s] (`descent_sink_tau`). Assumed: 2 s, four times
-/// the law's lag behind its envelope's time (within 0.5 s,
-/// `the_gentle_descent_holds_the_thrust_near_the_weight_and_lands_at_v_td`).
+/// the bound on the law's lag behind its envelope's time (0.5 s,
+/// `the_gentle_descent_holds_the_thrust_near_the_weight_and_lands_at_v_td`). Measured: the
+/// stages whose hover ended at its latest, 440 s, on an envelope planned to touch down at 448 s,
+/// touched down by 448.34 s (the closed-attitude campaigns of docs/status.md's #28 section,
+/// shipped and fresh seeds, 37 such runs).
 pub const DESCENT_MARGIN_S: f64 = 2.0;
 
 /// The time constant [s] of the sink envelope the terminal law descends on from `nav`: the
@@ -150,7 +153,7 @@ pub const DESCENT_MARGIN_S: f64 = 2.0;
 /// height (HOVER_HEIGHT_M + HOVER_STOP_BAND_M), the gentle one: τ slowed by the factor that slows
 /// the horizontal loops (`terminal_horizontal_gains`: 3.4 with RlvControl's 0.4 s), or where its
 /// touchdown would not keep DESCENT_MARGIN_S before the mission's latest touchdown, the slowest
-/// τ between the two whose touchdown does (`envelope_time_to_go_with` grows with τ: the largest τ
+/// τ between the two whose touchdown does (`envelope_time_to_go` grows with τ: the largest τ
 /// with nav.t + its time to go ≤ touchdown_latest − DESCENT_MARGIN_S; along its envelope that sum
 /// stays constant, so the choice does not drift on the way down); only for a stage on that
 /// envelope (sinking at most GENTLE_CAPTURE times it: a stage leaving the hover at rest, or one
@@ -177,7 +180,7 @@ pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
     }
     let tau_gentle = s.sink_tau * attitude_lag_slowing(s);
     let time = s.touchdown_latest - DESCENT_MARGIN_S - nav.t;
-    let takes = |tau: f64| envelope_time_to_go_with(tau, s.v_td, h);
+    let takes = |tau: f64| envelope_time_to_go(tau, s.v_td, h);
     let tau = if takes(tau_gentle) <= time {
         tau_gentle
     } else if takes(s.sink_tau) >= time {
@@ -198,7 +201,7 @@ pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
 /// LANDING_TILT_MAX below LANDING_UPRIGHT_HEIGHT, unbounded above it (perfect attitude, and a
 /// plan being flown); under the terminal law (`terminal_law`) in closed attitude
 /// (`Settings::attitude_tau` > 0) instead a ramp that falls at UPRIGHT_RAMP_RATE with the
-/// time-to-go of the law's sink envelope (`envelope_time_to_go_with` at `descent_sink_tau`) to
+/// time-to-go of the law's sink envelope (`envelope_time_to_go` at `descent_sink_tau`) to
 /// LANDING_TILT_MAX, which it reaches UPRIGHT_RAMP_LEAD response times before touchdown, so the
 /// attitude loop has the time to stand the body up (a cap that steps at LANDING_UPRIGHT_HEIGHT
 /// alone leaves it a second, the body 2–4° tilted at contact in a wind it leaned into), and
@@ -210,7 +213,7 @@ pub fn descent_sink_tau(s: &Settings, nav: &Nav) -> f64 {
 pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
     let h = nav.r[2].max(0.0);
     if terminal_law && s.attitude_tau > 0.0 {
-        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (envelope_time_to_go_with(descent_sink_tau(s, nav), s.v_td, h) - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
+        LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (envelope_time_to_go(descent_sink_tau(s, nav), s.v_td, h) - UPRIGHT_RAMP_LEAD * s.attitude_tau).max(0.0)
     } else if h < LANDING_UPRIGHT_HEIGHT {
         LANDING_TILT_MAX
     } else {
@@ -221,13 +224,9 @@ pub fn landing_tilt_cap(s: &Settings, nav: &Nav, terminal_law: bool) -> f64 {
 /// The time [s] the terminal law's sink envelope takes from the height `h` [m] to the pad: on its
 /// exponential part (sink h/τ) down to where it meets the touchdown speed, h₁ = v_td τ, then at
 /// v_td, so τ (1 + ln(h / h₁)) above h₁ and h / v_td below (the braking part higher up is left
-/// out: this is for the last seconds).
-pub fn envelope_time_to_go(s: &Settings, h: f64) -> f64 {
-    envelope_time_to_go_with(s.sink_tau, s.v_td, h)
-}
-
-/// `envelope_time_to_go` for the time constant `tau` [s] and touchdown speed `v_td` [m/s].
-pub fn envelope_time_to_go_with(tau: f64, v_td: f64, h: f64) -> f64 {
+/// out: this is for the last seconds), for the envelope's time constant `tau` [s] and touchdown
+/// speed `v_td` [m/s].
+pub fn envelope_time_to_go(tau: f64, v_td: f64, h: f64) -> f64 {
     let h = h.max(0.0);
     let h1 = v_td * tau;
     if h1 <= 0.0 {
@@ -617,9 +616,9 @@ mod tests {
             t
         };
         for h0 in [10.0, 2.0, 0.3] {
-            assert!((envelope_time_to_go(&s, h0) - flown(h0)).abs() < 1e-3, "{h0}: {} {}", envelope_time_to_go(&s, h0), flown(h0));
+            assert!((envelope_time_to_go(s.sink_tau, s.v_td, h0) - flown(h0)).abs() < 1e-3, "{h0}: {} {}", envelope_time_to_go(s.sink_tau, s.v_td, h0), flown(h0));
         }
-        assert!((envelope_time_to_go(&s, 10.0) - (1.0 + 20f64.ln())).abs() < 1e-12);
+        assert!((envelope_time_to_go(s.sink_tau, s.v_td, 10.0) - (1.0 + 20f64.ln())).abs() < 1e-12);
     }
 
     /// Which envelope the descent flies: in closed attitude a stage at rest at the hover height
@@ -636,7 +635,7 @@ mod tests {
         let closed = Settings { attitude_tau: 0.4, ..Settings::default() };
         let early = closed.t_f + 20.0;
         let at = |t: f64, h: f64, vz: f64| Nav { t, r: [0.1, 0.0, h], v: [0.0, 0.0, vz], mass: 4000.0 };
-        let takes = |tau: f64, h: f64| envelope_time_to_go_with(tau, closed.v_td, h);
+        let takes = |tau: f64, h: f64| envelope_time_to_go(tau, closed.v_td, h);
         let gentle = descent_sink_tau(&closed, &at(early, HOVER_HEIGHT_M, 0.0));
         assert!((gentle - 3.4 * closed.sink_tau).abs() < 1e-12, "{gentle}");
         assert!((takes(gentle, HOVER_HEIGHT_M) - 9.43).abs() < 0.01);
@@ -695,7 +694,7 @@ mod tests {
         let (idle, most, took, sink) = fly(&closed);
         assert!(idle < 0.1 && most < 1.1, "closed: idle {idle} s, {most} g");
         assert!((sink - closed.v_td).abs() < 0.05, "closed: {sink} m/s");
-        let planned = envelope_time_to_go_with(descent_sink_tau(&closed, &Nav { t: closed.t_f, r: [0.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4000.0 }), closed.v_td, HOVER_HEIGHT_M);
+        let planned = envelope_time_to_go(descent_sink_tau(&closed, &Nav { t: closed.t_f, r: [0.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4000.0 }), closed.v_td, HOVER_HEIGHT_M);
         assert!((took - planned).abs() < 0.5, "closed: {took} s against {planned} s");
     }
 
