@@ -221,6 +221,23 @@ pub fn flown_loop(p: &DesignPoint, d: &Departure) -> FlownLoop {
     FlownLoop { gain: realised / d.inertia, stiffness, delay: d.delay }
 }
 
+/// The largest aerodynamic stiffness per realised control gain [1/s²] of a vehicle within the
+/// ±`spread` box at the flight condition of `m`: the most unstable the flown loop can be, as the
+/// loop sees it (the loop goes unstable where the law's ω² times the realised gain falls below
+/// the stiffness). Over the 32 corners of the rigid-body and aerodynamic spread (the delay has no
+/// stiffness).
+pub fn dispersed_stiffness(m: &Measurements, spread: &Departure) -> f64 {
+    let p = DesignPoint { name: "", flight: m.flight, j_lateral: m.j_lateral, x_cp: m.x_cp };
+    corners(&Departure { delay: 0.0, ..*spread })
+        .iter()
+        .filter(|d| d.delay == 0.0)
+        .map(|d| {
+            let f = flown_loop(&p, d);
+            f.stiffness / f.gain.max(1e-9)
+        })
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Margins of one loop with the flown vehicle departing by `d`: as [`Margins`], with the lower
 /// gain margin (the gain factor below 1, in dB, at which a loop around an unstable stiffness goes
 /// unstable: ∞ where there is none) and the delay margin.
@@ -488,6 +505,54 @@ mod tests {
         // the delay margin is the phase margin over the crossover
         let d = margins_with(&p, &s, 0.01, &FlownLoop { gain: 1.0, stiffness: 0.0, delay: 0.0 });
         assert!((d.delay_margin_s - d.margins.phase_margin_deg.to_radians() / d.margins.crossover).abs() < 1e-12);
+    }
+
+    /// Issue #28 item 4, the margins table's worst case against the stated floor: with each
+    /// dispersion alone at ±3σ and the 20 ms actuator delay, phase ≥ 30° and gain ≥ 6 dB either
+    /// way at every scheduling point but the DRL's max Q. There the fins carry the moment against a
+    /// base-first stiffness that is mostly the fins' own, so their slope scales the loop's gain and
+    /// its stiffness together: no bandwidth of the law reaches the floor (swept here from 1 to
+    /// 12 rad/s, the lower gain margin never above 3.5 dB with 30° of phase), a limit of the
+    /// vehicle's fins and not of the schedule (RlvControl's page).
+    #[test]
+    fn the_margins_meet_the_floor_at_the_dispersed_extremes() {
+        let s = Settings::default();
+        let singles = single_extremes(&THREE_SIGMA);
+        for p in scheduling_points() {
+            let (pm, at, up, down, _) = worst_margins_over(&p, &s, 0.01, &singles);
+            let meets = pm >= PHASE_MARGIN_FLOOR_DEG && up >= GAIN_MARGIN_FLOOR_DB && down >= GAIN_MARGIN_FLOOR_DB;
+            if p.name.starts_with("DRL recovery, max Q") {
+                assert!(!meets, "{}: the floor is met (PM {pm:.1}°, GM {up:.1} / {down:.1} dB): the test's exception is out of date", p.name);
+                for i in 0..=44 {
+                    let w = 1.0 + 0.25 * i as f64;
+                    let forced = Settings { bandwidth_min: w, bandwidth_max: w.max(s.bandwidth_max), ..s };
+                    let (pm, _, up, down, _) = worst_margins_over(&p, &forced, 0.01, &singles);
+                    assert!(!(pm >= PHASE_MARGIN_FLOOR_DEG && up >= GAIN_MARGIN_FLOOR_DB && down >= GAIN_MARGIN_FLOOR_DB), "{}: ω = {w} rad/s meets the floor (PM {pm:.1}°, GM {up:.1} / {down:.1} dB)", p.name);
+                }
+            } else {
+                assert!(meets, "{}: PM {pm:.1}° (at {}), GM up {up:.1} dB, down {down:.1} dB", p.name, departure_name(&at));
+            }
+        }
+    }
+
+    /// Where the TVC carries the moment the bandwidth's floor is Routh's for a lower gain margin
+    /// of 6 dB over the most unstable vehicle within 3σ: the PID alone (no delay, no actuator
+    /// lag, no observer) at that floor loses stability at half its gain on that vehicle.
+    #[test]
+    fn the_tvc_floor_gives_the_lower_gain_margin_over_the_dispersed_stiffness() {
+        let s = Settings { delay_compensation: false, moment_observer: false, bandwidth_max: 20.0, ..Settings::default() };
+        let points = scheduling_points();
+        let p = points.iter().find(|p| p.name.starts_with("ascent, max Q")).unwrap();
+        let a = dispersed_stiffness(&p.measurements(), &THREE_SIGMA);
+        assert!(a > 1.5 * p.aero_stiffness(), "dispersed {a} against nominal {}", p.aero_stiffness());
+        let w = schedule(&s, &p.measurements()).omega;
+        assert!((w - super::super::tvc_stiffness_floor(&s, &p.measurements())).abs() < 1e-12);
+        let (kp, ki, kd) = (w * w, w * w * s.integral_ratio * w, 2.0 * s.damping * w);
+        let routh = 20.0 * (kp / (a + ki / kd)).log10();
+        assert!((routh - GAIN_MARGIN_FLOOR_DB).abs() < 1e-9, "Routh's margin {routh} dB");
+        // the same vehicle through the frequency response (the TVC's lag takes a little)
+        let m = margins_with(p, &Settings { bandwidth_min: w, ..s }, 0.0, &FlownLoop { gain: 1.0, stiffness: a, delay: 0.0 });
+        assert!((m.gain_margin_low_db - GAIN_MARGIN_FLOOR_DB).abs() < 0.3, "{} dB", m.gain_margin_low_db);
     }
 
     /// A departure moves the loop as its physics says: J +15 % alone divides the realised

@@ -19,7 +19,8 @@
 //!   [ω_min, ω_max], where a_max is the angular acceleration all actuators together can give at
 //!   this flight condition ([`crate::allocation::authority`]: thrust, dynamic pressure, x_CG,
 //!   J_N) and e_lin the error at which the law reaches it: the loop stays linear up to e_lin and
-//!   is as fast as the actuators allow;
+//!   is as fast as the actuators allow; over an unstable aerodynamic stiffness at least the
+//!   bandwidth that keeps the loop stable with margin ([`schedule`], [`tvc_stiffness_floor`]);
 //! - **a reference model** ([`reference_model`]) between the guidance's reference and the law: a
 //!   second-order filter at half the bandwidth, its acceleration within half the authority and
 //!   its rate within `rate_max`, the reference's own rate fed in (no lag on a smooth programme);
@@ -243,15 +244,33 @@ pub fn stiffness_per_axis(m: &Measurements, moment: impl Fn(&Measurements) -> [f
     out
 }
 
+/// The bandwidth floor [rad/s] where the TVC carries the moment (the ascent's max Q): the lower
+/// gain margin of the floor ([`design::GAIN_MARGIN_FLOOR_DB`], a factor G) over the most unstable
+/// vehicle within 3σ ([`design::dispersed_stiffness`]). By Routh's criterion the PID on
+/// θ̈ = a θ + k u loses stability where k falls below (a + K_i/K_d)/K_p, K_p = ω²,
+/// K_i/K_d = ω² ω_i/(2ζω) ([`design`]'s `the_lower_gain_margin_is_rouths_bound`), so a margin G
+/// needs ω² ≥ G a / (1 − G ω_i/(2ζω)). The fins' loops keep [`STIFFNESS_MARGIN`] on the onboard
+/// stiffness: the fin slope scales their gain and their stiffness together, and no bandwidth
+/// buys them the margin (the design example's sweep). Where the settings leave no such ω (an
+/// integral corner near the bandwidth), the floor is [`STIFFNESS_MARGIN`]'s.
+pub fn tvc_stiffness_floor(s: &Settings, m: &Measurements) -> f64 {
+    let a = design::dispersed_stiffness(m, &design::THREE_SIGMA).max(0.0);
+    let g = 10f64.powf(design::GAIN_MARGIN_FLOOR_DB / 20.0);
+    let room = 1.0 - g * s.integral_ratio / (2.0 * s.damping);
+    if room > 0.1 { (g * a / room).sqrt() } else { (STIFFNESS_MARGIN * a).sqrt() }
+}
+
 /// The bandwidth: ω = √(a_max / e_lin) clamped to [ω_min, ω_max], and at least
 /// √(STIFFNESS_MARGIN · a_aero) where the air makes the stage statically unstable (a_aero > 0,
 /// [`aero_stiffness`]), up to [`BANDWIDTH_CEILING`]: a PD loop on J θ̈ = J a θ + M needs ω² > a to
-/// be stable at all.
+/// be stable at all. Where the TVC carries the moment, at least [`tvc_stiffness_floor`] (the 3σ
+/// vehicle's) instead, up to ω_max.
 pub fn schedule(s: &Settings, m: &Measurements) -> Gains {
     let a_max = authority(&m.flight).total() / m.j_lateral.max(1.0);
     let by_authority = (a_max / s.linear_range).sqrt().clamp(s.bandwidth_min, s.bandwidth_max);
-    let stiffness = aero_stiffness(m).max(0.0);
-    let omega = by_authority.max((STIFFNESS_MARGIN * stiffness).sqrt().min(BANDWIDTH_CEILING));
+    let a = authority(&m.flight);
+    let floor = if a.tvc > a.fins && a.tvc > a.rcs { tvc_stiffness_floor(s, m).min(s.bandwidth_max) } else { (STIFFNESS_MARGIN * aero_stiffness(m).max(0.0)).sqrt() };
+    let omega = by_authority.max(floor.min(BANDWIDTH_CEILING));
     Gains { omega, a_max }
 }
 
