@@ -320,7 +320,7 @@ fn declare_parameters(d: &mut Declarations) -> Result<Parameters, DeclError> {
         boostback_pitch: real(d, "boostback.pitch", sc::BOOSTBACK_PITCH_DEG, "deg", -360.0, 360.0, "boostback pitch θ relative to LP")?,
         boostback_yaw: real(d, "boostback.yaw", sc::BOOSTBACK_YAW_DEG, "deg", -360.0, 360.0, "boostback yaw ψ relative to LP")?,
         flip1_rate: real(d, "flip1.rate", sc::FLIP1_RATE_DEG_S, "deg/s", 0.01, 100.0, "pitch rate of the flip after separation")?,
-        flip2_rate: real(d, "flip2.rate", sc::FLIP2_RATE_DEG_S, "deg/s", 0.01, 100.0, "pitch rate of the flip to retrograde")?,
+        flip2_rate: real(d, "flip2.rate", sc::FLIP2_RATE_DEG_S, "deg/s", 0.01, 100.0, "pitch rate of the flip to retrograde (after the boostback or the DRL correction burn); in closed attitude (gui.attitude_tau > 0) at least 5 deg/s, so the flip ends before the air can hold the stage off retrograde (phases::SECOND_FLIP_RATE_CLOSED_ATTITUDE)")?,
         init_phase: int(d, "init.phase", 0, 0.0, 7.0, "phase at the experiment's start time (start mid-mission)")?,
         // declared last, so the value references of the earlier variables stay as they were
         gui_warm_start: flag(d, "gui.warm_start", sc::GUI_WARM_START, "above h_P, start the SOCP 2 passes from the held plan (SOCP 1 only when there is none or they fail); false: SOCP 1 seeds every step, as the paper's Fig. 4")?,

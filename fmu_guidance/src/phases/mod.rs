@@ -41,6 +41,20 @@ impl Phase {
     }
 }
 
+/// The least rate of the second flip in closed attitude [rad/s] (`Profile::second_flip_rate`):
+/// 5°/s. Why: the flip must end while the air is still too thin to hold the stage off
+/// retrograde. At flip2.rate's 2°/s the RTLS flip from the boostback's 180° to retrograde
+/// (≈ 130°) takes ≈ 65 s and ends near 1 kPa; a stage of an adverse aerodynamic corner was still
+/// 27° off retrograde at 520 Pa, where the aerodynamic moment (14 kN m) beat the fins and cold
+/// gas at their limits (7 kN m), and it departed into a trim 50° off that it held to the ground
+/// (rtls_6dof_full run 15: C_N × 1.20, fin slope × 0.73, x_CP 0.48 m towards the base). The
+/// cold gas alone (400 N × 6.4 m on J_N = 5 × 10⁴ kg m², 0.05 rad/s²) reaches 5°/s in 1.7 s
+/// and stops from it in as long, so the flip is flown at a constant rate for 90 % of its 26 s
+/// and ends ≈ 200 s at tens of pascals; at the bang-bang limit (≈ 19 s for 162°,
+/// spec/plant.md §7) the law's braking curve would have no margin. rtls_6dof_full (shipped seed,
+/// 100 runs) with it: success 91 → 94, the runs without a touchdown 4 → 2.
+pub const SECOND_FLIP_RATE_CLOSED_ATTITUDE: f64 = 5.0 * PI / 180.0;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mission {
     Rtls,
@@ -100,6 +114,13 @@ pub struct Profile {
 }
 
 impl Profile {
+    /// The rate the second flip is flown at [rad/s]: `flip2_rate`, and in closed attitude at least
+    /// SECOND_FLIP_RATE_CLOSED_ATTITUDE (perfect attitude: the profile's own, the paper's
+    /// configuration).
+    pub fn second_flip_rate(&self) -> f64 {
+        if self.closed_attitude { self.flip2_rate.max(SECOND_FLIP_RATE_CLOSED_ATTITUDE) } else { self.flip2_rate }
+    }
+
     /// The longest the boostback (or the DRL correction burn) may burn [s].
     pub fn boostback_max_duration(&self) -> f64 {
         let closed_loop = self.boostback_closed_loop || (self.mission == Mission::Drl && self.drl_correction);
@@ -185,7 +206,7 @@ impl Sequencer {
 
     /// The second flip's pitch at `t_cmd` and whether it has reached retrograde.
     fn second_flip(&self, p: &Profile, t_cmd: f64, v_lp: [f64; 3]) -> (f64, bool) {
-        let theta = self.flip_from + self.flip_sign * p.flip2_rate * (t_cmd - self.phase_start);
+        let theta = self.flip_from + self.flip_sign * p.second_flip_rate() * (t_cmd - self.phase_start);
         // retrograde on the flip's side of the circle: the RTLS one ends in the first half turn
         // (its retrograde lies below 180°), the DRL one wherever it turns to
         let retro = retrograde_pitch(v_lp, if p.mission == Mission::Drl { theta } else { 0.0 });
@@ -380,6 +401,35 @@ mod tests {
                 assert!((last - retrograde_pitch(v, last)).abs() < 1e-9);
             }
         }
+    }
+
+    /// In closed attitude the RTLS second flip, from the boostback's 180° to retrograde, is flown at
+    /// SECOND_FLIP_RATE_CLOSED_ATTITUDE (flip2.rate's 2°/s is slower) and ends in 1/2.5 of the
+    /// time; perfect attitude keeps flip2.rate, and a flip2.rate above the floor is flown as set.
+    #[test]
+    fn in_closed_attitude_the_second_flip_is_flown_at_least_at_its_floor() {
+        let v = [-900.0, 0.0, -300.0];
+        let flip_time = |p: &Profile| {
+            let mut s = Sequencer::new(Phase::Boostback, 125.0);
+            s.cut_boostback(p, 170.0, v, &mut Vec::new(), "test".into());
+            let (mut t, mut last) = (170.0, PI);
+            while s.phase == Phase::SecondFlip {
+                t += 0.01;
+                last = s.update(p, t, t + 0.005, v, 60e3, false, last, &mut Vec::new()).unwrap().pitch;
+                assert!(t < 300.0);
+            }
+            (t - 170.0, last)
+        };
+        let turn = PI - retrograde_pitch(v, 0.0);
+        let paper = profile(Mission::Rtls, true);
+        let closed = Profile { closed_attitude: true, ..paper };
+        let (slow, end_slow) = flip_time(&paper);
+        let (fast, end_fast) = flip_time(&closed);
+        assert!((slow - turn / paper.flip2_rate).abs() < 0.03, "{slow} s");
+        assert!((fast - turn / SECOND_FLIP_RATE_CLOSED_ATTITUDE).abs() < 0.03, "{fast} s");
+        assert!((end_slow - end_fast).abs() < 1e-9 && (end_fast - retrograde_pitch(v, 0.0)).abs() < 1e-9);
+        let faster = Profile { flip2_rate: 8f64.to_radians(), ..closed };
+        assert!((flip_time(&faster).0 - turn / faster.flip2_rate).abs() < 0.03);
     }
 
     /// Along the flow (closed attitude): the forward burn's flip is the short turn from the
