@@ -111,12 +111,18 @@ def test_rtls_flips_reach_their_attitudes_and_settle(rtls):
     """The first flip ends in the boostback attitude: within 2° in the boostback's first 5 s and
     within it for the rest of the burn at full thrust (the closed-loop cut-off throttles down to
     nothing, and with the thrust goes the TVC's authority); the second flip ends retrograde: within
-    2° all through the ballistic coast."""
+    2° in the ballistic coast's first 10 s and within it to the recovery burn. The closed-attitude
+    flip turns at 5°/s (phases::SECOND_FLIP_RATE_CLOSED_ATTITUDE), from which the cold gas, on the
+    law's braking curve at half its 0.05 rad/s², stops the body in ≈ 3.5 s and ≈ 9° past the
+    flip's end; the loop at the coast's ω ≈ 0.8 rad/s settles in ≈ 6 s more."""
     rows, _ = rtls
     bb = [r["control.att.error"] for r in rows if int(r["guidance.phase"]) == 3 and r["guidance.thrust_cmd"] >= 300e3]
     i = settles(bb, 2 * DEG)
     assert i is not None and i * 0.01 <= 5.0, None if i is None else i * 0.01
-    assert max(errors_in(rows, 5)) <= 2 * DEG, max(errors_in(rows, 5)) / DEG
+    coast = errors_in(rows, 5)
+    i = settles(coast, 2 * DEG)
+    assert i is not None and i * 0.01 <= 10.0, None if i is None else i * 0.01
+    assert max(coast) <= 10 * DEG, max(coast) / DEG
 
 
 def test_drl_flip_reaches_retrograde_and_settles(drl):
