@@ -12,7 +12,7 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "examples"))
 from run_mission import fly, report  # noqa: E402
-from conftest import ROOT  # noqa: E402
+from conftest import ROOT, twenty_run_campaign  # noqa: E402
 
 SCENARIOS = ROOT / "examples" / "scenarios"
 DEG = math.pi / 180.0
@@ -156,3 +156,18 @@ def test_libcosim_runs_the_three_component_system_and_agrees_with_the_master(fmu
     assert out[("plant", "pitch")] == pytest.approx(master["plant.pitch"], abs=1e-6)
     assert out[("control", "tvc_y")] == pytest.approx(master["control.tvc_y"], abs=1e-6)
     assert out[("guidance", "phase")] == 3
+
+
+def test_twenty_closed_attitude_recovery_runs_all_succeed(tmp_path):
+    """Issue #28's 20-run campaign: the shipped rtls_6dof_recovery spec as shipped (its own seed,
+    20261230; every dispersion of the spec, the sensor errors, the attitude and rate dispersion at
+    h_s; RlvControl in the loop), its first 20 runs on 2 workers: every run meets spec/plant.md
+    §11's success criterion, judged on the truth, with tilt and rate at touchdown from the real
+    attitude. The spec's 100 runs land 97 (docs/status.md #28): a guard against the loop falling
+    back, not the 99 % of item 2."""
+    shipped = json.loads((ROOT / "examples" / "campaigns" / "rtls_6dof_recovery.json").read_text())
+    assert shipped["start"] == "h_s" and shipped["parameters"]["sensors.errors"] == 1
+    got = twenty_run_campaign(shipped, tmp_path)
+    failed = [(row["run"], row["miss_m"], row["success_failures"]) for row in got if row["success"] != "1"]
+    assert not failed, failed
+    assert all(row["tilt_deg"] != "" and row["rate_deg_s"] != "" and row["pointing_rms_deg_recovery_burn"] != "" for row in got)
