@@ -224,13 +224,12 @@ pub fn flown_loop(p: &DesignPoint, d: &Departure) -> FlownLoop {
 /// The largest aerodynamic stiffness per realised control gain [1/s²] of a vehicle within the
 /// ±`spread` box at the flight condition of `m`: the most unstable the flown loop can be, as the
 /// loop sees it (the loop goes unstable where the law's ω² times the realised gain falls below
-/// the stiffness). Over the 32 corners of the rigid-body and aerodynamic spread (the delay has no
-/// stiffness).
+/// the stiffness). Over the 32 corners of the rigid-body and aerodynamic spread: the delay has no
+/// stiffness, and [`corners`] k and k + 32 differ only in it.
 pub fn dispersed_stiffness(m: &Measurements, spread: &Departure) -> f64 {
     let p = DesignPoint { name: "", flight: m.flight, j_lateral: m.j_lateral, x_cp: m.x_cp };
-    corners(&Departure { delay: 0.0, ..*spread })
+    corners(spread)[..32]
         .iter()
-        .filter(|d| d.delay == 0.0)
         .map(|d| {
             let f = flown_loop(&p, d);
             f.stiffness / f.gain.max(1e-9)

@@ -251,8 +251,10 @@ pub fn stiffness_per_axis(m: &Measurements, moment: impl Fn(&Measurements) -> [f
 /// K_i/K_d = ω² ω_i/(2ζω) ([`design`]'s `the_lower_gain_margin_is_rouths_bound`), so a margin G
 /// needs ω² ≥ G a / (1 − G ω_i/(2ζω)). The fins' loops keep [`STIFFNESS_MARGIN`] on the onboard
 /// stiffness: the fin slope scales their gain and their stiffness together, and no bandwidth
-/// buys them the margin (the design example's sweep). Where the settings leave no such ω (an
-/// integral corner near the bandwidth), the floor is [`STIFFNESS_MARGIN`]'s.
+/// buys them the margin (the design example's sweep). Where the settings leave (almost) no such
+/// ω, 1 − G ω_i/(2ζω) ≤ 0.1 (an integral corner near the bandwidth, settable through
+/// `ctl.integral_ratio` and `ctl.damping`; the defaults give 0.75), the bound runs away to over
+/// ten times G a and the floor is [`STIFFNESS_MARGIN`]'s.
 pub fn tvc_stiffness_floor(s: &Settings, m: &Measurements) -> f64 {
     let a = design::dispersed_stiffness(m, &design::THREE_SIGMA).max(0.0);
     let g = 10f64.powf(design::GAIN_MARGIN_FLOOR_DB / 20.0);
@@ -266,9 +268,9 @@ pub fn tvc_stiffness_floor(s: &Settings, m: &Measurements) -> f64 {
 /// be stable at all. Where the TVC carries the moment, at least [`tvc_stiffness_floor`] (the 3σ
 /// vehicle's) instead, up to ω_max.
 pub fn schedule(s: &Settings, m: &Measurements) -> Gains {
-    let a_max = authority(&m.flight).total() / m.j_lateral.max(1.0);
-    let by_authority = (a_max / s.linear_range).sqrt().clamp(s.bandwidth_min, s.bandwidth_max);
     let a = authority(&m.flight);
+    let a_max = a.total() / m.j_lateral.max(1.0);
+    let by_authority = (a_max / s.linear_range).sqrt().clamp(s.bandwidth_min, s.bandwidth_max);
     let floor = if a.tvc > a.fins && a.tvc > a.rcs { tvc_stiffness_floor(s, m).min(s.bandwidth_max) } else { (STIFFNESS_MARGIN * aero_stiffness(m).max(0.0)).sqrt() };
     let omega = by_authority.max(floor.min(BANDWIDTH_CEILING));
     Gains { omega, a_max }
