@@ -516,6 +516,7 @@ impl Model for RlvControl {
         }
         let o = &self.controller.observer;
         w.f64s(&[o.rates[0], o.rates[1], o.aero[0], o.aero[1], o.applied[0][0], o.applied[0][1], o.applied[1][0], o.applied[1][1], o.estimate[0], o.estimate[1], o.steps as f64]);
+        w.f64s(&self.controller.fins);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -556,8 +557,12 @@ impl Model for RlvControl {
             return Err(StateError("the moment observer in state is not finite or its step count not 0, 1 or 2".into()));
         }
         let observer = MomentObserver { rates: [o[0], o[1]], aero: [o[2], o[3]], applied: [[o[4], o[5]], [o[6], o[7]]], estimate: [o[8], o[9]], steps: o[10] as u32 };
+        let fins = r.f64s_exact(2)?;
+        if !fins.iter().all(|b| b.abs() <= FIN_MAX) {
+            return Err(StateError("the fin positions in state are beyond ±20° or not finite".into()));
+        }
         let model = has_model.then(|| law::reference_model::ReferenceModel { axis: [model_axis[0], model_axis[1], model_axis[2]], rate: [model_rate[0], model_rate[1], model_rate[2]] });
-        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer };
+        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer, fins: [fins[0], fins[1]] };
         self.last = last;
         self.configured = false;
         Ok(())

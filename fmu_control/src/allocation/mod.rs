@@ -4,14 +4,17 @@
 //!
 //! A daisy chain ordered by authority: the actuator that can give the larger moment at this
 //! flight condition goes first, the next takes what it could not give, the cold gas (400 N on a
-//! 6 m arm, ≈ 2.5 kN m) last. Each inverse respects the position limits; the plant's actuator
-//! dynamics apply the rate limits. So at idle thrust (3 kN in the recovery's coasts, ≈ 1 kN m of
-//! TVC) the fins carry the moment and the nozzle stays centred unless they saturate.
-
+//! 6 m arm, ≈ 2.5 kN m) last. Each inverse respects the position limits; the fins are asked for
+//! no more than they reach in the step (`allocate_within`, [`actuators::fin_reach`]: a share of
+//! their rate limit about where the last command put them), so the moment the allocation reports
+//! is the one they give, and what they cannot reach goes on down the chain. The nozzle's
+//! second-order dynamics and rate limit are left to the plant (the TVC loops' margins account its
+//! lag). So at idle thrust (3 kN in the recovery's coasts, ≈ 1 kN m of TVC) the fins carry the
+//! moment and the nozzle stays centred unless they saturate.
 pub mod actuators;
 
 use crate::onboard::{FIN_AREA, FIN_C, FIN_MAX, RCS_THRUST, TVC_MAX, X_FIN, X_PIVOT, X_RCS};
-use actuators::{fins_for, rcs_for, tvc_for};
+use actuators::{FIN_TRAVEL, FinRange, fins_for, fins_moment, rcs_for, tvc_for};
 
 /// What the allocation needs of the flight condition (plant outputs of the same names).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,13 +108,23 @@ enum Actuator {
     Fins,
 }
 
-/// Share the moment `m` (M_y, M_z) [N m] among the actuators (see the module's doc).
+/// Share the moment `m` (M_y, M_z) [N m] among the actuators (see the module's doc), the fins
+/// anywhere in their travel.
 pub fn allocate(m: [f64; 2], fc: &FlightCondition) -> Allocation {
+    allocate_within(m, fc, &FIN_TRAVEL)
+}
+
+/// [`allocate`] with the fin pairs commanded within `fins` (pitch pair, yaw pair: what they reach
+/// in a step, [`actuators::fin_reach`]), so what the fins cannot reach in the step goes on down
+/// the chain and the moment reported is the one the fins will give. Fins the chain does not use
+/// are commanded as near neutral as they reach, and their moment is counted.
+pub fn allocate_within(m: [f64; 2], fc: &FlightCondition, fins: &FinRange) -> Allocation {
     let auth = authority(fc);
     let mut out = Allocation::default();
     let mut rest = m;
     let negligible = 1e-9 * m[0].hypot(m[1]);
     let order = if auth.tvc > auth.fins { [Actuator::Tvc, Actuator::Fins] } else { [Actuator::Fins, Actuator::Tvc] };
+    let mut fins_used = false;
     for actuator in order {
         if rest[0].hypot(rest[1]) <= negligible {
             break;
@@ -124,15 +137,25 @@ pub fn allocate(m: [f64; 2], fc: &FlightCondition) -> Allocation {
                 got
             }
             Actuator::Fins if auth.fins > 0.0 => {
-                let (b, got) = fins_for(rest, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg);
+                let (b, got) = fins_for(rest, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg, fins);
                 out.commands.fins = [b[0], b[0], b[1], b[1]];
                 out.saturated_fins = b.iter().any(|b| b.abs() >= FIN_MAX - 1e-9);
+                fins_used = true;
                 got
             }
             _ => continue,
         };
         out.moment = add(out.moment, got);
         rest = sub(m, out.moment);
+    }
+    if !fins_used {
+        let b = fins.map(|r| 0f64.clamp(r[0], r[1]));
+        out.commands.fins = [b[0], b[0], b[1], b[1]];
+        if b != [0.0; 2] && fc.q > 0.0 {
+            let (at, neutral) = (fins_moment(b, fc.q, fc.alpha, fc.beta, fc.x_cg), fins_moment([0.0; 2], fc.q, fc.alpha, fc.beta, fc.x_cg));
+            out.moment = add(out.moment, sub(at, neutral));
+            rest = sub(m, out.moment);
+        }
     }
     if auth.rcs > 0.0 && rest[0].hypot(rest[1]) > negligible {
         let (beta, got) = rcs_for(rest, fc.x_cg);

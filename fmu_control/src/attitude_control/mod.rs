@@ -42,8 +42,8 @@ pub mod moment_observer;
 pub mod pointing;
 pub mod reference_model;
 
-use crate::allocation::actuators::fins_moment;
-use crate::allocation::{Allocation, FlightCondition, allocate, authority};
+use crate::allocation::actuators::{fin_reach, fins_moment};
+use crate::allocation::{Allocation, FlightCondition, allocate_within, authority};
 use crate::onboard::{S_REF, normal_force_coefficient};
 use nalgebra::Vector3;
 use moment_observer::MomentObserver;
@@ -299,6 +299,9 @@ pub struct Controller {
     pub model: Option<ReferenceModel>,
     /// The moment disturbance observer's memory ([`moment_observer`]).
     pub observer: MomentObserver,
+    /// The fin pairs' (pitch, yaw) deflections the last step commanded, which they reach within
+    /// that step ([`fin_reach`]) [rad]; neutral at the start, where RlvPlant's fins start.
+    pub fins: [f64; 2],
 }
 
 impl Controller {
@@ -324,7 +327,11 @@ impl Controller {
         // after separation, the boostback's ignition), the law tracks the reference itself: the
         // model is for the steps and reversals of a reference the body is following, and a model
         // that waited for a tumbling body would let it tumble (seen: 114° off into the boostback).
-        if r.slew || e.norm() > MODEL_BYPASS_ERROR {
+        // So does a model left far behind a jump of the reference itself (the guidance's first
+        // output before its first step, a placeholder 57° from the attitude at the DRL's h_s, from
+        // which the model would have turned the law against the air for 0.1 s at 46 kPa).
+        let model_behind = model.axis().dot(&d_l).clamp(-1.0, 1.0).acos() > MODEL_BYPASS_ERROR;
+        if r.slew || e.norm() > MODEL_BYPASS_ERROR || model_behind {
             model = ReferenceModel { axis: [d_l.x, d_l.y, d_l.z], rate: [w_ref_l.x, w_ref_l.y, w_ref_l.z] };
         }
         let limits = ModelLimits { omega: MODEL_BANDWIDTH_RATIO * w, zeta, acceleration: MODEL_ACCELERATION_FRACTION * g.a_max, rate: s.rate_max };
@@ -357,7 +364,13 @@ impl Controller {
             j * (2.0 * zeta * w * (rate_err.y + v.y) + acc_ref.y) + k_i * self.integral[0] - s.aero_compensation * aero[0] - observed[0],
             j * (2.0 * zeta * w * (rate_err.z + v.z) + acc_ref.z) + k_i * self.integral[1] - s.aero_compensation * aero[1] - observed[1],
         ];
-        let allocation = allocate(moment, &m.flight);
+        // the fins only where they get to in the step: asked further, the rate limit would hold
+        // them short of the moment the observer counts as given, and the observer would ask for
+        // the difference again, a loop that winds up through the rate limit (seen: DRL recovery
+        // runs at 16 kPa, fin slope 0.7, the fins swung ±20° at 5 rad/s, 100°/s asked of 40°/s,
+        // the stage departing 60° off its reference)
+        let allocation = allocate_within(moment, &m.flight, &fin_reach(self.fins, h));
+        self.fins = [allocation.commands.fins[0], allocation.commands.fins[2]];
         self.observer.applied(allocation.moment);
         // conditional integration (anti-windup), the integral term within half the linear range;
         // an integral the error would unwind (the error of the other sign) always unwinds:
@@ -590,5 +603,91 @@ mod tests {
         let e0 = 0.01f64.to_radians();
         assert!(flown(1.2 * k_low) < 0.1 * e0, "k_low {k_low}: stable above the margin? {}", flown(1.2 * k_low) / e0);
         assert!(flown(0.8 * k_low) > 10.0 * e0, "k_low {k_low}: unstable below it? {}", flown(0.8 * k_low) / e0);
+    }
+
+    /// Base first in the DRL's descent (16 kPa, α −175°, x_CG 4.46 m, x_CP 0.83 m, J_N 7.85×10⁴
+    /// kg m², the engine at its 3 kN idle: the fins carry the moment), a stage whose fins have 0.7
+    /// of the slope the allocation assumes and the air 1.16 of the onboard normal force, its fins
+    /// moving at 0.95 of the 40°/s rate limit towards the command of the step before (the
+    /// exchange delay), hit by a gust of 30, 50 or 70 kN m for 0.3 s. The allocation asks the
+    /// fins for no more than a step's reach, so the moment observer counts what they give: no
+    /// command moves a fin further than the reach, the body is never more than 2.6° off and does
+    /// not swing back past its reference by more than 0.5°, and it is within 0.5° 5 s after the
+    /// gust. (Asked for the whole travel, the observer took the rate-limited fins' shortfall for
+    /// a disturbance and asked for it again: at 50 kN m the command swung from −20° to +12°
+    /// against fins still at −13°, and the body swung 2.1° past its reference; DRL recovery run
+    /// 25, at 16 kPa with fins of 0.69, swung its fins ±20° at ≈ 5 rad/s and departed 60°.)
+    #[test]
+    fn a_fin_flown_stage_with_weak_fins_rides_out_a_gust_within_the_fins_rate() {
+        use crate::allocation::actuators::{rcs_moment, tvc_moment};
+        use crate::onboard::FIN_RATE_MAX;
+        let s = Settings::default();
+        let (j, h) = (7.85e4, 0.01);
+        let (fin_slope, cn, rate) = (0.7, 1.16, 0.95 * FIN_RATE_MAX);
+        let start = Measurements { flight: FlightCondition { q: 16e3, thrust: 3e3, x_cg: 4.46, alpha: (-175f64).to_radians(), beta: 0.0 }, j_lateral: j, x_cp: 0.83, ..meas(1.3, 0.0, 3e3) };
+        let r = Reference { roll: start.roll, pitch: start.pitch, yaw: start.yaw, slew: false };
+        let c0 = c_bl(start.roll, start.pitch, start.yaw);
+        for gust_moment in [30e3, 50e3, 70e3] {
+        let mut m = start;
+        let mut ctl = Controller::default();
+        let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
+        let (mut worst, mut worst_late, mut widest, mut back) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        let mut last_fins = [0.0; 2];
+        for k in 0..3000 {
+            let t = k as f64 * h;
+            // the air seen from the body as it turns: the air direction fixed in space
+            let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
+            let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
+            m.flight.alpha = alpha;
+            m.flight.beta = beta;
+            let o = ctl.step(&s, &r, &m, h);
+            let b = o.allocation.commands.fins;
+            widest = widest.max((b[0] - last_fins[0]).abs().max((b[2] - last_fins[1]).abs()));
+            last_fins = [b[0], b[2]];
+            // the plant: the command of the step before, the fins at their rate limit
+            fin += (held.fins[0] - fin).clamp(-rate * h, rate * h);
+            let f = &m.flight;
+            let air = cn * body_aero_moment(&m)[0] + fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
+            let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
+            let gust = if (5.0..5.3).contains(&t) { gust_moment } else { 0.0 };
+            held = o.allocation.commands;
+            turn_about_y(&mut m, air + actuators + gust, j, h);
+            let err = (m.pitch - r.pitch).abs();
+            worst = worst.max(err);
+            if t > 5.0 {
+                // the gust pushes the pitch up: back past the reference is below it
+                back = back.max(r.pitch - m.pitch);
+            }
+            if t > 10.3 {
+                worst_late = worst_late.max(err);
+            }
+        }
+        let g = gust_moment / 1e3;
+        assert!(widest <= crate::allocation::actuators::FIN_RATE_USED * FIN_RATE_MAX * h + 1e-12, "{g} kN m: a command moved a fin {}°", widest.to_degrees());
+        assert!(worst < 2.6f64.to_radians(), "{g} kN m: worst {}°", worst.to_degrees());
+        assert!(back < 0.5f64.to_radians(), "{g} kN m: {}° back past the reference", back.to_degrees());
+        assert!(worst_late < 0.5f64.to_radians(), "{g} kN m: 5 s after the gust {}°", worst_late.to_degrees());
+        }
+    }
+
+    /// The guidance's output before its first step is a placeholder (at the DRL's h_s 57° from
+    /// the attitude); at the next step its reference is the attitude itself. The law's reference
+    /// model, started on the placeholder, is re-seated on the reference it is left far behind:
+    /// the second step, the body at rest on its reference, asks for no moment (the model kept
+    /// would have turned the body towards the placeholder for 0.1 s).
+    #[test]
+    fn a_reference_model_left_far_behind_a_jump_is_reseated() {
+        let s = Settings::default();
+        let m = meas(1.0, 0.0, 0.0);
+        let mut ctl = Controller::default();
+        ctl.step(&s, &Reference { roll: PI, pitch: 1.0 - 57f64.to_radians(), yaw: 0.0, slew: false }, &m, 0.01);
+        let o = ctl.step(&s, &Reference { roll: PI, pitch: 1.0, yaw: 0.0, slew: false }, &m, 0.01);
+        assert!(o.moment[0].hypot(o.moment[1]) < 1.0, "{:?}", o.moment);
+        // a step within MODEL_BYPASS_ERROR is still smoothed: the model lags it
+        let mut ctl = Controller::default();
+        ctl.step(&s, &Reference { roll: PI, pitch: 1.0 - 20f64.to_radians(), yaw: 0.0, slew: false }, &meas(1.0 - 20f64.to_radians(), 0.0, 0.0), 0.01);
+        let o = ctl.step(&s, &Reference { roll: PI, pitch: 1.0, yaw: 0.0, slew: false }, &meas(1.0 - 20f64.to_radians(), 0.0, 0.0), 0.01);
+        // (its acceleration at half the cold gas's authority, 400 N on 6.45 m, fed forward)
+        assert!(o.error.norm() > 19f64.to_radians() && o.moment[0].hypot(o.moment[1]) < 0.6 * 400.0 * 6.45, "{:?}", o.moment);
     }
 }
