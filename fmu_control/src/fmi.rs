@@ -538,7 +538,7 @@ impl Model for RlvControl {
             }
             let commands = crate::allocation::ActuatorCommands { tvc: [c[0], c[1]], fins: [c[2], c[3], c[4], c[5]], rcs: [c[6], c[7]] };
             Some(law::Output {
-                allocation: Allocation { commands, moment: [x[0], x[1]], saturated_tvc: st, saturated_fins: sf, saturated_rcs: sr },
+                allocation: Allocation { commands, moment: [x[0], x[1]], fin_positions: [0.0; 2], saturated_tvc: st, saturated_fins: sf, saturated_rcs: sr },
                 error: Vector3::new(0.0, x[2], x[3]),
                 moment: [x[4], x[5]],
                 gains: law::Gains { omega: x[6], a_max: x[7] },
@@ -563,7 +563,10 @@ impl Model for RlvControl {
         }
         let model = has_model.then(|| law::reference_model::ReferenceModel { axis: [model_axis[0], model_axis[1], model_axis[2]], rate: [model_rate[0], model_rate[1], model_rate[2]] });
         self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer, fins: [fins[0], fins[1]] };
-        self.last = last;
+        self.last = last.map(|mut o| {
+            o.allocation.fin_positions = self.controller.fins;
+            o
+        });
         self.configured = false;
         Ok(())
     }

@@ -38,14 +38,13 @@ pub fn fins_moment(b: [f64; 2], q: f64, alpha: f64, beta: f64, x_cg: f64) -> [f6
     [-arm * fz, arm * fy]
 }
 
-/// The deflection in `range` ([lo, hi] within ±20°) whose moment `f(b)` is nearest to `want`: f
-/// is a sinusoid in 2b, so on the interval it is monotone or has one extremum; the candidates are
-/// the ends, the extrema and the exact solutions (`exact`), and the nearest wins (the smaller
-/// deflection on a tie).
-fn nearest_deflection(f: impl Fn(f64) -> f64, want: f64, candidates: &[f64], range: [f64; 2]) -> f64 {
-    let mut best = (f64::INFINITY, range[0].max(0.0).min(range[1]));
-    for &b in candidates.iter().chain(&range).filter(|&&b| b >= range[0] - 1e-12 && b <= range[1] + 1e-12) {
-        let b = b.clamp(range[0], range[1]);
+/// The deflection in [−b_max, b_max] whose moment `f(b)` is nearest to `want`: f is a sinusoid in
+/// 2b, so on the interval it is monotone or has one extremum; the candidates are the ends, the
+/// extrema and the exact solutions (`exact`), and the nearest wins (the smaller deflection on a tie).
+fn nearest_deflection(f: impl Fn(f64) -> f64, want: f64, candidates: &[f64]) -> f64 {
+    let mut best = (f64::INFINITY, 0.0f64);
+    for &b in candidates.iter().filter(|b| b.abs() <= FIN_MAX + 1e-12) {
+        let b = b.clamp(-FIN_MAX, FIN_MAX);
         let err = (f(b) - want).abs();
         if err < best.0 - 1e-9 * want.abs().max(1.0) || (err <= best.0 + 1e-9 * want.abs().max(1.0) && b.abs() < best.1.abs()) {
             best = (err, b);
@@ -54,28 +53,16 @@ fn nearest_deflection(f: impl Fn(f64) -> f64, want: f64, candidates: &[f64], ran
     best.1
 }
 
-/// The deflections a fin pair may be commanded to, [lo, hi] [rad], pitch pair then yaw pair.
-pub type FinRange = [[f64; 2]; 2];
-
-/// The whole travel, ±20°, for both pairs.
-pub const FIN_TRAVEL: FinRange = [[-FIN_MAX, FIN_MAX]; 2];
-
-/// The deflections each pair reaches within one communication step `h` [s] from `from` (the
-/// pitch and yaw pairs' positions, which the previous commands were) at [`FIN_RATE_USED`] of the
-/// rate limit, within ±20°.
-pub fn fin_reach(from: [f64; 2], h: f64) -> FinRange {
-    let step = FIN_RATE_USED * FIN_RATE_MAX * h.max(0.0);
-    from.map(|b| {
-        let b = b.clamp(-FIN_MAX, FIN_MAX);
-        [(b - step).max(-FIN_MAX), (b + step).min(FIN_MAX)]
+/// Where the fin pairs (pitch, yaw) are after one step `h` [s] from `from` towards the
+/// commands `to` [rad]: the plant's servo (spec/plant.md §4), each at most the rate limit
+/// (40°/s, nominal: the flown fins' own is the moment observer's to find) times h, within ±20°.
+pub fn fin_servo(from: [f64; 2], to: [f64; 2], h: f64) -> [f64; 2] {
+    let step = FIN_RATE_MAX * h.max(0.0);
+    [0, 1].map(|i| {
+        let (b, c) = (from[i].clamp(-FIN_MAX, FIN_MAX), to[i].clamp(-FIN_MAX, FIN_MAX));
+        b + (c - b).clamp(-step, step)
     })
 }
-
-/// The fraction of the fins' rate limit (40°/s) a step's command asks of them [-]. Assumed:
-/// 0.85, the rate limit known to ±15 % (3σ of the campaigns' 5 % `disp.fin_rate`): a fin that
-/// slow still reaches each command within the step, so the fins are where the allocation (and the
-/// moment observer, which subtracts the moment it gave) takes them to be.
-pub const FIN_RATE_USED: f64 = 0.85;
 
 /// Angles b (reduced to (−π/2, π/2]) where sin(2b + c) = s, and where its slope vanishes.
 fn sinusoid_points(s: f64, c: f64) -> Vec<f64> {
@@ -93,28 +80,26 @@ fn sinusoid_points(s: f64, c: f64) -> Vec<f64> {
     out
 }
 
-/// The fin deflections (pitch pair, yaw pair; each within its `range`, at most ±20°) whose moment *increment* over the
+/// The fin deflections (pitch pair, yaw pair; each within ±20°) whose moment *increment* over the
 /// undeflected fins is nearest to `m`, and that increment. The undeflected fins' moment at
 /// incidence (eq. 19–20 with b = 0) is aerodynamic stability, accounted with the body's moment
 /// ([`crate::attitude_control::aero_moment`]). With sin(b − α) cos b = ½[sin(2b − α) − sin α], the
 /// pitch pair's total moment M_y asks sin(2b − α) = −2 M_y / (k l) + sin α, k = 2 Q S C̄,
 /// l = x_fin − x_CG; the yaw pair's sin(−b − β) cos b = −½[sin(2b + β) + sin β] asks
 /// sin(2b + β) = −2 M_z / (k l) − sin β.
-pub fn fins_for(m: [f64; 2], q: f64, alpha: f64, beta: f64, x_cg: f64, range: &FinRange) -> ([f64; 2], [f64; 2]) {
+pub fn fins_for(m: [f64; 2], q: f64, alpha: f64, beta: f64, x_cg: f64) -> ([f64; 2], [f64; 2]) {
     let k = 2.0 * q * FIN_AREA * FIN_C;
     let arm = X_FIN - x_cg;
     if !(k * arm.abs() > 1e-9) {
-        let b = range.map(|r| 0f64.clamp(r[0], r[1]));
-        let (got, neutral) = (fins_moment(b, q, alpha, beta, x_cg), fins_moment([0.0; 2], q, alpha, beta, x_cg));
-        return (b, [got[0] - neutral[0], got[1] - neutral[1]]);
+        return ([0.0; 2], [0.0; 2]);
     }
     let kl = k * arm;
     let neutral = fins_moment([0.0; 2], q, alpha, beta, x_cg);
     let want = [m[0] + neutral[0], m[1] + neutral[1]];
     let pitch = |b: f64| fins_moment([b, 0.0], q, alpha, beta, x_cg)[0];
     let yaw = |b: f64| fins_moment([0.0, b], q, alpha, beta, x_cg)[1];
-    let bp = nearest_deflection(pitch, want[0], &sinusoid_points(-2.0 * want[0] / kl + alpha.sin(), -alpha), range[0]);
-    let by = nearest_deflection(yaw, want[1], &sinusoid_points(-2.0 * want[1] / kl - beta.sin(), beta), range[1]);
+    let bp = nearest_deflection(pitch, want[0], &sinusoid_points(-2.0 * want[0] / kl + alpha.sin(), -alpha));
+    let by = nearest_deflection(yaw, want[1], &sinusoid_points(-2.0 * want[1] / kl - beta.sin(), beta));
     let b = [bp, by];
     let got = fins_moment(b, q, alpha, beta, x_cg);
     (b, [got[0] - neutral[0], got[1] - neutral[1]])
@@ -161,45 +146,47 @@ mod tests {
     }
 
     /// Fins inverted (moment increments) against a brute-force search over the deflection range, nose first (α ≈ 0),
-    /// base first (α ≈ π, where the effectiveness changes sign) and broadside: over the whole
-    /// travel and over the reach of one step from off-neutral positions (neutral outside it).
+    /// base first (α ≈ π, where the effectiveness changes sign) and broadside.
     #[test]
     fn fins_inverse_is_the_best_deflection_in_range() {
         let (q, x_cg) = (8e3, 4.5);
-        let ranges = [FIN_TRAVEL, fin_reach([0.1, -0.2], 0.01), fin_reach([FIN_MAX, -FIN_MAX], 0.05), [[0.05, 0.15], [-0.3, -0.1]]];
-        for range in &ranges {
-            for &(alpha, beta) in &[(0.02, -0.01), (3.0, 0.05), (-3.05, -0.03), (1.5, 0.2), (0.0, 0.0)] {
-                for &want in &[[0.0, 0.0], [20e3, -15e3], [-300e3, 300e3], [5e3, 1e3]] {
-                    let (b, got) = fins_for(want, q, alpha, beta, x_cg, range);
-                    for axis in 0..2 {
-                        assert!(b[axis] >= range[axis][0] - 1e-12 && b[axis] <= range[axis][1] + 1e-12, "{b:?} outside {range:?}");
+        for &(alpha, beta) in &[(0.02, -0.01), (3.0, 0.05), (-3.05, -0.03), (1.5, 0.2), (0.0, 0.0)] {
+            for &want in &[[0.0, 0.0], [20e3, -15e3], [-300e3, 300e3], [5e3, 1e3]] {
+                let (b, got) = fins_for(want, q, alpha, beta, x_cg);
+                assert!(b[0].abs() <= FIN_MAX + 1e-12 && b[1].abs() <= FIN_MAX + 1e-12);
+                let neutral = fins_moment([0.0; 2], q, alpha, beta, x_cg);
+                let total = fins_moment(b, q, alpha, beta, x_cg);
+                assert!(close([total[0] - neutral[0], total[1] - neutral[1]], got, 1e-6));
+                for axis in 0..2 {
+                    let mut best = f64::INFINITY;
+                    for i in 0..=4000 {
+                        let x = -FIN_MAX + 2.0 * FIN_MAX * i as f64 / 4000.0;
+                        let bb = if axis == 0 { [x, 0.0] } else { [0.0, x] };
+                        best = best.min((fins_moment(bb, q, alpha, beta, x_cg)[axis] - neutral[axis] - want[axis]).abs());
                     }
-                    let neutral = fins_moment([0.0; 2], q, alpha, beta, x_cg);
-                    let total = fins_moment(b, q, alpha, beta, x_cg);
-                    assert!(close([total[0] - neutral[0], total[1] - neutral[1]], got, 1e-6));
-                    for axis in 0..2 {
-                        let mut best = f64::INFINITY;
-                        let [lo, hi] = range[axis];
-                        for i in 0..=4000 {
-                            let x = lo + (hi - lo) * i as f64 / 4000.0;
-                            let bb = if axis == 0 { [x, 0.0] } else { [0.0, x] };
-                            best = best.min((fins_moment(bb, q, alpha, beta, x_cg)[axis] - neutral[axis] - want[axis]).abs());
-                        }
-                        assert!((got[axis] - want[axis]).abs() <= best + 1.0, "α {alpha} axis {axis} want {want:?} in {range:?}: {got:?}, brute force {best}");
-                    }
+                    assert!((got[axis] - want[axis]).abs() <= best + 1.0, "α {alpha} axis {axis} want {want:?}: {got:?}, brute force {best}");
                 }
             }
         }
     }
 
-    /// A step's reach: the rate limit's FIN_RATE_USED share of 40°/s times h about the position,
-    /// cut at ±20°.
+    /// The servo model against RlvPlant's own fin servo (`advance_fin`, restated: a move towards the
+    /// command of at most the rate limit times the step, the command within ±20°), over a step
+    /// split in ten, and at its limits.
     #[test]
-    fn a_step_reaches_the_used_share_of_the_rate_limit_within_the_travel() {
-        let r = fin_reach([0.0, 19.9f64.to_radians()], 0.01);
-        let step = 0.85 * 40f64.to_radians() * 0.01;
-        assert!((r[0][0] + step).abs() < 1e-15 && (r[0][1] - step).abs() < 1e-15);
-        assert!((r[1][0] - (19.9f64.to_radians() - step)).abs() < 1e-15 && r[1][1] == FIN_MAX);
+    fn the_fin_servo_moves_at_the_rate_limit_towards_the_command() {
+        let h = 0.01;
+        let step = 40f64.to_radians() * h;
+        assert_eq!(fin_servo([0.0, 0.1], [1.0, 0.1], h), [step, 0.1]);
+        assert_eq!(fin_servo([0.0, 0.0], [0.5 * step, -0.3 * step], h), [0.5 * step, -0.3 * step]);
+        let near_stop = FIN_MAX - 0.5 * step;
+        assert_eq!(fin_servo([near_stop, -near_stop], [1.0, -1.0], h), [FIN_MAX, -FIN_MAX]);
+        // ten sub-steps of the plant's servo land where one step of the model does
+        let (mut b, to) = (-0.2f64, 0.3f64);
+        for _ in 0..10 {
+            b += (to.clamp(-FIN_MAX, FIN_MAX) - b).clamp(-step / 10.0, step / 10.0);
+        }
+        assert!((fin_servo([-0.2, 0.0], [to, 0.0], h)[0] - b).abs() < 1e-15);
     }
 
     #[test]

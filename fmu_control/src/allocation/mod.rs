@@ -4,17 +4,17 @@
 //!
 //! A daisy chain ordered by authority: the actuator that can give the larger moment at this
 //! flight condition goes first, the next takes what it could not give, the cold gas (400 N on a
-//! 6 m arm, ≈ 2.5 kN m) last. Each inverse respects the position limits; the fins are asked for
-//! no more than they reach in the step (`allocate_within`, [`actuators::fin_reach`]: a share of
-//! their rate limit about where the last command put them), so the moment the allocation reports
-//! is the one they give, and what they cannot reach goes on down the chain. The nozzle's
-//! second-order dynamics and rate limit are left to the plant (the TVC loops' margins account its
-//! lag). So at idle thrust (3 kN in the recovery's coasts, ≈ 1 kN m of TVC) the fins carry the
-//! moment and the nozzle stays centred unless they saturate.
+//! 6 m arm, ≈ 2.5 kN m) last. Each inverse respects the position limits. The fins are
+//! commanded where the moment wants them and their moment is counted where their rate limit lets
+//! them get in the step (`allocate_from`, [`actuators::fin_servo`]), so the moment the allocation
+//! reports is the one they give and what they cannot give yet goes on down the chain. The
+//! nozzle's second-order dynamics and rate limit are left to the plant (the TVC loops' margins
+//! account its lag). So at idle thrust (3 kN in the recovery's coasts, ≈ 1 kN m of TVC) the fins
+//! carry the moment and the nozzle stays centred unless they saturate.
 pub mod actuators;
 
 use crate::onboard::{FIN_AREA, FIN_C, FIN_MAX, RCS_THRUST, TVC_MAX, X_FIN, X_PIVOT, X_RCS};
-use actuators::{FIN_TRAVEL, FinRange, fins_for, fins_moment, rcs_for, tvc_for};
+use actuators::{fin_servo, fins_for, fins_moment, rcs_for, tvc_for};
 
 /// What the allocation needs of the flight condition (plant outputs of the same names).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -78,9 +78,12 @@ pub struct ActuatorCommands {
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Allocation {
     pub commands: ActuatorCommands,
-    /// The moment the commands give (at the actuators' commanded positions; the fins' over their
-    /// undeflected moment) [N m].
+    /// The moment the commands give (at the actuators' commanded positions, the fins' at
+    /// `fin_positions`, over their undeflected moment) [N m].
     pub moment: [f64; 2],
+    /// Where the fin pairs (pitch, yaw) are at the end of the step, at which the moment is
+    /// counted [rad]: the commands where the fins get there in the step (`allocate_from`).
+    pub fin_positions: [f64; 2],
     /// Which actuators are at a position limit.
     pub saturated_tvc: bool,
     pub saturated_fins: bool,
@@ -109,21 +112,34 @@ enum Actuator {
 }
 
 /// Share the moment `m` (M_y, M_z) [N m] among the actuators (see the module's doc), the fins
-/// anywhere in their travel.
+/// at their commands.
 pub fn allocate(m: [f64; 2], fc: &FlightCondition) -> Allocation {
-    allocate_within(m, fc, &FIN_TRAVEL)
+    allocate_fins_from(m, fc, None)
 }
 
-/// [`allocate`] with the fin pairs commanded within `fins` (pitch pair, yaw pair: what they reach
-/// in a step, [`actuators::fin_reach`]), so what the fins cannot reach in the step goes on down
-/// the chain and the moment reported is the one the fins will give. Fins the chain does not use
-/// are commanded as near neutral as they reach, and their moment is counted.
-pub fn allocate_within(m: [f64; 2], fc: &FlightCondition, fins: &FinRange) -> Allocation {
+/// [`allocate`] for fins that are at `from` (pitch pair, yaw pair) [rad] and move for one step
+/// `h` [s] at their rate limit ([`actuators::fin_servo`]): the fins are commanded where the moment
+/// wants them, and the moment they give is counted where they get to in the step, what they
+/// cannot give yet going on down the chain. Fins the chain does not use are commanded to neutral,
+/// and their moment on the way there is counted.
+pub fn allocate_from(m: [f64; 2], fc: &FlightCondition, from: [f64; 2], h: f64) -> Allocation {
+    allocate_fins_from(m, fc, Some((from, h)))
+}
+
+fn allocate_fins_from(m: [f64; 2], fc: &FlightCondition, servo: Option<([f64; 2], f64)>) -> Allocation {
     let auth = authority(fc);
     let mut out = Allocation::default();
     let mut rest = m;
     let negligible = 1e-9 * m[0].hypot(m[1]);
     let order = if auth.tvc > auth.fins { [Actuator::Tvc, Actuator::Fins] } else { [Actuator::Fins, Actuator::Tvc] };
+    let reached = |b: [f64; 2]| servo.map_or(b, |(from, h)| fin_servo(from, b, h));
+    let increment = |b: [f64; 2]| {
+        if !(fc.q > 0.0) {
+            return [0.0; 2];
+        }
+        let q = fc.q;
+        sub(fins_moment(b, q, fc.alpha, fc.beta, fc.x_cg), fins_moment([0.0; 2], q, fc.alpha, fc.beta, fc.x_cg))
+    };
     let mut fins_used = false;
     for actuator in order {
         if rest[0].hypot(rest[1]) <= negligible {
@@ -137,11 +153,12 @@ pub fn allocate_within(m: [f64; 2], fc: &FlightCondition, fins: &FinRange) -> Al
                 got
             }
             Actuator::Fins if auth.fins > 0.0 => {
-                let (b, got) = fins_for(rest, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg, fins);
+                let (b, got) = fins_for(rest, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg);
                 out.commands.fins = [b[0], b[0], b[1], b[1]];
                 out.saturated_fins = b.iter().any(|b| b.abs() >= FIN_MAX - 1e-9);
+                out.fin_positions = reached(b);
                 fins_used = true;
-                got
+                if servo.is_some() { increment(out.fin_positions) } else { got }
             }
             _ => continue,
         };
@@ -149,11 +166,9 @@ pub fn allocate_within(m: [f64; 2], fc: &FlightCondition, fins: &FinRange) -> Al
         rest = sub(m, out.moment);
     }
     if !fins_used {
-        let b = fins.map(|r| 0f64.clamp(r[0], r[1]));
-        out.commands.fins = [b[0], b[0], b[1], b[1]];
-        if b != [0.0; 2] && fc.q > 0.0 {
-            let (at, neutral) = (fins_moment(b, fc.q, fc.alpha, fc.beta, fc.x_cg), fins_moment([0.0; 2], fc.q, fc.alpha, fc.beta, fc.x_cg));
-            out.moment = add(out.moment, sub(at, neutral));
+        out.fin_positions = reached([0.0; 2]);
+        if out.fin_positions != [0.0; 2] {
+            out.moment = add(out.moment, increment(out.fin_positions));
             rest = sub(m, out.moment);
         }
     }
