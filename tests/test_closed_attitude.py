@@ -134,6 +134,31 @@ def test_drl_flip_reaches_retrograde_and_settles(drl):
     assert i is not None and i < len(coast) / 2, None if i is None else i * 0.01
 
 
+# Issue #28's ±3σ case (the campaigns' 1σ: C_N 15 %, fin slope 15 %, inertia 5 %, x_CP 0.3 m): the
+# air that turns the stage hardest against the fins (C_N high, x_CP towards the leading base),
+# the fins weakest and the body slowest to turn.
+THREE_SIGMA_ADVERSE = {"disp.cn": 1.45, "disp.fin": 0.55, "disp.inertia": 1.15, "disp.x_cp": -0.9}
+
+
+@pytest.mark.parametrize("mission", ["rtls_6dof", "drl_6dof"])
+def test_flips_reach_their_targets_in_the_adverse_three_sigma_case(fmu_dir, mission):
+    """The flips as the nominal tests ask (the RTLS boostback attitude within 2° in the burn's first
+    5 s, the second flip within 2° in the coast's first 10 s and never beyond 10°; the DRL's flip
+    within 2° before half the coast), flown to the recovery burn with the aerodynamics and inertia
+    at the adverse ±3σ corner."""
+    rows, _ = flown(scenario(mission, **THREE_SIGMA_ADVERSE), fmu_dir, until=lambda r: r["time"] >= 300.0)
+    coast = errors_in(rows, 5)
+    i = settles(coast, 2 * DEG)
+    if mission == "rtls_6dof":
+        bb = [r["control.att.error"] for r in rows if int(r["guidance.phase"]) == 3 and r["guidance.thrust_cmd"] >= 300e3]
+        j = settles(bb, 2 * DEG)
+        assert j is not None and j * 0.01 <= 5.0, None if j is None else j * 0.01
+        assert i is not None and i * 0.01 <= 10.0, None if i is None else i * 0.01
+        assert max(coast) <= 10 * DEG, max(coast) / DEG
+    else:
+        assert i is not None and i < len(coast) / 2, None if i is None else i * 0.01
+
+
 def test_report_gives_tracking_saturation_and_cold_gas(rtls):
     _, r = rtls
     ac = r["attitude_control"]
