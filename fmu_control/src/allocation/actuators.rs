@@ -101,8 +101,14 @@ pub fn fins_for(m: [f64; 2], q: f64, alpha: f64, beta: f64, x_cg: f64) -> ([f64;
     let bp = nearest_deflection(pitch, want[0], &sinusoid_points(-2.0 * want[0] / kl + alpha.sin(), -alpha));
     let by = nearest_deflection(yaw, want[1], &sinusoid_points(-2.0 * want[1] / kl - beta.sin(), beta));
     let b = [bp, by];
-    let got = fins_moment(b, q, alpha, beta, x_cg);
-    (b, [got[0] - neutral[0], got[1] - neutral[1]])
+    (b, fins_moment_increment(b, q, alpha, beta, x_cg))
+}
+
+/// The fin pairs' moment at deflections `b` over the undeflected fins' (eqs. 18–22; the part
+/// the allocation gives, the rest being aerodynamic stability) [N m].
+pub fn fins_moment_increment(b: [f64; 2], q: f64, alpha: f64, beta: f64, x_cg: f64) -> [f64; 2] {
+    let (at, neutral) = (fins_moment(b, q, alpha, beta, x_cg), fins_moment([0.0; 2], q, alpha, beta, x_cg));
+    [at[0] - neutral[0], at[1] - neutral[1]]
 }
 
 /// Eqs. (23)–(24): cold-gas thrusters with commands (β_y, β_z) ∈ [−1, 1], force T̄(0, −β_z, β_y)

@@ -14,7 +14,7 @@
 pub mod actuators;
 
 use crate::onboard::{FIN_AREA, FIN_C, FIN_MAX, RCS_THRUST, TVC_MAX, X_FIN, X_PIVOT, X_RCS};
-use actuators::{fin_servo, fins_for, fins_moment, rcs_for, tvc_for};
+use actuators::{fin_servo, fins_for, fins_moment_increment, rcs_for, tvc_for};
 
 /// What the allocation needs of the flight condition (plant outputs of the same names).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,13 +133,7 @@ fn allocate_fins_from(m: [f64; 2], fc: &FlightCondition, servo: Option<([f64; 2]
     let negligible = 1e-9 * m[0].hypot(m[1]);
     let order = if auth.tvc > auth.fins { [Actuator::Tvc, Actuator::Fins] } else { [Actuator::Fins, Actuator::Tvc] };
     let reached = |b: [f64; 2]| servo.map_or(b, |(from, h)| fin_servo(from, b, h));
-    let increment = |b: [f64; 2]| {
-        if !(fc.q > 0.0) {
-            return [0.0; 2];
-        }
-        let q = fc.q;
-        sub(fins_moment(b, q, fc.alpha, fc.beta, fc.x_cg), fins_moment([0.0; 2], q, fc.alpha, fc.beta, fc.x_cg))
-    };
+    let increment = |b: [f64; 2]| fins_moment_increment(b, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg);
     let mut fins_used = false;
     for actuator in order {
         if rest[0].hypot(rest[1]) <= negligible {
@@ -153,12 +147,12 @@ fn allocate_fins_from(m: [f64; 2], fc: &FlightCondition, servo: Option<([f64; 2]
                 got
             }
             Actuator::Fins if auth.fins > 0.0 => {
-                let (b, got) = fins_for(rest, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg);
+                let (b, _) = fins_for(rest, fc.q.max(0.0), fc.alpha, fc.beta, fc.x_cg);
                 out.commands.fins = [b[0], b[0], b[1], b[1]];
                 out.saturated_fins = b.iter().any(|b| b.abs() >= FIN_MAX - 1e-9);
                 out.fin_positions = reached(b);
                 fins_used = true;
-                if servo.is_some() { increment(out.fin_positions) } else { got }
+                increment(out.fin_positions)
             }
             _ => continue,
         };

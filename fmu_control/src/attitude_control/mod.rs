@@ -630,43 +630,43 @@ mod tests {
         let r = Reference { roll: start.roll, pitch: start.pitch, yaw: start.yaw, slew: false };
         let c0 = c_bl(start.roll, start.pitch, start.yaw);
         for gust_moment in [30e3, 50e3, 70e3] {
-        let mut m = start;
-        let mut ctl = Controller::default();
-        let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
-        let (mut worst, mut worst_late, mut back, mut lag) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for k in 0..3000 {
-            let t = k as f64 * h;
-            // the air seen from the body as it turns: the air direction fixed in space
-            let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
-            let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
-            m.flight.alpha = alpha;
-            m.flight.beta = beta;
-            let o = ctl.step(&s, &r, &m, h);
-            // the plant: the command of the step before, the fins at their rate limit
-            fin += (held.fins[0] - fin).clamp(-rate * h, rate * h);
-            // the servo model's fin (where this step's command is counted) against the plant's
-            lag = lag.max((ctl.fins[0] - fin).abs());
-            let f = &m.flight;
-            let air = cn * body_aero_moment(&m)[0] + fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
-            let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
-            let gust = if (5.0..5.3).contains(&t) { gust_moment } else { 0.0 };
-            held = o.allocation.commands;
-            turn_about_y(&mut m, air + actuators + gust, j, h);
-            let err = (m.pitch - r.pitch).abs();
-            worst = worst.max(err);
-            if t > 5.0 {
-                // the gust pushes the pitch up: back past the reference is below it
-                back = back.max(r.pitch - m.pitch);
+            let mut m = start;
+            let mut ctl = Controller::default();
+            let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
+            let (mut worst, mut worst_late, mut back, mut lag) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+            for k in 0..3000 {
+                let t = k as f64 * h;
+                // the air seen from the body as it turns: the air direction fixed in space
+                let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
+                let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
+                m.flight.alpha = alpha;
+                m.flight.beta = beta;
+                let o = ctl.step(&s, &r, &m, h);
+                // the plant: the command of the step before, the fins at their rate limit
+                fin += (held.fins[0] - fin).clamp(-rate * h, rate * h);
+                // the servo model's fin (where this step's command is counted) against the plant's
+                lag = lag.max((ctl.fins[0] - fin).abs());
+                let f = &m.flight;
+                let air = cn * body_aero_moment(&m)[0] + fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
+                let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
+                let gust = if (5.0..5.3).contains(&t) { gust_moment } else { 0.0 };
+                held = o.allocation.commands;
+                turn_about_y(&mut m, air + actuators + gust, j, h);
+                let err = (m.pitch - r.pitch).abs();
+                worst = worst.max(err);
+                if t > 5.0 {
+                    // the gust pushes the pitch up: back past the reference is below it
+                    back = back.max(r.pitch - m.pitch);
+                }
+                if t > 10.3 {
+                    worst_late = worst_late.max(err);
+                }
             }
-            if t > 10.3 {
-                worst_late = worst_late.max(err);
-            }
-        }
-        let g = gust_moment / 1e3;
-        assert!(lag < 2f64.to_radians(), "{g} kN m: the servo model {}° from the fin", lag.to_degrees());
-        assert!(worst < 2.6f64.to_radians(), "{g} kN m: worst {}°", worst.to_degrees());
-        assert!(back < 1f64.to_radians(), "{g} kN m: {}° back past the reference", back.to_degrees());
-        assert!(worst_late < 0.5f64.to_radians(), "{g} kN m: 5 s after the gust {}°", worst_late.to_degrees());
+            let g = gust_moment / 1e3;
+            assert!(lag < 2f64.to_radians(), "{g} kN m: the servo model {}° from the fin", lag.to_degrees());
+            assert!(worst < 2.6f64.to_radians(), "{g} kN m: worst {}°", worst.to_degrees());
+            assert!(back < 1f64.to_radians(), "{g} kN m: {}° back past the reference", back.to_degrees());
+            assert!(worst_late < 0.5f64.to_radians(), "{g} kN m: 5 s after the gust {}°", worst_late.to_degrees());
         }
     }
 
