@@ -93,6 +93,8 @@ pub struct Vars {
     pub sensed: SensedInputs,
     /// `ctl.moment_observer`, declared after every other variable (no value reference moves).
     pub moment_observer: BooleanVar,
+    /// `ctl.incidence_protection`, declared after `ctl.moment_observer` (no value reference moves).
+    pub incidence_protection: BooleanVar,
 }
 
 /// Start values of the plant inputs: the vehicle on the launch pad (RlvPlant's outputs at t = 0
@@ -272,6 +274,7 @@ impl RlvControl {
             aero_compensation: io.real(p.aero_compensation),
             delay_compensation: io.boolean(p.delay_compensation),
             moment_observer: io.boolean(self.vars.moment_observer),
+            incidence_protection: io.boolean(self.vars.incidence_protection),
         };
         if s.bandwidth_min > s.bandwidth_max {
             return Err(format!("ctl.bandwidth_min = {} rad/s must not exceed ctl.bandwidth_max = {} rad/s", s.bandwidth_min, s.bandwidth_max));
@@ -393,7 +396,9 @@ fn usable(out: &law::Output, next: &Controller) -> bool {
     let finite = out.moment.iter().chain(out.allocation.moment.iter()).chain(out.error.iter()).chain([out.gains.omega, out.gains.a_max].iter()).all(|x| x.is_finite());
     let memory = next.integral.iter().chain(next.previous_reference.iter().flatten()).all(|x| x.is_finite())
         && next.model.is_none_or(|r| r.axis.iter().chain(r.rate.iter()).all(|x| x.is_finite()))
-        && next.observer.is_finite();
+        && next.observer.is_finite()
+        && next.trim.per_q.is_finite()
+        && next.trim.per_q >= 0.0;
     within && finite && memory
 }
 
@@ -428,6 +433,7 @@ impl Model for RlvControl {
             parameters: declare_parameters(d)?,
             sensed: declare_sensed(d)?,
             moment_observer: d.boolean_var(d.real("ctl.moment_observer", Causality::Parameter, Variability::Fixed).start(Settings::default().moment_observer).describe("cancel the moment the onboard model misses, measured from the body's angular acceleration (a disturbance observer low-passed over 0.1 s, bounded by the actuators' authority): the stage's real aerodynamic stiffness, fin slope, inertia and misalignments, not the onboard model's; false: the law on the onboard model alone"))?,
+            incidence_protection: d.boolean_var(d.real("ctl.incidence_protection", Causality::Parameter, Variability::Fixed).start(Settings::default().incidence_protection).describe("base first, turn the reference back towards the air's axis to the incidence whose trim takes half the actuators' authority, the trim measured in flight (the moment held per unit Q and sine of incidence, the onboard model plus the moment observer's estimate): a stage whose fins cannot hold the guidance's steering tilt is not flown past them; false: the guidance's reference as it is"))?,
         })
     }
 
@@ -517,6 +523,7 @@ impl Model for RlvControl {
         let o = &self.controller.observer;
         w.f64s(&[o.rates[0], o.rates[1], o.aero[0], o.aero[1], o.applied[0][0], o.applied[0][1], o.applied[1][0], o.applied[1][1], o.estimate[0], o.estimate[1], o.steps as f64]);
         w.f64s(&self.controller.fins);
+        w.f64s(&[self.controller.trim.per_q]);
     }
 
     fn load_state(&mut self, r: &mut StateReader) -> Result<(), StateError> {
@@ -561,8 +568,12 @@ impl Model for RlvControl {
         if !fins.iter().all(|b| b.abs() <= FIN_MAX) {
             return Err(StateError("the fin positions in state are beyond ±20° or not finite".into()));
         }
+        let trim = r.f64s_exact(1)?[0];
+        if !(trim.is_finite() && trim >= 0.0) {
+            return Err(StateError("the trim stiffness in state is negative or not finite".into()));
+        }
         let model = has_model.then(|| law::reference_model::ReferenceModel { axis: [model_axis[0], model_axis[1], model_axis[2]], rate: [model_rate[0], model_rate[1], model_rate[2]] });
-        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer, fins: [fins[0], fins[1]] };
+        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer, fins: [fins[0], fins[1]], trim: law::trim_limit::TrimStiffness { per_q: trim } };
         self.last = last.map(|mut o| {
             o.allocation.fin_positions = self.controller.fins;
             o

@@ -33,7 +33,10 @@
 //!   error of the integral's opposite sign always unwinds it; the integral term is bounded by half
 //!   the linear range;
 //! - **delay compensation**: the master's Jacobi exchange applies a command computed from the
-//!   attitude at t over [t + h, t + 2h]; the error is predicted 1.5 h ahead from the rates.
+//!   attitude at t over [t + h, t + 2h]; the error is predicted 1.5 h ahead from the rates;
+//! - **incidence protection** ([`trim_limit`]): base first the reference is turned back towards
+//!   the air's axis to the incidence whose measured trim takes half the authority, so a stage
+//!   whose fins cannot hold the guidance's steering tilt is not flown past them.
 //!
 //! [`design`] computes the bandwidths and the loop margins at the scheduling points.
 
@@ -41,6 +44,7 @@ pub mod design;
 pub mod moment_observer;
 pub mod pointing;
 pub mod reference_model;
+pub mod trim_limit;
 
 use crate::allocation::actuators::fins_moment;
 use crate::allocation::{Allocation, FlightCondition, allocate_from, authority};
@@ -49,6 +53,7 @@ use nalgebra::Vector3;
 use moment_observer::MomentObserver;
 use pointing::{body_axis, c_bl, pointing_error, rotate, turn_rate};
 use reference_model::{ModelLimits, ReferenceModel};
+use trim_limit::{TrimStiffness, holdable_reference};
 
 /// Largest closed-loop bandwidth ω_max [rad/s] (assumed: a decade below the TVC actuator's
 /// 30 rad/s and a factor 20 below the 100 Hz control rate, so the delay costs ≈ 15° of phase).
@@ -104,6 +109,8 @@ pub struct Settings {
     pub delay_compensation: bool,
     /// Cancel the moment the onboard model misses, measured by the [`moment_observer`].
     pub moment_observer: bool,
+    /// Turn the reference back to the incidence the actuators can trim ([`trim_limit`]).
+    pub incidence_protection: bool,
 }
 
 impl Default for Settings {
@@ -118,6 +125,7 @@ impl Default for Settings {
             aero_compensation: 1.0,
             delay_compensation: true,
             moment_observer: true,
+            incidence_protection: true,
         }
     }
 }
@@ -303,6 +311,8 @@ pub struct Controller {
     /// ([`crate::allocation::actuators::fin_servo`]) [rad]; neutral at the start, where RlvPlant's
     /// fins start.
     pub fins: [f64; 2],
+    /// The stage's measured trim stiffness, for the incidence protection ([`trim_limit`]).
+    pub trim: TrimStiffness,
 }
 
 impl Controller {
@@ -310,7 +320,14 @@ impl Controller {
     /// communication step [s].
     pub fn step(&mut self, s: &Settings, r: &Reference, m: &Measurements, h: f64) -> Output {
         let c = c_bl(m.roll, m.pitch, m.yaw);
-        let d_l = body_axis(r.pitch, r.yaw);
+        let d_guidance = body_axis(r.pitch, r.yaw);
+        let guidance_error = pointing_error(&(c * d_guidance));
+        // the reference within the incidence the actuators can trim (trim_limit), except in the
+        // flips, which are slews through the air's axis by design
+        if r.slew {
+            self.trim.reset();
+        }
+        let d_l = if r.slew || !s.incidence_protection { d_guidance } else { holdable_reference(m, &c, &d_guidance, &self.trim) };
         let e = pointing_error(&(c * d_l));
         // Reference rate from the change of the reference axis; a jump (a phase change, a new
         // plan) faster than rate_max is a step, not a rate.
@@ -338,7 +355,6 @@ impl Controller {
         let limits = ModelLimits { omega: MODEL_BANDWIDTH_RATIO * w, zeta, acceleration: MODEL_ACCELERATION_FRACTION * g.a_max, rate: s.rate_max };
         let acc_l = model.step(&d_l, &w_ref_l, &limits, h);
         self.model = Some(model);
-        let guidance_error = e;
         let e = pointing_error(&(c * model.axis()));
         let w_ref = c * model.rate();
         let acc_ref = c * acc_l;
@@ -359,7 +375,9 @@ impl Controller {
         let at_ref = Measurements { flight: FlightCondition { alpha: alpha_ref, beta: beta_ref, ..m.flight }, ..*m };
         let aero = aero_moment(&at_ref).map(|x| x * fade);
         // what the onboard model misses of the moment, measured (moment_observer)
-        let missed = self.observer.update([m.rates.y, m.rates.z], aero_moment(m), j, h, g.a_max * j);
+        let aero_now = aero_moment(m);
+        let missed = self.observer.update([m.rates.y, m.rates.z], aero_now, j, h, g.a_max * j);
+        self.trim.update(m, aero_now, missed, h);
         let observed = if s.moment_observer { missed.map(|x| x * observer_weight(&m.flight)) } else { [0.0; 2] };
         let moment = [
             j * (2.0 * zeta * w * (rate_err.y + v.y) + acc_ref.y) + k_i * self.integral[0] - s.aero_compensation * aero[0] - observed[0],
@@ -668,6 +686,64 @@ mod tests {
             assert!(back < 1f64.to_radians(), "{g} kN m: {}° back past the reference", back.to_degrees());
             assert!(worst_late < 0.5f64.to_radians(), "{g} kN m: 5 s after the gust {}°", worst_late.to_degrees());
         }
+    }
+
+    /// Incidence protection (trim_limit): base first at 3 kPa on idle thrust (3 kN), a stage with
+    /// fins of 0.6 of the slope the allocation assumes (the onboard model's trim at 15° is within
+    /// the fins' authority, the real one is not) is asked for an incidence ramping at 3°/s to 15°
+    /// off the air's axis (the guidance's steering). The law measures the stage's trim stiffness
+    /// on the way, turns its reference back to the incidence the fins hold with half their
+    /// authority, and holds it: the body never beyond 15°, the limit under 15°, and the body within
+    /// 1° of it over the last 10 s (measured: at most 8.1°, settled at 7.2° with the fins at
+    /// 11.3°). Tracking the guidance's reference instead (`incidence_protection` off), the fins
+    /// saturate at 8° and the stage departs (measured: 82°; asserted beyond 40°).
+    #[test]
+    fn a_weak_fin_stage_asked_for_more_incidence_than_it_can_trim_holds_what_it_can() {
+        use crate::allocation::actuators::{rcs_moment, tvc_moment};
+        use crate::onboard::FIN_RATE_MAX;
+        let (j, h) = (7.85e4, 0.01);
+        let fin_slope = 0.6;
+        // falling vertically, the body along the air's axis: pitch 90°, α = π
+        let start = Measurements { flight: FlightCondition { q: 3e3, thrust: 3e3, x_cg: 4.46, alpha: PI, beta: 0.0 }, j_lateral: j, x_cp: 0.3, ..meas(PI / 2.0, 0.0, 3e3) };
+        let c0 = c_bl(start.roll, start.pitch, start.yaw);
+        // 40 s of flight: the largest incidence, the controller, the incidences of the last 10 s
+        let fly = |s: &Settings| {
+            let mut m = start;
+            let mut ctl = Controller::default();
+            let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
+            let (mut worst, mut last) = (0.0f64, Vec::new());
+            for k in 0..4000 {
+                let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
+                let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
+                m.flight.alpha = alpha;
+                m.flight.beta = beta;
+                // the guidance's tilt from the air's axis ramping at 3°/s to 15° (its plans' steering)
+                let tilt = (3f64.to_radians() * k as f64 * h).min(15f64.to_radians());
+                let r = Reference { roll: start.roll, pitch: PI / 2.0 - tilt, yaw: 0.0, slew: false };
+                let o = ctl.step(s, &r, &m, h);
+                fin += (held.fins[0] - fin).clamp(-FIN_RATE_MAX * h, FIN_RATE_MAX * h);
+                let f = &m.flight;
+                let air = body_aero_moment(&m)[0] + fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
+                let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
+                held = o.allocation.commands;
+                turn_about_y(&mut m, air + actuators, j, h);
+                let incidence = PI / 2.0 - m.pitch;
+                worst = worst.max(incidence.abs());
+                if k >= 3000 {
+                    last.push(incidence);
+                }
+            }
+            (worst, ctl, m, last)
+        };
+        let (worst, ctl, m, last) = fly(&Settings::default());
+        let limit = ctl.trim.holdable_incidence(&m).expect("a stiffness measured");
+        let spread = last.iter().map(|i| (i - limit).abs()).fold(0.0, f64::max);
+        assert!(worst < 15f64.to_radians(), "the body {}° off the air's axis", worst.to_degrees());
+        assert!(limit < 15f64.to_radians(), "limit {}°", limit.to_degrees());
+        assert!(spread < 1f64.to_radians(), "{}° from the limit's {}° in the last 10 s", spread.to_degrees(), limit.to_degrees());
+        // the protection off: the same stage departs
+        let (worst, ..) = fly(&Settings { incidence_protection: false, ..Settings::default() });
+        assert!(worst > 40f64.to_radians(), "without the protection {}°", worst.to_degrees());
     }
 
     /// The guidance's output before its first step is a placeholder (at the DRL's h_s 57° from
