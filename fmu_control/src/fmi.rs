@@ -397,8 +397,7 @@ fn usable(out: &law::Output, next: &Controller) -> bool {
     let memory = next.integral.iter().chain(next.previous_reference.iter().flatten()).all(|x| x.is_finite())
         && next.model.is_none_or(|r| r.axis.iter().chain(r.rate.iter()).all(|x| x.is_finite()))
         && next.observer.is_finite()
-        && next.trim.per_q.is_finite()
-        && next.trim.per_q >= 0.0;
+        && next.trim.is_valid();
     within && finite && memory
 }
 
@@ -568,12 +567,12 @@ impl Model for RlvControl {
         if !fins.iter().all(|b| b.abs() <= FIN_MAX) {
             return Err(StateError("the fin positions in state are beyond ±20° or not finite".into()));
         }
-        let trim = r.f64s_exact(1)?[0];
-        if !(trim.is_finite() && trim >= 0.0) {
+        let trim = law::trim_limit::TrimStiffness { per_q: r.f64s_exact(1)?[0] };
+        if !trim.is_valid() {
             return Err(StateError("the trim stiffness in state is negative or not finite".into()));
         }
         let model = has_model.then(|| law::reference_model::ReferenceModel { axis: [model_axis[0], model_axis[1], model_axis[2]], rate: [model_rate[0], model_rate[1], model_rate[2]] });
-        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer, fins: [fins[0], fins[1]], trim: law::trim_limit::TrimStiffness { per_q: trim } };
+        self.controller = Controller { integral: [integral[0], integral[1]], previous_reference: has_ref.then(|| [reference[0], reference[1], reference[2]]), model, observer, fins: [fins[0], fins[1]], trim };
         self.last = last.map(|mut o| {
             o.allocation.fin_positions = self.controller.fins;
             o

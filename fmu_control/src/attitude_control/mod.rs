@@ -160,11 +160,17 @@ pub struct Measurements {
     pub attitude_age: f64,
 }
 
+/// The air-relative velocity's direction in body axes at α, β (eq. 8): (cos β cos α, sin β,
+/// cos β sin α).
+pub fn air_direction(alpha: f64, beta: f64) -> Vector3<f64> {
+    Vector3::new(beta.cos() * alpha.cos(), beta.sin(), beta.cos() * alpha.sin())
+}
+
 /// The air direction (α, β of eq. 8) seen from the reference attitude: the measured air velocity
 /// direction in body axes, (cos β cos α, sin β, cos β sin α), turned by the inverse of the pointing
 /// error rotation `e` (the minimal rotation from the body to the reference axis; the roll is kept).
 pub fn air_angles_at(alpha: f64, beta: f64, e: &Vector3<f64>) -> (f64, f64) {
-    let v = Vector3::new(beta.cos() * alpha.cos(), beta.sin(), beta.cos() * alpha.sin());
+    let v = air_direction(alpha, beta);
     // passive: the vector's components in the frame turned by e
     let v = rotate(&v, &(-e));
     (v.z.atan2(v.x), v.y.clamp(-1.0, 1.0).asin())
@@ -624,6 +630,44 @@ mod tests {
         assert!(flown(0.8 * k_low) > 10.0 * e0, "k_low {k_low}: unstable below it? {}", flown(0.8 * k_low) / e0);
     }
 
+    /// A fin-flown stage base first in the pitch plane, the air's direction fixed in space: its
+    /// body moment `cn` times the onboard one, its fins of `fin_slope` times the allocation's slope
+    /// moving at `fin_rate` [rad/s] towards the command of the step before (the exchange delay),
+    /// TVC and cold gas as commanded, plus `gust(t)` [N m]. `reference(t)` is the guidance's,
+    /// and `observe(t, controller, measurements, plant fin)` sees each step after the body turned.
+    struct FinStage {
+        fin_slope: f64,
+        cn: f64,
+        fin_rate: f64,
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn fly_fin_stage(s: &Settings, start: &Measurements, stage: &FinStage, steps: usize, h: f64, reference: impl Fn(f64) -> Reference, gust: impl Fn(f64) -> f64, mut observe: impl FnMut(f64, &Controller, &Measurements, f64)) {
+        use crate::allocation::actuators::{rcs_moment, tvc_moment};
+        let c0 = c_bl(start.roll, start.pitch, start.yaw);
+        let mut m = *start;
+        let mut ctl = Controller::default();
+        let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
+        for k in 0..steps {
+            let t = k as f64 * h;
+            // the air seen from the body as it turns: the air direction fixed in space
+            let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
+            let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
+            m.flight.alpha = alpha;
+            m.flight.beta = beta;
+            let o = ctl.step(s, &reference(t), &m, h);
+            // the plant: the command of the step before, the fins at their rate limit
+            fin += (held.fins[0] - fin).clamp(-stage.fin_rate * h, stage.fin_rate * h);
+            let f = &m.flight;
+            let air = stage.cn * body_aero_moment(&m)[0] + stage.fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
+            let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
+            held = o.allocation.commands;
+            let j = m.j_lateral;
+            turn_about_y(&mut m, air + actuators + gust(t), j, h);
+            observe(t, &ctl, &m, fin);
+        }
+    }
+
     /// Base first in the DRL's descent (16 kPa, α −175°, x_CG 4.46 m, x_CP 0.83 m, J_N 7.85×10⁴
     /// kg m², the engine at its 3 kN idle: the fins carry the moment), a stage whose fins have 0.7
     /// of the slope the allocation assumes and the air 1.16 of the onboard normal force, its fins
@@ -632,44 +676,24 @@ mod tests {
     /// fins' moment where its servo model puts them after the step, so the moment observer counts
     /// what they give: the model within 2° of the slower fin (5 % of a full sweep of its 40°),
     /// the body never more than 2.6° off (measured: 0.8, 1.0, 2.2°), never back past its
-    /// reference by more than 1° (0.3, 0.5, 0.2°), and within 0.5° of it 5 s after the gust.
+    /// reference by more than 1° (0.31, 0.54, 0.23°), and within 0.5° of it 5 s after the gust.
     /// (Counted at their commands, the observer took the rate-limited fins' shortfall for a
     /// disturbance and asked for it again: at 50 kN m the command swung from −20° to +12° against
     /// fins still at −13°, and the body swung 2.1° past its reference and 3.4° off; DRL recovery
     /// run 25, at 16 kPa with fins of 0.69, swung its fins ±20° at ≈ 5 rad/s and departed 60°.)
     #[test]
     fn a_fin_flown_stage_with_weak_fins_rides_out_a_gust_within_the_fins_rate() {
-        use crate::allocation::actuators::{rcs_moment, tvc_moment};
         use crate::onboard::FIN_RATE_MAX;
         let s = Settings::default();
-        let (j, h) = (7.85e4, 0.01);
-        let (fin_slope, cn, rate) = (0.7, 1.16, 0.95 * FIN_RATE_MAX);
-        let start = Measurements { flight: FlightCondition { q: 16e3, thrust: 3e3, x_cg: 4.46, alpha: (-175f64).to_radians(), beta: 0.0 }, j_lateral: j, x_cp: 0.83, ..meas(1.3, 0.0, 3e3) };
+        let stage = FinStage { fin_slope: 0.7, cn: 1.16, fin_rate: 0.95 * FIN_RATE_MAX };
+        let start = Measurements { flight: FlightCondition { q: 16e3, thrust: 3e3, x_cg: 4.46, alpha: (-175f64).to_radians(), beta: 0.0 }, j_lateral: 7.85e4, x_cp: 0.83, ..meas(1.3, 0.0, 3e3) };
         let r = Reference { roll: start.roll, pitch: start.pitch, yaw: start.yaw, slew: false };
-        let c0 = c_bl(start.roll, start.pitch, start.yaw);
         for gust_moment in [30e3, 50e3, 70e3] {
-            let mut m = start;
-            let mut ctl = Controller::default();
-            let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
             let (mut worst, mut worst_late, mut back, mut lag) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-            for k in 0..3000 {
-                let t = k as f64 * h;
-                // the air seen from the body as it turns: the air direction fixed in space
-                let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
-                let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
-                m.flight.alpha = alpha;
-                m.flight.beta = beta;
-                let o = ctl.step(&s, &r, &m, h);
-                // the plant: the command of the step before, the fins at their rate limit
-                fin += (held.fins[0] - fin).clamp(-rate * h, rate * h);
+            let gust = |t: f64| if (5.0..5.3).contains(&t) { gust_moment } else { 0.0 };
+            fly_fin_stage(&s, &start, &stage, 3000, 0.01, |_| r, gust, |t, ctl, m, fin| {
                 // the servo model's fin (where this step's command is counted) against the plant's
                 lag = lag.max((ctl.fins[0] - fin).abs());
-                let f = &m.flight;
-                let air = cn * body_aero_moment(&m)[0] + fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
-                let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
-                let gust = if (5.0..5.3).contains(&t) { gust_moment } else { 0.0 };
-                held = o.allocation.commands;
-                turn_about_y(&mut m, air + actuators + gust, j, h);
                 let err = (m.pitch - r.pitch).abs();
                 worst = worst.max(err);
                 if t > 5.0 {
@@ -679,7 +703,7 @@ mod tests {
                 if t > 10.3 {
                     worst_late = worst_late.max(err);
                 }
-            }
+            });
             let g = gust_moment / 1e3;
             assert!(lag < 2f64.to_radians(), "{g} kN m: the servo model {}° from the fin", lag.to_degrees());
             assert!(worst < 2.6f64.to_radians(), "{g} kN m: worst {}°", worst.to_degrees());
@@ -699,44 +723,27 @@ mod tests {
     /// saturate at 8° and the stage departs (measured: 82°; asserted beyond 40°).
     #[test]
     fn a_weak_fin_stage_asked_for_more_incidence_than_it_can_trim_holds_what_it_can() {
-        use crate::allocation::actuators::{rcs_moment, tvc_moment};
         use crate::onboard::FIN_RATE_MAX;
-        let (j, h) = (7.85e4, 0.01);
-        let fin_slope = 0.6;
+        let stage = FinStage { fin_slope: 0.6, cn: 1.0, fin_rate: FIN_RATE_MAX };
         // falling vertically, the body along the air's axis: pitch 90°, α = π
-        let start = Measurements { flight: FlightCondition { q: 3e3, thrust: 3e3, x_cg: 4.46, alpha: PI, beta: 0.0 }, j_lateral: j, x_cp: 0.3, ..meas(PI / 2.0, 0.0, 3e3) };
-        let c0 = c_bl(start.roll, start.pitch, start.yaw);
-        // 40 s of flight: the largest incidence, the controller, the incidences of the last 10 s
+        let start = Measurements { flight: FlightCondition { q: 3e3, thrust: 3e3, x_cg: 4.46, alpha: PI, beta: 0.0 }, j_lateral: 7.85e4, x_cp: 0.3, ..meas(PI / 2.0, 0.0, 3e3) };
+        // the guidance's tilt from the air's axis ramping at 3°/s to 15° (its plans' steering)
+        let reference = |t: f64| Reference { roll: start.roll, pitch: PI / 2.0 - (3f64.to_radians() * t).min(15f64.to_radians()), yaw: 0.0, slew: false };
+        // 40 s of flight: the largest incidence, the limit at the end, the incidences of the last 10 s
         let fly = |s: &Settings| {
-            let mut m = start;
-            let mut ctl = Controller::default();
-            let (mut fin, mut held) = (0.0f64, crate::allocation::ActuatorCommands::default());
-            let (mut worst, mut last) = (0.0f64, Vec::new());
-            for k in 0..4000 {
-                let now_l = c_bl(m.roll, m.pitch, m.yaw).transpose() * Vector3::x();
-                let (alpha, beta) = air_angles_at(start.flight.alpha, start.flight.beta, &pointing_error(&(c0 * now_l)));
-                m.flight.alpha = alpha;
-                m.flight.beta = beta;
-                // the guidance's tilt from the air's axis ramping at 3°/s to 15° (its plans' steering)
-                let tilt = (3f64.to_radians() * k as f64 * h).min(15f64.to_radians());
-                let r = Reference { roll: start.roll, pitch: PI / 2.0 - tilt, yaw: 0.0, slew: false };
-                let o = ctl.step(s, &r, &m, h);
-                fin += (held.fins[0] - fin).clamp(-FIN_RATE_MAX * h, FIN_RATE_MAX * h);
-                let f = &m.flight;
-                let air = body_aero_moment(&m)[0] + fin_slope * fins_moment([fin, 0.0], f.q, f.alpha, f.beta, f.x_cg)[0];
-                let actuators = tvc_moment(f.thrust, f.x_cg, held.tvc)[0] + rcs_moment(held.rcs, f.x_cg)[0];
-                held = o.allocation.commands;
-                turn_about_y(&mut m, air + actuators, j, h);
+            let (mut worst, mut last, mut limit) = (0.0f64, Vec::new(), None);
+            fly_fin_stage(s, &start, &stage, 4000, 0.01, reference, |_| 0.0, |t, ctl, m, _| {
                 let incidence = PI / 2.0 - m.pitch;
                 worst = worst.max(incidence.abs());
-                if k >= 3000 {
+                if t >= 30.0 - 1e-9 {
                     last.push(incidence);
                 }
-            }
-            (worst, ctl, m, last)
+                limit = ctl.trim.holdable_incidence(m);
+            });
+            (worst, limit, last)
         };
-        let (worst, ctl, m, last) = fly(&Settings::default());
-        let limit = ctl.trim.holdable_incidence(&m).expect("a stiffness measured");
+        let (worst, limit, last) = fly(&Settings::default());
+        let limit = limit.expect("a stiffness measured");
         let spread = last.iter().map(|i| (i - limit).abs()).fold(0.0, f64::max);
         assert!(worst < 15f64.to_radians(), "the body {}° off the air's axis", worst.to_degrees());
         assert!(limit < 15f64.to_radians(), "limit {}°", limit.to_degrees());

@@ -38,7 +38,7 @@
 //! ascent, a thrusting vehicle on its TVC) it is not applied, and the flips (slews through the
 //! air's axis by design) start the measurement afresh.
 
-use super::Measurements;
+use super::{Measurements, air_direction};
 use super::pointing::{rotate, rotation_between};
 use crate::allocation::authority;
 use nalgebra::{Matrix3, Vector3};
@@ -82,7 +82,7 @@ pub const STIFFNESS_TAU_DOWN_S: f64 = 3.0;
 /// The incidence of the body from the air's axis [rad] and whether the stage flies base first
 /// (the air arriving at the base: the body-frame air velocity of eq. 8 along −x).
 pub fn incidence(m: &Measurements) -> (f64, bool) {
-    let x = m.flight.beta.cos() * m.flight.alpha.cos();
+    let x = air_direction(m.flight.alpha, m.flight.beta).x;
     (x.abs().clamp(0.0, 1.0).acos(), x < 0.0)
 }
 
@@ -116,6 +116,11 @@ impl TrimStiffness {
         self.per_q += (1.0 - (-h / tau).exp()) * (sample - self.per_q);
     }
 
+    /// A stiffness the law can use (and a state may carry): finite and not negative.
+    pub fn is_valid(&self) -> bool {
+        self.per_q.is_finite() && self.per_q >= 0.0
+    }
+
     /// Forget the measurement (a flip: the stage's next flight condition is another).
     pub fn reset(&mut self) {
         self.per_q = 0.0;
@@ -145,9 +150,8 @@ pub fn holdable_reference(m: &Measurements, c: &Matrix3<f64>, d_l: &Vector3<f64>
         return *d_l;
     }
     let Some(i_max) = stiffness.holdable_incidence(m) else { return *d_l };
-    let (a, b) = (m.flight.alpha, m.flight.beta);
     // the body axis base first: against the air velocity (eq. 8's direction, in LP)
-    let axis = -(c.transpose() * Vector3::new(b.cos() * a.cos(), b.sin(), b.cos() * a.sin()));
+    let axis = -(c.transpose() * air_direction(m.flight.alpha, m.flight.beta));
     let turn = rotation_between(&axis, d_l);
     let i_ref = turn.norm();
     if !(i_ref > i_max) || i_ref > REFERENCE_MAX_INCIDENCE {
