@@ -623,6 +623,7 @@ impl RlvGuidance {
             let b_lp = air_data::c_bl(air.roll, air.pitch, air.yaw)[0];
             let axis = onboard::apply_transposed(&self.c_lr, &b_lp);
             self.settings.body_axis = Some(axis);
+            self.settings.steering_turn_max = crate::descendo::command::STEERING_TURN_RATE * self.h_last.max(0.0);
             // The terminal law's unmodelled acceleration, in closed attitude (a perfect plant's
             // thrust is along the command and its loops are stiff): sampled through the recovery
             // burn, so it has settled when the terminal law takes the stage.

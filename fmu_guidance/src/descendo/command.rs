@@ -14,6 +14,11 @@ use super::terminal::{TERMINAL_THRUST_FACTOR, landing_tilt_cap, longest_time_to_
 use crate::vec3::norm;
 use crate::onboard;
 use crate::command::{Command, retrograde_pitch};
+
+/// The fastest the steering command turns in closed attitude where the air makes the attitude an
+/// aerodynamic matter (above `incidence_min_q`) [rad/s]: the closed-attitude second flip's rate
+/// (`phases::SECOND_FLIP_RATE_CLOSED_ATTITUDE`), a slew the stage flies on its cold gas and fins.
+pub const STEERING_TURN_RATE: f64 = crate::phases::SECOND_FLIP_RATE_CLOSED_ATTITUDE;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Tracking of the frozen plan (the last seconds, no more solves): a critically damped PD loop
@@ -188,6 +193,7 @@ pub fn recovery_command_in_mode(s: &Settings, plan: Option<&Plan>, landing_burn:
             }
             let force: [f64; 3] = std::array::from_fn(|i| thrust * dir_rp[i] + nav.mass * (lift[i] + track[i]));
             let (thrust, dir_rp) = allocate_thrust_and_attitude(force, v_air, lateral, tilt_limit);
+            let dir_rp = if q > s.incidence_min_q { turn_limited(c_lr, previous, dir_rp, s.steering_turn_max) } else { dir_rp };
             let thrust = if engine_off { 0.0 } else { thrust.clamp(s.thrust_min, s.thrust_max) };
             (burn_command(c_lr, previous, thrust, dir_rp, landing_tilt_cap(s, nav, false)), if frozen { Mode::FrozenTrack } else { Mode::FollowPlan })
         }
@@ -215,6 +221,33 @@ fn coast_command(s: &Settings, c_lr: &[[f64; 3]; 3], previous: &Command, thrust:
     } else {
         burn_command(c_lr, previous, thrust, [0.0, 0.0, 1.0], f64::INFINITY)
     }
+}
+
+/// `dir` (RP frame) turned from the previous command's body axis by at most `turn_max` [rad].
+fn turn_limited(c_lr: &[[f64; 3]; 3], previous: &Command, dir: [f64; 3], turn_max: f64) -> [f64; 3] {
+    if !turn_max.is_finite() {
+        return dir;
+    }
+    let n = norm(&dir);
+    if n <= 0.0 {
+        return dir;
+    }
+    let (cp, sp, cy, sy) = (previous.pitch.cos(), previous.pitch.sin(), previous.yaw.cos(), previous.yaw.sin());
+    let a = onboard::apply_transposed(c_lr, &[cp * cy, cp * sy, sp]);
+    let b = [dir[0] / n, dir[1] / n, dir[2] / n];
+    let c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
+    let angle = c.acos();
+    if angle <= turn_max || angle < 1e-9 {
+        return dir;
+    }
+    // slerp from a towards b by turn_max
+    let o: [f64; 3] = std::array::from_fn(|i| b[i] - c * a[i]);
+    let on = norm(&o);
+    if on < 1e-12 {
+        return dir;
+    }
+    let (ct, st) = (turn_max.cos(), turn_max.sin());
+    std::array::from_fn(|i| n * (ct * a[i] + st * o[i] / on))
 }
 
 /// The command for a thrust along `dir` (RP frame, any length), its tilt from the pad's vertical
@@ -254,6 +287,22 @@ mod tests {
     const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     const PREVIOUS: Command = Command { thrust: 50e3, roll: PI, pitch: PI / 2.0, yaw: 0.0, separation: true };
 
+    /// The steering turn limit: from the vertical (the previous command pitched 90°) a command
+    /// 20° off is turned by 1° only, in the plane of the two, its length kept; within the limit
+    /// the command is unchanged; an infinite limit (perfect attitude) never changes it.
+    #[test]
+    fn the_steering_command_turns_no_further_than_the_limit_from_the_previous_command() {
+        let t = 20f64.to_radians();
+        let dir = [2.0 * t.sin(), 0.0, 2.0 * t.cos()];
+        let limited = turn_limited(&IDENTITY, &PREVIOUS, dir, 1f64.to_radians());
+        let one = 1f64.to_radians();
+        for (a, b) in limited.iter().zip([2.0 * one.sin(), 0.0, 2.0 * one.cos()]) {
+            assert!((a - b).abs() < 1e-12, "{limited:?}");
+        }
+        assert_eq!(turn_limited(&IDENTITY, &PREVIOUS, dir, 25f64.to_radians()), dir);
+        assert_eq!(turn_limited(&IDENTITY, &PREVIOUS, dir, f64::INFINITY), dir);
+    }
+
     /// A plan from `t0` to `tf` holding the thrust acceleration `w` at every node, with its state
     /// at rest at the height `h` (enough for the command logic, which reads w, ℓ and the state).
     fn plan(t0: f64, tf: f64, w: [f64; 3], h: f64, mass: f64) -> Plan {
@@ -264,6 +313,26 @@ mod tests {
 
     fn tilt_from_vertical(c: &Command) -> f64 {
         PI / 2.0 - c.pitch // LP = RP here: pitch is the elevation of the thrust axis
+    }
+
+    /// In the recovery burn's command: a plan asking for its thrust 20° off the vertical the
+    /// previous command held, at 150 m/s base first 3 km up (≈ 10 kPa), is turned only by the
+    /// closed-attitude limit (1° here); at 20 m/s (under 1 kPa, cold gas and TVC turn the stage
+    /// there, not the air's moment) and in perfect attitude (no limit) it is flown as planned.
+    #[test]
+    fn above_1_kpa_the_closed_attitude_steering_command_turns_at_the_stages_rate() {
+        let t = 20f64.to_radians();
+        let p = plan(100.0, 200.0, [15.0 * t.sin(), 0.0, 15.0 * t.cos()], 3000.0, 5000.0);
+        let at = |vz: f64| Nav { t: 110.0, r: [0.0, 0.0, 3000.0], v: [0.0, 0.0, vz], mass: 5000.0 };
+        let previous = Command { thrust: 75e3, ..PREVIOUS };
+        let closed = Settings { attitude_tau: 0.4, steering_turn_max: 1f64.to_radians(), ..Settings::default() };
+        let fly = |s: &Settings, vz: f64| tilt_from_vertical(&recovery_command(s, Some(&p), false, &at(vz), 110.05, [0.0, 0.0, vz], &IDENTITY, &previous));
+        assert!(closed.model.dynamic_pressure(&[0.0, 0.0, 3000.0], &[0.0, 0.0, -150.0]) > 5e3);
+        assert!((fly(&closed, -150.0) - 1f64.to_radians()).abs() < 1e-9, "{}", fly(&closed, -150.0).to_degrees());
+        assert!(fly(&Settings { steering_turn_max: f64::INFINITY, ..closed.clone() }, -150.0) > 5f64.to_radians());
+        assert!(closed.model.dynamic_pressure(&[0.0, 0.0, 3000.0], &[0.0, 0.0, -20.0]) < 1e3);
+        let unlimited = fly(&Settings { steering_turn_max: f64::INFINITY, ..closed.clone() }, -20.0);
+        assert!(unlimited > 19f64.to_radians() && fly(&closed, -20.0) == unlimited, "{}", fly(&closed, -20.0).to_degrees());
     }
 
     #[test]

@@ -88,6 +88,9 @@ pub struct Settings {
     /// The body axis as measured (RP frame, unit), where the attitude is not perfect
     /// (attitude_tau > 0): the direction the thrust actually has.
     pub body_axis: Option<[f64; 3]>,
+    /// The largest turn of the steering command from the previous command [rad] (closed attitude:
+    /// `STEERING_TURN_RATE` over the communication step; infinite in perfect attitude).
+    pub steering_turn_max: f64,
     /// The acceleration the onboard model leaves out [m/s², RP] (crate::unmodelled_acceleration),
     /// which the terminal law compensates in its horizontal channel: the estimate in closed
     /// attitude, zero in perfect attitude (whose stiffer loops leave a few decimetres of it).
@@ -141,6 +144,7 @@ impl Default for Settings {
             sink_tau: SINK_TAU_S,
             attitude_tau: 0.0,
             body_axis: None,
+            steering_turn_max: f64::INFINITY,
             unmodelled: [0.0; 3],
             hover_held_since: None,
             defect_correction: sc::GUI_DEFECT_CORRECTION,
