@@ -14,12 +14,13 @@ use super::terminal::{TERMINAL_THRUST_FACTOR, landing_tilt_cap, longest_time_to_
 use crate::vec3::norm;
 use crate::onboard;
 use crate::command::{Command, retrograde_pitch};
+use crate::air_data::c_bl;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The fastest the steering command turns in closed attitude where the air makes the attitude an
 /// aerodynamic matter (above `incidence_min_q`) [rad/s]: the closed-attitude second flip's rate
 /// (`phases::SECOND_FLIP_RATE_CLOSED_ATTITUDE`), a slew the stage flies on its cold gas and fins.
 pub const STEERING_TURN_RATE: f64 = crate::phases::SECOND_FLIP_RATE_CLOSED_ATTITUDE;
-use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Tracking of the frozen plan (the last seconds, no more solves): a critically damped PD loop
 /// of this time constant [s] (gains 1/τ² and 2/τ), well inside the ≈ 3 s the last plan is flown
@@ -232,8 +233,8 @@ fn turn_limited(c_lr: &[[f64; 3]; 3], previous: &Command, dir: [f64; 3], turn_ma
     if n <= 0.0 {
         return dir;
     }
-    let (cp, sp, cy, sy) = (previous.pitch.cos(), previous.pitch.sin(), previous.yaw.cos(), previous.yaw.sin());
-    let a = onboard::apply_transposed(c_lr, &[cp * cy, cp * sy, sp]);
+    // the previous command's body axis (eq. 3's i_B, LP) in RP axes
+    let a = onboard::apply_transposed(c_lr, &c_bl(previous.roll, previous.pitch, previous.yaw)[0]);
     let b = [dir[0] / n, dir[1] / n, dir[2] / n];
     let c = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]).clamp(-1.0, 1.0);
     let angle = c.acos();
