@@ -368,8 +368,9 @@ mod tests {
 
     /// Closed attitude, the terminal descent leaning into a steady push (g tan 10° = 1.73 m/s²,
     /// the unmodelled estimate; on the envelope the lean is atan(1.73 / (g + sink/τ))): 5 m up
-    /// (3.3 s from touchdown on the envelope) the lean, 6.7°, is commanded in full, as in perfect
-    /// attitude; 1.1 m up (1.79 s) the ramp caps its 9.0° at 1.5° + 4°/s · 0.99 s = 5.45°; 0.6 m
+    /// (3.3 s from touchdown on the envelope) perfect attitude commands the lean, 6.7°; closed
+    /// attitude leans further, under the ramp's 11.5°, the upright drift's reference
+    /// (`terminal::UprightDrift`) taking it upwind there; 1.1 m up (1.79 s) the ramp caps its 9.0° at 1.5° + 4°/s · 0.99 s = 5.45°; 0.6 m
     /// up (1.18 s), at 3.0°; below 0.5 m at LANDING_TILT_MAX. Perfect attitude leans in full down
     /// to 0.5 m. (The mission's latest touchdown 3 s on, which with its 2 s margin leaves the
     /// descent less time than even the normal envelope takes, so it flies that one,
@@ -385,8 +386,8 @@ mod tests {
             let nav = Nav { t: 115.0, r: [0.0, 0.0, h], v: [0.0, 0.0, -(h / s.sink_tau).max(s.v_td)], mass: 4600.0 };
             tilt_from_vertical(&recovery_command(s, Some(&p), false, &nav, 115.005, [0.0; 3], &IDENTITY, &PREVIOUS)).to_degrees()
         };
-        assert!((tilt(&closed, 5.0) - tilt(&perfect, 5.0)).abs() < 1e-12 && tilt(&closed, 5.0) > 6.5, "{}", tilt(&closed, 5.0));
         let ramp = |h: f64| 1.5 + 4.0 * (1.0 + (2.0 * h).ln() - 0.8);
+        assert!(tilt(&perfect, 5.0) > 6.5 && tilt(&closed, 5.0) > tilt(&perfect, 5.0) + 1.0 && tilt(&closed, 5.0) < ramp(5.0), "{} {}", tilt(&closed, 5.0), tilt(&perfect, 5.0));
         assert!((tilt(&closed, 1.1) - ramp(1.1)).abs() < 1e-9, "{} {}", tilt(&closed, 1.1), ramp(1.1));
         assert!((tilt(&closed, 0.6) - ramp(0.6)).abs() < 1e-9, "{} {}", tilt(&closed, 0.6), ramp(0.6));
         assert!((tilt(&closed, 0.4) - 1.5).abs() < 1e-9);

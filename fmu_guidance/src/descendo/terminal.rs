@@ -371,9 +371,18 @@ struct HoverProgress {
 }
 
 fn hover_progress(s: &Settings, nav: &Nav) -> HoverProgress {
-    let r_h = nav.r[0].hypot(nav.r[1]);
-    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / r_h.max(1e-9);
     let holding = s.attitude_tau > 0.0 && nav.r[2] >= HOVER_HEIGHT_M - HOVER_STOP_BAND_M && -nav.v[2] < HOVER_STOP_SINK_M_S;
+    // relative to the hover's aim point (the pad, or in closed attitude the rest point of the
+    // upright drift's reference, `UprightDrift`); a stage descending from the hover (below its
+    // band, sinking) is called back only where it is farther from the pad than that point and
+    // the radius (on its way the reference leaves the rest point)
+    let drift = UprightDrift::of(s, nav);
+    let aimed = drift.relative(nav, None);
+    let rest = drift.reference(None).0;
+    let below = nav.r[2] < HOVER_HEIGHT_M - HOVER_STOP_BAND_M;
+    let r_h = if drift.is_some() && below { (nav.r[0].hypot(nav.r[1]) - rest[0].hypot(rest[1])).max(0.0) } else { aimed.r[0].hypot(aimed.r[1]) };
+    let nav = &aimed;
+    let closing = -(nav.r[0] * nav.v[0] + nav.r[1] * nav.v[1]) / nav.r[0].hypot(nav.r[1]).max(1e-9);
     let speed = nav.v[0].hypot(nav.v[1]);
     let progressing = closing >= hover_moving_speed(s) || (holding && speed >= hover_moving_speed(s));
     HoverProgress { off: r_h > HOVER_RADIUS_M, holding, speed, progressing }
@@ -425,6 +434,145 @@ pub fn longest_time_to_go(z: f64, v_z: f64, v_aim: f64, a_min: f64) -> f64 {
     if d > 0.0 { 12.0 * z.max(0.0) / d } else { 0.0 }
 }
 
+/// Closed attitude (`Settings::attitude_tau` > 0): the horizontal speed the upright touchdown
+/// costs, and the reference path that leaves none of it at touchdown.
+///
+/// Why: a stage held over the pad against the air leans into it, by atan(A/g) for the horizontal
+/// push A [m/s²] of the air on it (the onboard drag and the unmodelled acceleration the law
+/// compensates, `Settings::unmodelled`). The landing's tilt cap (`landing_tilt_cap`) stands it
+/// up over the last seconds, and from where the cap passes the lean down to contact the thrust
+/// no longer holds the push: the shortfall s = A − g tan(cap) accelerates the stage downwind, by
+/// S = ∫ s dt at contact. Measured in the closed-attitude campaigns' severe turbulence (level 3)
+/// near the ground: a push of 1.9 m/s² (a 12° lean) left 2.5 m/s at contact (rtls_6dof_recovery
+/// seed 20280103 run 48; 10 of the 21 failures of the last stop's 1200 runs were this, every one
+/// at turbulence level 3). The cap the body flies is the command's τ_a late (the attitude loop's
+/// response time): s(t_go) = A − g tan(cap(t_go + τ_a)), which for run 48 predicts 2.9 m/s.
+///
+/// The reference the law flies instead of the pad: at rest, R* + S* T_a / 2 downwind; from
+/// T* + T_a to go (T* where the body's cap passes the lean) it accelerates upwind at S*/T_a, so
+/// that at T* it moves upwind at S* from R* downwind; from there the push it can no longer hold
+/// takes it to the pad at rest: v(t_go) = −S(t_go), r(t_go) = R(t_go) = ∫₀^t_go S (downwind),
+/// S(t_go) = ∫₀^t_go s. T_a: the larger of the horizontal velocity loop's time 1/K_v
+/// (`terminal_horizontal_gains`) and what BRAKING_SHARE of the tilt authority the push leaves,
+/// g tan(TERMINAL_TILT_MAX) − A, gives. The hover holds the stage at the reference's rest point
+/// (`hover_progress`), so its descent starts there. Nothing where the lean stays under the cap
+/// at contact (LANDING_TILT_MAX), where the push leaves no authority, and in perfect attitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UprightDrift {
+    /// The push's direction (RP horizontal, unit) and size A [m/s²].
+    pub dir: [f64; 2],
+    pub push: f64,
+    /// The attitude loop's response time τ_a [s] (`Settings::attitude_tau`).
+    pub tau_a: f64,
+    /// T* [s to go], S* [m/s], R* [m], T_a [s], and T_c [s to go], where the acceleration upwind
+    /// ends.
+    pub t_star: f64,
+    pub s_star: f64,
+    pub r_star: f64,
+    pub t_a: f64,
+    pub t_c: f64,
+}
+
+/// Integration steps of the drift's S and R over [0, T*] [-] (the trapezoidal rule; the
+/// integrand is piecewise linear in tan, so 40 steps are within 0.1 %).
+const DRIFT_STEPS: usize = 40;
+
+impl UprightDrift {
+    /// The drift of the stage at `nav` (None: no drift to aim off for).
+    pub fn of(s: &Settings, nav: &Nav) -> Option<UprightDrift> {
+        if !(s.attitude_tau > 0.0) {
+            return None;
+        }
+        let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
+        let p = [d[0] + s.unmodelled[0], d[1] + s.unmodelled[1]];
+        let push = p[0].hypot(p[1]);
+        let lean = (push / onboard::G0).atan();
+        let room = onboard::G0 * TERMINAL_TILT_MAX.tan() - push;
+        if !(push.is_finite() && lean > LANDING_TILT_MAX && room > 0.0) {
+            return None;
+        }
+        // the body's cap passes the lean T* before contact: the command's cap does τ_a earlier
+        let body_cap_at = |tilt: f64| ((tilt - LANDING_TILT_MAX) / UPRIGHT_RAMP_RATE + (UPRIGHT_RAMP_LEAD - 1.0) * s.attitude_tau).max(0.0);
+        let t_star = body_cap_at(lean);
+        let mut drift = UprightDrift { dir: [p[0] / push, p[1] / push], push, tau_a: s.attitude_tau, t_star, s_star: 0.0, r_star: 0.0, t_a: 0.0, t_c: t_star };
+        let (s_star, r_star) = drift.integrals(t_star);
+        let (kv, _) = terminal_horizontal_gains(s);
+        drift.s_star = s_star;
+        drift.r_star = r_star;
+        drift.t_a = (1.0 / kv).max(s_star / (BRAKING_SHARE * room));
+        // the acceleration upwind tilts the body beyond the lean, by what S*/T_a asks: it ends
+        // where the command's cap (τ_a before the body's) comes down to that tilt, τ_a earlier
+        // still, so the body has followed
+        drift.t_c = (body_cap_at(((push + s_star / drift.t_a) / onboard::G0).atan()) + 2.0 * s.attitude_tau).max(t_star);
+        Some(drift)
+    }
+
+    /// The shortfall s [m/s²] at `t_go` [s]: the push less what the body's cap holds.
+    fn shortfall(&self, t_go: f64) -> f64 {
+        let cap = LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (t_go + self.tau_a - UPRIGHT_RAMP_LEAD * self.tau_a).max(0.0);
+        (self.push - onboard::G0 * cap.min(TERMINAL_TILT_MAX).tan()).max(0.0)
+    }
+
+    /// S(t) = ∫₀^t s and R(t) = ∫₀^t S for t ≤ T*.
+    fn integrals(&self, t: f64) -> (f64, f64) {
+        let t = t.clamp(0.0, self.t_star);
+        let dt = t / DRIFT_STEPS as f64;
+        let (mut v, mut r, mut s_prev) = (0.0, 0.0, self.shortfall(0.0));
+        for k in 1..=DRIFT_STEPS {
+            let s_k = self.shortfall(k as f64 * dt);
+            let v_next = v + 0.5 * (s_prev + s_k) * dt;
+            r += 0.5 * (v + v_next) * dt;
+            v = v_next;
+            s_prev = s_k;
+        }
+        (v, r)
+    }
+
+    /// The reference at `t_go` (None: at rest, the hover), along the push's direction: position
+    /// [m, downwind], velocity [m/s] and acceleration [m/s²] (positive downwind).
+    fn along(&self, t_go: Option<f64>) -> (f64, f64, f64) {
+        let cruise_end = self.r_star + self.s_star * (self.t_c - self.t_star);
+        let rest = cruise_end + 0.5 * self.s_star * self.t_a;
+        match t_go {
+            Some(t) if t <= self.t_star => {
+                let (v, r) = self.integrals(t);
+                (r, -v, self.shortfall(t))
+            }
+            Some(t) if t <= self.t_c => (self.r_star + self.s_star * (t - self.t_star), -self.s_star, 0.0),
+            Some(t) if t < self.t_c + self.t_a => {
+                let tau = t - self.t_c;
+                (cruise_end + self.s_star * tau - 0.5 * self.s_star * tau * tau / self.t_a, -self.s_star * (1.0 - tau / self.t_a), -self.s_star / self.t_a)
+            }
+            _ => (rest, 0.0, 0.0),
+        }
+    }
+}
+
+/// The drift reference of an optional drift (zero without one).
+pub trait DriftReference {
+    /// Position, velocity and acceleration [RP horizontal] of the reference at `t_go`.
+    fn reference(&self, t_go: Option<f64>) -> ([f64; 2], [f64; 2], [f64; 2]);
+    /// `nav` relative to the reference at `t_go`: position and velocity less the reference's.
+    fn relative(&self, nav: &Nav, t_go: Option<f64>) -> Nav;
+}
+
+impl DriftReference for Option<UprightDrift> {
+    fn reference(&self, t_go: Option<f64>) -> ([f64; 2], [f64; 2], [f64; 2]) {
+        match self {
+            Some(d) => {
+                let (r, v, a) = d.along(t_go);
+                ([r * d.dir[0], r * d.dir[1]], [v * d.dir[0], v * d.dir[1]], [a * d.dir[0], a * d.dir[1]])
+            }
+            None => ([0.0; 2], [0.0; 2], [0.0; 2]),
+        }
+    }
+
+    fn relative(&self, nav: &Nav, t_go: Option<f64>) -> Nav {
+        let (r, v, _) = self.reference(t_go);
+        Nav { r: [nav.r[0] - r[0], nav.r[1] - r[1], nav.r[2]], v: [nav.v[0] - v[0], nav.v[1] - v[1], nav.v[2]], ..*nav }
+    }
+}
+
 /// The thrust acceleration [m/s², RP frame] of the terminal descent law: the vertical speed on
 /// the envelope −max(v_td, h/τ) (or, during the bounded hover, −max(0, (h − h_hover)/τ)), with its
 /// own deceleration −v_z/τ fed forward; the horizontal velocity towards −r_h/τ_p capped at
@@ -433,8 +581,16 @@ pub fn longest_time_to_go(z: f64, v_z: f64, v_aim: f64, a_min: f64) -> f64 {
 /// closed attitude); the tilt at most TERMINAL_TILT_MAX.
 pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let h = nav.r[2].max(0.0);
-    let r_h = nav.r[0].hypot(nav.r[1]);
     let hover = terminal_hover(s, nav);
+    // closed attitude: the horizontal loops fly the state relative to the upright drift's
+    // reference (`UprightDrift`), its acceleration fed forward; the drag and the unmodelled
+    // acceleration are those of the state itself
+    let drift = UprightDrift::of(s, nav);
+    let t_go = (!hover).then(|| envelope_time_to_go(descent_sink_tau(s, nav), s.v_td, h));
+    let (aimed, a_ref) = (drift.relative(nav, t_go), drift.reference(t_go).2);
+    let (d, u) = (s.model.drag_acceleration(&nav.r, &nav.v, nav.mass), s.unmodelled);
+    let nav = &aimed;
+    let r_h = nav.r[0].hypot(nav.r[1]);
     // the envelope's floor: the pad, or the hover height while the error is flown out
     let (floor, v_floor) = if hover { (HOVER_HEIGHT_M, 0.0) } else { (0.0, s.v_td) };
     let above = (h - floor).max(0.0);
@@ -452,9 +608,7 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
     let (kv, position_tau) = terminal_horizontal_gains(s);
     let v_ref_scale = if r_h / position_tau > v_ref_max { v_ref_max / (r_h / position_tau) } else { 1.0 };
     let v_ref: [f64; 2] = std::array::from_fn(|i| -nav.r[i] / position_tau * v_ref_scale);
-    let d = s.model.drag_acceleration(&nav.r, &nav.v, nav.mass);
-    let u = s.unmodelled;
-    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) - d[0] - u[0], kv * (v_ref[1] - nav.v[1]) - d[1] - u[1], (onboard::G0 + a_z - d[2]).max(0.0)];
+    let a: [f64; 3] = [kv * (v_ref[0] - nav.v[0]) + a_ref[0] - d[0] - u[0], kv * (v_ref[1] - nav.v[1]) + a_ref[1] - d[1] - u[1], (onboard::G0 + a_z - d[2]).max(0.0)];
     let side = a[0].hypot(a[1]);
     let side_max = a[2] * TERMINAL_TILT_MAX.tan();
     let k = if side > side_max { side_max / side } else { 1.0 };
@@ -464,6 +618,51 @@ pub fn terminal_acceleration(s: &Settings, nav: &Nav) -> [f64; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The upright drift (closed attitude), checked against a point mass flown by hand: a stage at
+    /// rest 10 m above the pad in a 1.9 m/s² push (an 11° lean, still air in the onboard model)
+    /// has a drift, none in perfect attitude nor in a push the touchdown cap holds (0.2 m/s²,
+    /// 1.2°); its reference is continuous (position and velocity) at T* and T* + T_a and ends at
+    /// the pad at rest; and a point mass that follows it to T* and then feels only the shortfall
+    /// of the body's cap (integrated by hand in 0.1 ms steps) arrives at the pad within 1 cm and
+    /// 1 mm/s.
+    #[test]
+    fn the_upright_drift_reference_ends_at_the_pad_at_rest() {
+        let closed = Settings { attitude_tau: 0.4, unmodelled: [-1.9, 0.0, 0.0], ..Settings::default() };
+        let nav = Nav { t: 400.0, r: [0.0, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4000.0 };
+        assert!(UprightDrift::of(&Settings { attitude_tau: 0.0, ..closed.clone() }, &nav).is_none());
+        assert!(UprightDrift::of(&Settings { unmodelled: [-0.2, 0.0, 0.0], ..closed.clone() }, &nav).is_none());
+        let d = UprightDrift::of(&closed, &nav).expect("a drift");
+        assert!((d.dir[0] + 1.0).abs() < 1e-12 && (d.push - 1.9).abs() < 1e-12);
+        // T*: the body's cap (the command's τ_a late) passes the lean
+        let lean = (1.9f64 / onboard::G0).atan();
+        assert!((LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (d.t_star + 0.4 - UPRIGHT_RAMP_LEAD * 0.4) - lean).abs() < 1e-12);
+        let drift = Some(d);
+        let at = |t: Option<f64>| drift.reference(t);
+        assert!(d.t_c > d.t_star);
+        for t in [d.t_star, d.t_c, d.t_c + d.t_a] {
+            let (a, b) = (at(Some(t - 1e-7)), at(Some(t + 1e-7)));
+            assert!((a.0[0] - b.0[0]).abs() < 1e-5 && (a.1[0] - b.1[0]).abs() < 1e-5, "at {t}: {a:?} {b:?}");
+        }
+        assert_eq!(at(Some(d.t_c + d.t_a + 1.0)), at(None));
+        assert!(at(None).0[0] < -1.0 && at(None).1 == [0.0; 2], "the rest point downwind: {:?}", at(None));
+        let end = at(Some(0.0));
+        assert!(end.0[0].abs() < 1e-12 && end.1[0].abs() < 1e-12);
+        // the point mass: from the reference's state at T*, only the shortfall of the body's cap
+        let (_, v_star, _) = at(Some(d.t_star));
+        let (mut x, mut v, mut t) = (at(Some(d.t_star)).0[0], v_star[0], d.t_star);
+        let dt = 1e-4;
+        while t > 0.0 {
+            let cap = LANDING_TILT_MAX + UPRIGHT_RAMP_RATE * (t + 0.4 - UPRIGHT_RAMP_LEAD * 0.4).max(0.0);
+            let push = -1.9 + onboard::G0 * cap.tan(); // the air's push less what the body holds
+            v += push * dt;
+            x += v * dt;
+            t -= dt;
+        }
+        assert!(x.abs() < 0.01 && v.abs() < 0.001, "at contact {x} m, {v} m/s");
+        // it is the speed the upright stand-up costs: several m/s here
+        assert!(v_star[0] > 2.0, "{v_star:?}");
+    }
 
     /// Far from the pad the law holds at the hover height until HOVER_MIN_S after t_f
     /// (on to HOVER_MAX_S while it still moves), or until the propellant would not
