@@ -448,15 +448,18 @@ pub fn longest_time_to_go(z: f64, v_z: f64, v_aim: f64, a_min: f64) -> f64 {
 /// at turbulence level 3). The cap the body flies is the command's τ_a late (the attitude loop's
 /// response time): s(t_go) = A − g tan(cap(t_go + τ_a)), which for run 48 predicts 2.9 m/s.
 ///
-/// The reference the law flies instead of the pad: at rest, R* + S* T_a / 2 downwind; from
-/// T* + T_a to go (T* where the body's cap passes the lean) it accelerates upwind at S*/T_a, so
-/// that at T* it moves upwind at S* from R* downwind; from there the push it can no longer hold
-/// takes it to the pad at rest: v(t_go) = −S(t_go), r(t_go) = R(t_go) = ∫₀^t_go S (downwind),
-/// S(t_go) = ∫₀^t_go s. T_a: the larger of the horizontal velocity loop's time 1/K_v
-/// (`terminal_horizontal_gains`) and what BRAKING_SHARE of the tilt authority the push leaves,
-/// g tan(TERMINAL_TILT_MAX) − A, gives. The hover holds the stage at the reference's rest point
-/// (`hover_progress`), so its descent starts there. Nothing where the lean stays under the cap
-/// at contact (LANDING_TILT_MAX), where the push leaves no authority, and in perfect attitude.
+/// The reference the law flies instead of the pad: at rest, R* + S* (T_c − T*) + S* T_a / 2
+/// downwind; from T_c + T_a to go it accelerates upwind at S*/T_a; from T_c (where the command's
+/// cap comes down to the tilt that acceleration needs, τ_a earlier still, so the body has
+/// followed) it moves upwind at S*; from T* (where the body's cap passes the lean) the push it
+/// can no longer hold takes it to the pad at rest: v(t_go) = −S(t_go), r(t_go) = R(t_go) =
+/// ∫₀^t_go S (downwind), S(t_go) = ∫₀^t_go s. T_a: the larger of the horizontal velocity loop's
+/// time 1/K_v (`terminal_horizontal_gains`) and what BRAKING_SHARE of the tilt authority the
+/// push leaves, g tan(TERMINAL_TILT_MAX) − A, gives. The hover holds the stage at the
+/// reference's rest point (`hover_progress`), so its descent starts there. Recomputed every step
+/// from the current push: a push that grows nearer the ground is taken out only in part. Nothing
+/// where the lean stays under the cap at contact (LANDING_TILT_MAX), where the push leaves no
+/// authority, and in perfect attitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UprightDrift {
     /// The push's direction (RP horizontal, unit) and size A [m/s²].
@@ -662,6 +665,32 @@ mod tests {
         assert!(x.abs() < 0.01 && v.abs() < 0.001, "at contact {x} m, {v} m/s");
         // it is the speed the upright stand-up costs: several m/s here
         assert!(v_star[0] > 2.0, "{v_star:?}");
+    }
+
+    /// The law flies the drift's reference (closed attitude): at the hover height over the pad in
+    /// a 1.9 m/s² push it hovers and asks for less than the push's hold, moving downwind towards
+    /// the reference's rest point; there, sinking on the gentle envelope, it asks for the hold
+    /// alone (the reference at rest 9.4 s from touchdown); in perfect attitude the same stage over the
+    /// pad, within the radius and sinking on its envelope, is held there by the hold alone.
+    #[test]
+    fn the_terminal_law_holds_the_stage_at_the_drifts_rest_point() {
+        let closed = Settings { attitude_tau: 0.4, unmodelled: [-1.9, 0.0, 0.0], ..Settings::default() };
+        let at = |s: &Settings, x: f64| Nav { t: s.t_f + 1.0, r: [x, 0.0, HOVER_HEIGHT_M], v: [0.0; 3], mass: 4000.0 };
+        let rest = UprightDrift::of(&closed, &at(&closed, 0.0)).reference(None).0;
+        assert!(rest[0] < -1.0 && rest[1] == 0.0, "{rest:?}");
+        assert!(terminal_hover(&closed, &at(&closed, 0.0)));
+        let over_pad = terminal_acceleration(&closed, &at(&closed, 0.0));
+        assert!(over_pad[0] < 1.9 - 0.05, "{over_pad:?}");
+        // at the rest point, sinking on the gentle envelope: no hover, the hold alone
+        let gentle = closed.sink_tau * attitude_lag_slowing(&closed);
+        let on_envelope = Nav { v: [0.0, 0.0, -HOVER_HEIGHT_M / gentle], ..at(&closed, rest[0]) };
+        assert!((descent_sink_tau(&closed, &on_envelope) - gentle).abs() < 1e-12);
+        assert!(!terminal_hover(&closed, &on_envelope));
+        let there = terminal_acceleration(&closed, &on_envelope);
+        assert!((there[0] - 1.9).abs() < 1e-9 && there[1].abs() < 1e-12, "{there:?}");
+        let perfect = Settings { attitude_tau: 0.0, ..closed.clone() };
+        let perfect_on_envelope = Nav { v: [0.0, 0.0, -HOVER_HEIGHT_M / perfect.sink_tau], ..at(&perfect, 0.0) };
+        assert!((terminal_acceleration(&perfect, &perfect_on_envelope)[0] - 1.9).abs() < 1e-9);
     }
 
     /// Far from the pad the law holds at the hover height until HOVER_MIN_S after t_f
